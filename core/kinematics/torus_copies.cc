@@ -1,0 +1,56 @@
+#include "core/kinematics/torus_copies.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "core/common/check.h"
+
+namespace taskseq::kinematics {
+
+std::vector<Eigen::VectorXd> TorusCopies(const JointSpace& space, const Eigen::VectorXd& q,
+                                         double tolerance) {
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  TASKSEQ_DEMAND(q.size() == space.dof());
+  // values[i]: the admissible values of joint i; the copies are their cartesian product.
+  std::vector<std::vector<double>> values(space.dof());
+  for (int i = 0; i < space.dof(); ++i) {
+    const JointLimit& joint = space.joints()[i];
+    if (!std::isfinite(q[i])) return {};
+    switch (joint.type) {
+      case JointType::kContinuous:
+        values[i].push_back(WrapToPi(q[i]));
+        break;
+      case JointType::kPrismatic:
+        if (q[i] >= joint.lower - tolerance && q[i] <= joint.upper + tolerance) {
+          values[i].push_back(std::clamp(q[i], joint.lower, joint.upper));
+        }
+        break;
+      case JointType::kRevolute: {
+        const double wrapped = WrapToPi(q[i]);
+        const double k_min = std::ceil((joint.lower - tolerance - wrapped) / kTwoPi);
+        const double k_max = std::floor((joint.upper + tolerance - wrapped) / kTwoPi);
+        for (double k = k_min; k <= k_max; k += 1.0) {
+          values[i].push_back(std::clamp(wrapped + k * kTwoPi, joint.lower, joint.upper));
+        }
+        break;
+      }
+    }
+    if (values[i].empty()) return {};
+  }
+
+  std::vector<Eigen::VectorXd> copies;
+  std::vector<size_t> index(space.dof(), 0);
+  while (true) {
+    Eigen::VectorXd copy(space.dof());
+    for (int i = 0; i < space.dof(); ++i) copy[i] = values[i][index[i]];
+    copies.push_back(std::move(copy));
+    // Odometer increment, last joint fastest.
+    int i = space.dof() - 1;
+    while (i >= 0 && ++index[i] == values[i].size()) index[i--] = 0;
+    if (i < 0) break;
+  }
+  return copies;
+}
+
+}  // namespace taskseq::kinematics

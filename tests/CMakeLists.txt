@@ -1,0 +1,17 @@
+# One GoogleTest binary per module; each links only its own module, which proves the DAG.
+taskseq_add_test(common_test
+  SOURCES common/termination_test.cc common/random_test.cc common/point_index_test.cc
+  DEPS taskseq_common)
+
+taskseq_add_test(geometry_test
+  SOURCES geometry/pose_test.cc geometry/task_distance_test.cc
+  DEPS taskseq_geometry)
+
+taskseq_add_test(kinematics_test
+  SOURCES kinematics/joint_space_test.cc kinematics/torus_copies_test.cc
+          kinematics/planar_arm_test.cc
+  DEPS taskseq_kinematics)
+
+taskseq_add_test(sequencing_test
+  SOURCES sequencing/correlation_test.cc
+  DEPS taskseq_sequencing)
