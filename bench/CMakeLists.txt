@@ -8,3 +8,4 @@ function(taskseq_add_bench name)
 endfunction()
 
 taskseq_add_bench(correlation_bench taskseq_sequencing)
+taskseq_add_bench(gtsp_bench taskseq_gtsp)

@@ -19,9 +19,9 @@ std::vector<CorrelationTask> TableTasks(int n) {
     const Eigen::Vector3d axis(rng.Normal(), rng.Normal(), 0.0);
     const Eigen::Quaterniond q(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
                                Eigen::AngleAxisd(rng.Uniform(0, 0.5), axis.normalized()));
-    tasks.push_back({geometry::Pose(Eigen::Vector3d(rng.Uniform(0, 2), rng.Uniform(0, 1), 0.8),
-                                    q.normalized()),
-                     false});
+    tasks.push_back(
+        {geometry::Pose(Eigen::Vector3d(rng.Uniform(0, 2), rng.Uniform(0, 1), 0.8), q.normalized()),
+         false});
   }
   return tasks;
 }
@@ -51,8 +51,16 @@ void BM_Correlation_baseline(benchmark::State& state) {
 }
 
 // Registered as Correlation/ours/N and Correlation/baseline/N for the ratio table.
-BENCHMARK(BM_Correlation_ours)->Name("Correlation/ours")->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Correlation_baseline)->Name("Correlation/baseline")->Arg(1000)->Arg(10000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Correlation_ours)
+    ->Name("Correlation/ours")
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Correlation_baseline)
+    ->Name("Correlation/baseline")
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace taskseq::sequencing

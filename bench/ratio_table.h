@@ -28,8 +28,8 @@ class RatioTableReporter : public benchmark::ConsoleReporter {
 
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::printf("\n%-40s %14s %14s %10s\n", "benchmark (median of repetitions)", "ours",
-                "baseline", "speedup");
+    std::printf("\n%-40s %14s %14s %10s\n", "benchmark (median of repetitions)", "ours", "baseline",
+                "speedup");
     for (const auto& [name, ours] : times_) {
       const size_t pos = name.find("/ours");
       if (pos == std::string::npos) continue;
@@ -58,12 +58,12 @@ class RatioTableReporter : public benchmark::ConsoleReporter {
 }  // namespace taskseq::bench
 
 /// Runs the registered benchmarks with the ratio table after them.
-#define TASKSEQ_BENCHMARK_MAIN_WITH_RATIOS()                      \
-  int main(int argc, char** argv) {                               \
-    benchmark::Initialize(&argc, argv);                           \
+#define TASKSEQ_BENCHMARK_MAIN_WITH_RATIOS()                          \
+  int main(int argc, char** argv) {                                   \
+    benchmark::Initialize(&argc, argv);                               \
     if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1; \
-    taskseq::bench::RatioTableReporter reporter;                  \
-    benchmark::RunSpecifiedBenchmarks(&reporter);                 \
-    benchmark::Shutdown();                                        \
-    return 0;                                                     \
+    taskseq::bench::RatioTableReporter reporter;                      \
+    benchmark::RunSpecifiedBenchmarks(&reporter);                     \
+    benchmark::Shutdown();                                            \
+    return 0;                                                         \
   }

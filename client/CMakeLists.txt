@@ -1,3 +1,5 @@
 find_package(CLI11 CONFIG REQUIRED)
-add_executable(taskseq main.cc)
-target_link_libraries(taskseq PRIVATE taskseq_core CLI11::CLI11)
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(taskseq main.cc gtsp_command.cc)
+target_include_directories(taskseq PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(taskseq PRIVATE taskseq_core CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,16 +1,25 @@
 // taskseq: the command-line interface.
 
 #include <cstdio>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "client/gtsp_command.h"
 #include "core/taskseq_core.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"taskseq: robotic task sequencing in torus C-space"};
   app.require_subcommand(1);
-  CLI::App* version = app.add_subcommand("version", "Print the version");
-  version->callback([] { std::printf("taskseq %s\n", std::string(taskseq::Version()).c_str()); });
-  CLI11_PARSE(app, argc, argv);
-  return 0;
+  int exit_code = 0;
+  app.add_subcommand("version", "Print the version")->callback([] {
+    std::printf("taskseq %s\n", std::string(taskseq::Version()).c_str());
+  });
+  taskseq::client::AddGtspCommand(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return exit_code;
 }

@@ -1,4 +1,5 @@
-# One static library per module (the DAG: common <- geometry <- kinematics <- sequencing;
+# One static library per module (the DAG: common <- geometry <- kinematics <- collision <-
+# roadmap <- sequencing;
 # gtsp uses common only), gathered into taskseq_core, the one library server and client link.
 taskseq_add_module(common
   SOURCES common/termination.cc common/point_index.cc
@@ -10,12 +11,26 @@ taskseq_add_module(geometry
 
 taskseq_add_module(kinematics
   SOURCES kinematics/joint_space.cc kinematics/torus_copies.cc kinematics/planar_arm.cc
+          kinematics/serial_chain.cc
   DEPS taskseq_geometry)
 
+find_package(fcl REQUIRED)
+taskseq_add_module(collision
+  SOURCES collision/motion_checker.cc collision/fcl_world.cc collision/planar_scene.cc
+  DEPS taskseq_kinematics
+  PRIVATE_DEPS fcl)
+
+taskseq_add_module(roadmap
+  SOURCES roadmap/poisson_disk.cc roadmap/rgg.cc roadmap/edge_costs.cc
+  DEPS taskseq_collision)
+
+taskseq_add_module(gtsp
+  SOURCES gtsp/instance.cc gtsp/exact_solver.cc gtsp/solver.cc gtsp/gtsplib_io.cc
+  DEPS taskseq_common)
 
 taskseq_add_module(sequencing
   SOURCES sequencing/correlation.cc
-  DEPS taskseq_kinematics)
+  DEPS taskseq_roadmap taskseq_gtsp)
 
 add_library(taskseq_core STATIC taskseq_core.cc)
 target_link_libraries(taskseq_core PUBLIC taskseq_sequencing)

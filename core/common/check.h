@@ -18,11 +18,11 @@ namespace taskseq::common::internal {
 
 }  // namespace taskseq::common::internal
 
-#define TASKSEQ_DEMAND(condition)                                                \
-  do {                                                                           \
-    if (!(condition)) {                                                          \
-      ::taskseq::common::internal::Abort(#condition, __FILE__, __LINE__);        \
-    }                                                                            \
+#define TASKSEQ_DEMAND(condition)                                         \
+  do {                                                                    \
+    if (!(condition)) {                                                   \
+      ::taskseq::common::internal::Abort(#condition, __FILE__, __LINE__); \
+    }                                                                     \
   } while (false)
 
 #ifdef NDEBUG

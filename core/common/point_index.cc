@@ -24,8 +24,9 @@ struct MatrixAdaptor {
   }
 };
 
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<
-    nanoflann::L2_Simple_Adaptor<double, MatrixAdaptor>, MatrixAdaptor, -1, int>;
+using Tree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, MatrixAdaptor>,
+                                        MatrixAdaptor, -1, int>;
 
 void SortByDistanceThenIndex(std::vector<PointNeighbour>& out) {
   std::sort(out.begin(), out.end(), [](const PointNeighbour& a, const PointNeighbour& b) {

@@ -10,9 +10,9 @@
 #define TASKSEQ_STATUS_CONCAT(a, b) TASKSEQ_STATUS_CONCAT_INNER(a, b)
 
 /// Returns the status from the enclosing function when `expr` is not OK.
-#define TASKSEQ_RETURN_IF_ERROR(expr)                 \
-  do {                                                \
-    const ::absl::Status taskseq_status_ = (expr);    \
+#define TASKSEQ_RETURN_IF_ERROR(expr)                  \
+  do {                                                 \
+    const ::absl::Status taskseq_status_ = (expr);     \
     if (!taskseq_status_.ok()) return taskseq_status_; \
   } while (false)
 

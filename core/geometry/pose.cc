@@ -7,8 +7,7 @@
 
 namespace taskseq::geometry {
 
-Pose::Pose(const Eigen::Vector3d& p_AB, const Eigen::Quaterniond& R_AB)
-    : p_AB_(p_AB), R_AB_(R_AB) {
+Pose::Pose(const Eigen::Vector3d& p_AB, const Eigen::Quaterniond& R_AB) : p_AB_(p_AB), R_AB_(R_AB) {
   TASKSEQ_ASSERT(std::abs(R_AB.norm() - 1.0) < 1e-9);
 }
 
@@ -25,9 +24,9 @@ absl::StatusOr<Pose> Pose::FromQuaternion(double x, double y, double z, double q
   const Eigen::Quaterniond q(qw, qx, qy, qz);
   const double norm = q.norm();
   if (std::abs(norm - 1.0) > kQuaternionNormTolerance) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        field, ".rotation: quaternion norm is ", norm, ", expected 1 within ",
-        kQuaternionNormTolerance));
+    return absl::InvalidArgumentError(absl::StrCat(field, ".rotation: quaternion norm is ", norm,
+                                                   ", expected 1 within ",
+                                                   kQuaternionNormTolerance));
   }
   return Pose(Eigen::Vector3d(x, y, z), q.normalized());
 }

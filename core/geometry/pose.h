@@ -6,8 +6,8 @@
 
 #include "absl/strings/string_view.h"
 
-#include "absl/status/statusor.h"
 #include <Eigen/Geometry>
+#include "absl/status/statusor.h"
 
 namespace taskseq::geometry {
 

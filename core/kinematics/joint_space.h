@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "absl/status/statusor.h"
 #include <Eigen/Core>
+#include "absl/status/statusor.h"
 
 namespace taskseq::kinematics {
 

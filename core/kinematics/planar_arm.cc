@@ -39,8 +39,8 @@ IkSolutions SolveTwoLink(double a, double b, const Eigen::Vector2d& w) {
                            std::abs(r - (a + b)) < kBoundaryTolerance ||
                            std::abs(r - std::abs(a - b)) < kBoundaryTolerance;
   const auto append = [&](double theta2) {
-    const double theta1 = std::atan2(w.y(), w.x()) -
-                          std::atan2(b * std::sin(theta2), a + b * std::cos(theta2));
+    const double theta1 =
+        std::atan2(w.y(), w.x()) - std::atan2(b * std::sin(theta2), a + b * std::cos(theta2));
     Eigen::VectorXd q(2);
     q << WrapToPi(theta1), WrapToPi(theta2);
     out.solutions.push_back(q);

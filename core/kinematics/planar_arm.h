@@ -7,8 +7,8 @@
 
 #include <vector>
 
-#include "absl/status/statusor.h"
 #include <Eigen/Core>
+#include "absl/status/statusor.h"
 
 #include "core/kinematics/ik_solutions.h"
 

@@ -12,7 +12,8 @@ namespace taskseq::sequencing {
 namespace {
 
 absl::Status ValidateOptions(const CorrelationOptions& options) {
-  if (options.k < 0) return absl::InvalidArgumentError(absl::StrCat("correlation.k: ", options.k, " is negative"));
+  if (options.k < 0)
+    return absl::InvalidArgumentError(absl::StrCat("correlation.k: ", options.k, " is negative"));
   if (!std::isfinite(options.radius) || options.radius < 0.0) {
     return absl::InvalidArgumentError(
         absl::StrCat("correlation.radius: must be finite and >= 0, got ", options.radius));

@@ -32,8 +32,8 @@ TEST(PointIndexTest, MatchesBruteForceIn6D) {
     }
     const double r = 0.8;
     const auto within = index.WithinRadius(q, r);
-    const auto count = std::count_if(brute.begin(), brute.end(),
-                                     [&](const auto& b) { return b.first <= r; });
+    const auto count =
+        std::count_if(brute.begin(), brute.end(), [&](const auto& b) { return b.first <= r; });
     EXPECT_EQ(static_cast<long>(within.size()), count);
   }
 }

@@ -26,8 +26,7 @@ TEST(TerminationTest, DeadlinePassesAsBudget) {
   const Termination t = Termination::After(0.0);
   EXPECT_EQ(t.Check(), StopReason::kBudget);
   EXPECT_EQ(Termination::After(3600).Check(), StopReason::kNone);
-  EXPECT_EQ(Termination::After(std::numeric_limits<double>::infinity()).Check(),
-            StopReason::kNone);
+  EXPECT_EQ(Termination::After(std::numeric_limits<double>::infinity()).Check(), StopReason::kNone);
 }
 
 TEST(TerminationTest, StopTokenCancels) {

@@ -17,8 +17,8 @@ Pose RandomPose(common::Rng& rng) {
 
 // eq. (1)'s rotation term exactly as printed: acos((trace(R1^T R2) - 1) / 2), clamped.
 double TraceFormula(const Pose& a, const Pose& b) {
-  const Eigen::Matrix3d R = a.rotation().toRotationMatrix().transpose() *
-                            b.rotation().toRotationMatrix();
+  const Eigen::Matrix3d R =
+      a.rotation().toRotationMatrix().transpose() * b.rotation().toRotationMatrix();
   return std::acos(std::clamp((R.trace() - 1.0) / 2.0, -1.0, 1.0));
 }
 

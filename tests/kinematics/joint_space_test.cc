@@ -23,7 +23,8 @@ TEST(JointSpaceTest, WrapToPiIsHalfOpen) {
 }
 
 TEST(JointSpaceTest, RejectsBadLimitsNamingTheJoint) {
-  auto s = JointSpace::Create({{"a", JointType::kRevolute, -1, 1}, {"b", JointType::kRevolute, 2, 1}});
+  auto s =
+      JointSpace::Create({{"a", JointType::kRevolute, -1, 1}, {"b", JointType::kRevolute, 2, 1}});
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(s.status().message().find("joint_limits[1]: lower 2 > upper 1"), std::string::npos);

@@ -15,11 +15,12 @@ std::vector<CorrelationTask> RandomTasks(int n, uint64_t seed, bool with_rotatio
   std::vector<CorrelationTask> tasks;
   for (int i = 0; i < n; ++i) {
     Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
-    if (with_rotation) q = Eigen::Quaterniond(rng.Normal(), rng.Normal(), rng.Normal(), rng.Normal()).normalized();
-    tasks.push_back({geometry::Pose(Eigen::Vector3d(rng.Uniform(0, 1), rng.Uniform(0, 1),
-                                                    rng.Uniform(0, 0.3)),
-                                    q),
-                     mixed_position_only && rng.Uniform() < 0.3});
+    if (with_rotation)
+      q = Eigen::Quaterniond(rng.Normal(), rng.Normal(), rng.Normal(), rng.Normal()).normalized();
+    tasks.push_back(
+        {geometry::Pose(Eigen::Vector3d(rng.Uniform(0, 1), rng.Uniform(0, 1), rng.Uniform(0, 0.3)),
+                        q),
+         mixed_position_only && rng.Uniform() < 0.3});
   }
   return tasks;
 }

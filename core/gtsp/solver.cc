@@ -1,0 +1,972 @@
+#include "core/gtsp/solver.h"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "core/common/random.h"
+#include "core/gtsp/exact_solver.h"
+
+namespace taskseq::gtsp {
+
+namespace {
+
+using common::Rng;
+using common::StopReason;
+using common::Termination;
+using Clock = std::chrono::steady_clock;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Effort parameters derived from the mode.
+struct Effort {
+  int cold_trials;
+  int warm_restarts;
+  int iterations_per_cluster;  // per warm restart
+  double stall_fraction;       // a restart ends after this fraction of its budget w/o gain
+  double removal_fraction;     // at most this fraction of the clusters is removed at once
+};
+
+Effort EffortOf(GtspMode mode) {
+  switch (mode) {
+    case GtspMode::kFast:
+      return {2, 2, 30, 0.25, 0.1};
+    case GtspMode::kThorough:
+      return {10, 5, 150, 0.33, 0.4};
+    case GtspMode::kDefault:
+      break;
+  }
+  return {4, 3, 60, 0.5, 0.3};
+}
+
+// Costs as the search sees them: missing edges become a large finite penalty, so that
+// arithmetic never meets inf - inf and the search minimises the number of missing edges.
+// Dense instances also get a transposed copy (so both lookups of an insertion read one
+// row) and, per cluster, the cheapest cost to and from every vertex: the lower bounds that
+// prune insertion positions.
+class CostView {
+ public:
+  explicit CostView(const GtspInstance& instance) : instance_(instance) {
+    const size_t n = instance.num_vertices();
+    const size_t m = instance.num_clusters();
+    penalty_ = std::max(1.0, instance.max_finite_cost()) * (m + 1.0) * 4.0;
+    if (instance.storage() == CostStorage::kDense) {
+      dense_.resize(n * n);
+      dense_t_.resize(n * n);
+      for (size_t u = 0; u < n; ++u) {
+        for (size_t v = 0; v < n; ++v) {
+          const double c = instance.Cost(static_cast<int>(u), static_cast<int>(v));
+          dense_[u * n + v] = std::isfinite(c) ? c : penalty_;
+          dense_t_[v * n + u] = dense_[u * n + v];
+        }
+      }
+      to_set_.assign(m * n, kInf);
+      from_set_.assign(m * n, kInf);
+      for (size_t s = 0; s < m; ++s) {
+        for (int w : instance.cluster(static_cast<int>(s))) {
+          for (size_t u = 0; u < n; ++u) {
+            to_set_[s * n + u] = std::min(to_set_[s * n + u], dense_[u * n + w]);
+            from_set_[s * n + u] = std::min(from_set_[s * n + u], dense_[w * n + u]);
+          }
+        }
+      }
+    }
+    if (instance.storage() == CostStorage::kSparse && !instance.symmetric()) {
+      in_.resize(n);
+      for (int u = 0; u < instance.num_vertices(); ++u) {
+        const auto [b, e] = instance.OutNeighbours(u);
+        for (const int* it = b; it != e; ++it) in_[*it].push_back(u);
+      }
+    }
+    BuildNeighbourLists();
+  }
+
+  double operator()(int u, int v) const {
+    if (!dense_.empty()) return dense_[static_cast<size_t>(u) * instance_.num_vertices() + v];
+    const double c = instance_.Cost(u, v);
+    return std::isfinite(c) ? c : penalty_;
+  }
+
+  bool dense() const { return !dense_.empty(); }
+  bool sparse() const { return instance_.storage() == CostStorage::kSparse; }
+
+  // Dense only: row v (costs v -> *), column v (costs * -> v), and for cluster s the
+  // cheapest cost from every vertex into s and from s to every vertex.
+  const double* Row(int v) const { return dense_.data() + Offset(v); }
+  const double* Col(int v) const { return dense_t_.data() + Offset(v); }
+  const double* ToSet(int s) const { return to_set_.data() + Offset(s); }
+  const double* FromSet(int s) const { return from_set_.data() + Offset(s); }
+
+  // Sparse only: out- and in-neighbours with finite cost.
+  std::pair<const int*, const int*> Out(int u) const { return instance_.OutNeighbours(u); }
+  std::pair<const int*, const int*> In(int u) const {
+    if (in_.empty()) return instance_.OutNeighbours(u);
+    return {in_[u].data(), in_[u].data() + in_[u].size()};
+  }
+
+  // The kNeighbours cheapest vertices of other clusters by min(c(u, v), c(v, u)), ascending.
+  const std::vector<int>& Neighbours(int u) const { return neighbours_[u]; }
+
+  size_t memory_bytes() const {
+    size_t bytes =
+        (dense_.capacity() + dense_t_.capacity() + to_set_.capacity() + from_set_.capacity()) *
+        sizeof(double);
+    for (const auto& v : in_) bytes += v.capacity() * sizeof(int);
+    for (const auto& v : neighbours_) bytes += v.capacity() * sizeof(int);
+    return bytes;
+  }
+
+ private:
+  static constexpr size_t kNeighbours = 10;
+
+  size_t Offset(int row) const { return static_cast<size_t>(row) * instance_.num_vertices(); }
+
+  void BuildNeighbourLists() {
+    const int n = instance_.num_vertices();
+    neighbours_.assign(n, {});
+    std::vector<std::pair<double, int>> scratch;
+    for (int u = 0; u < n; ++u) {
+      scratch.clear();
+      const auto add = [&](int v) {
+        if (instance_.cluster_of(v) == instance_.cluster_of(u)) return;
+        scratch.emplace_back(std::min((*this)(u, v), (*this)(v, u)), v);
+      };
+      if (sparse()) {
+        for (auto [it, end] = Out(u); it != end; ++it) add(*it);
+        for (auto [it, end] = In(u); it != end; ++it) add(*it);
+        std::sort(scratch.begin(), scratch.end());
+        scratch.erase(std::unique(scratch.begin(), scratch.end()), scratch.end());
+      } else {
+        for (int v = 0; v < n; ++v) add(v);
+      }
+      const size_t k = std::min(kNeighbours, scratch.size());
+      std::partial_sort(scratch.begin(), scratch.begin() + static_cast<long>(k), scratch.end());
+      for (size_t i = 0; i < k; ++i) neighbours_[u].push_back(scratch[i].second);
+    }
+  }
+
+  const GtspInstance& instance_;
+  double penalty_ = 0.0;
+  std::vector<double> dense_;
+  std::vector<double> dense_t_;
+  std::vector<double> to_set_;
+  std::vector<double> from_set_;
+  std::vector<std::vector<int>> in_;
+  std::vector<std::vector<int>> neighbours_;
+};
+
+// A candidate insertion: `vertex` right after the tour vertex `after` (-1: empty tour).
+struct Insertion {
+  double delta = kInf;
+  int vertex = -1;
+  int after = -1;
+};
+
+// One search thread's state: a tour with positions and edge costs, and scratch space.
+class Search {
+ public:
+  Search(const GtspInstance& instance, const CostView& cost, const Termination& stop)
+      : inst_(instance), c_(cost), stop_(stop), pos_(instance.num_vertices(), -1) {}
+
+  // ---- tour bookkeeping -------------------------------------------------------------------
+
+  void SetTour(const std::vector<int>& seq) {
+    for (int v : seq_) pos_[v] = -1;
+    seq_ = seq;
+    Refresh(0);
+  }
+  const std::vector<int>& tour() const { return seq_; }
+  bool InTour(int v) const { return pos_[v] >= 0; }
+
+  double Cost() const {
+    double total = 0.0;
+    for (double e : edge_) total += e;
+    return total;
+  }
+
+  int Next(int index) const { return index + 1 == static_cast<int>(seq_.size()) ? 0 : index + 1; }
+  int Prev(int index) const { return index == 0 ? static_cast<int>(seq_.size()) - 1 : index - 1; }
+
+  void InsertAfter(int after, int v) {
+    const int index = seq_.empty() ? 0 : pos_[after] + 1;
+    seq_.insert(seq_.begin() + index, v);
+    Refresh(index);
+  }
+
+  void RemoveAt(int index) {
+    pos_[seq_[index]] = -1;
+    seq_.erase(seq_.begin() + index);
+    Refresh(index);
+  }
+
+  // Recomputes positions from `index` on and the edge costs that changed with them.
+  void Refresh(int index) {
+    const int m = static_cast<int>(seq_.size());
+    edge_.resize(m);
+    for (int i = index; i < m; ++i) pos_[seq_[i]] = i;
+    if (m == 0) return;
+    for (int i = std::max(0, index - 1); i < m; ++i) edge_[i] = c_(seq_[i], seq_[Next(i)]);
+    edge_[m - 1] = c_(seq_[m - 1], seq_[0]);
+  }
+
+  // ---- insertion ----------------------------------------------------------------------------
+
+  // Insertion noise (after GLNS's "add" noise): each delta d becomes d + eps * u * |d|,
+  // u in [0, 1) a hash of (vertex, position) fixed per iteration; eps = 0 disables it.
+  // Noise only raises costs, so the lower bounds stay valid.
+  void SetNoise(double eps, uint64_t seed) {
+    noise_eps_ = eps;
+    noise_seed_ = seed;
+  }
+
+  double Noisy(double d, int v, int a) const {
+    if (noise_eps_ == 0.0) return d;
+    const uint64_t h = common::SplitMix64(noise_seed_ ^ (static_cast<uint64_t>(v) << 32) ^
+                                          static_cast<uint64_t>(a));
+    return d + noise_eps_ * static_cast<double>(h >> 11) * 0x1.0p-53 * std::abs(d);
+  }
+
+  // Updates `best` with the cheapest insertion of a vertex of `cluster` into the tour.
+  void BestPlaceOfCluster(int cluster, Insertion& best) const {
+    const int m = static_cast<int>(seq_.size());
+    const auto& vertices = inst_.cluster(cluster);
+    if (m <= 1) {
+      for (int v : vertices) {
+        const double d = m == 0 ? 0.0 : c_(seq_[0], v) + c_(v, seq_[0]);
+        if (d < best.delta) best = {d, v, m == 0 ? -1 : seq_[0]};
+      }
+      return;
+    }
+    if (c_.sparse() && SparsePlaceOfCluster(cluster, best)) return;
+    if (c_.dense()) {
+      // Skip every position whose lower bound (cheapest way into and out of the cluster)
+      // cannot beat the best so far.
+      const double* to_s = c_.ToSet(cluster);
+      const double* from_s = c_.FromSet(cluster);
+      for (int i = 0; i < m; ++i) {
+        const int a = seq_[i];
+        const int b = seq_[i + 1 == m ? 0 : i + 1];
+        if (to_s[a] + from_s[b] - edge_[i] >= best.delta) continue;
+        const double* row_a = c_.Row(a);
+        const double* col_b = c_.Col(b);
+        for (int v : vertices) {
+          const double d = Noisy(row_a[v] + col_b[v] - edge_[i], v, a);
+          if (d < best.delta) best = {d, v, a};
+        }
+      }
+      return;
+    }
+    for (int i = 0; i < m; ++i) {
+      for (int v : vertices) {
+        const double d = Noisy(c_(seq_[i], v) + c_(v, seq_[Next(i)]) - edge_[i], v, seq_[i]);
+        if (d < best.delta) best = {d, v, seq_[i]};
+      }
+    }
+  }
+
+  Insertion BestPlaceOfCluster(int cluster) const {
+    Insertion best;
+    BestPlaceOfCluster(cluster, best);
+    return best;
+  }
+
+  // Sparse instances: only edges next to a tour vertex joined to v can be finite. Returns
+  // false when no vertex of the cluster has such a neighbour (then every place misses edges).
+  bool SparsePlaceOfCluster(int cluster, Insertion& best) const {
+    bool any = false;
+    for (int v : inst_.cluster(cluster)) {
+      const auto consider = [&](int index) {
+        const double d =
+            Noisy(c_(seq_[index], v) + c_(v, seq_[Next(index)]) - edge_[index], v, seq_[index]);
+        if (d < best.delta) best = {d, v, seq_[index]};
+        any = true;
+      };
+      for (auto [it, end] = c_.Out(v); it != end; ++it) {
+        if (pos_[*it] >= 0) consider(Prev(pos_[*it]));
+      }
+      for (auto [it, end] = c_.In(v); it != end; ++it) {
+        if (pos_[*it] >= 0) consider(pos_[*it]);
+      }
+    }
+    return any;
+  }
+
+  // Reinserts `clusters`. Each step ranks the pending clusters by their cheapest insertion
+  // and takes a rank drawn with a power law: power > 0 favours the cheapest end (nearest),
+  // power < 0 the dearest (farthest), 0 is uniform, and |power| >= 9 is strict.
+  void Insert(const std::vector<int>& clusters, double power, Rng& rng) {
+    pending_.clear();
+    for (int c : clusters) pending_.push_back({c, BestPlaceOfCluster(c)});
+    while (!pending_.empty()) {
+      const size_t pick = PickPending(power, rng);
+      const Insertion ins = pending_[pick].best;
+      const int a = ins.after;
+      const int b = seq_.empty() ? -1 : seq_[Next(pos_[a])];
+      InsertAfter(a, ins.vertex);
+      pending_[pick] = pending_.back();
+      pending_.pop_back();
+      // Only the edge (a, b) vanished; (a, v) and (v, b) are new: update incrementally.
+      for (Pending& p : pending_) {
+        if (p.best.after == a || seq_.size() <= 2) {
+          p.best = BestPlaceOfCluster(p.cluster);
+          continue;
+        }
+        for (int v : inst_.cluster(p.cluster)) {
+          const double d1 = Noisy(c_(a, v) + c_(v, ins.vertex) - c_(a, ins.vertex), v, a);
+          if (d1 < p.best.delta) p.best = {d1, v, a};
+          const double d2 = Noisy(c_(ins.vertex, v) + c_(v, b) - c_(ins.vertex, b), v, ins.vertex);
+          if (d2 < p.best.delta) p.best = {d2, v, ins.vertex};
+        }
+      }
+    }
+  }
+
+  size_t PickPending(double power, Rng& rng) {
+    const size_t count = pending_.size();
+    if (count == 1) return 0;
+    if (std::abs(power) >= 9.0) {
+      size_t pick = 0;
+      for (size_t i = 1; i < count; ++i) {
+        const bool better = power > 0 ? pending_[i].best.delta < pending_[pick].best.delta
+                                      : pending_[i].best.delta > pending_[pick].best.delta;
+        if (better) pick = i;
+      }
+      return pick;
+    }
+    if (power == 0.0) return rng.Below(count);
+    order_.resize(count);
+    for (size_t i = 0; i < count; ++i) order_[i] = static_cast<int>(i);
+    std::sort(order_.begin(), order_.end(), [&](int x, int y) {
+      const double dx = pending_[x].best.delta;
+      const double dy = pending_[y].best.delta;
+      return dx < dy || (dx == dy && pending_[x].cluster < pending_[y].cluster);
+    });
+    const size_t rank = PowerRank(count, std::abs(power), rng);
+    return order_[power > 0 ? rank : count - 1 - rank];
+  }
+
+  // A rank in [0, count): geometric with ratio 2^-power, so rank 0 is the most likely.
+  static size_t PowerRank(size_t count, double power, Rng& rng) {
+    const double ratio = std::pow(0.5, power);
+    if (ratio >= 1.0) return rng.Below(count);
+    double u = rng.Uniform() * (1.0 - std::pow(ratio, static_cast<double>(count))) / (1.0 - ratio);
+    double bin = 1.0;
+    for (size_t k = 0; k < count; ++k) {
+      if (u < bin) return k;
+      u -= bin;
+      bin *= ratio;
+    }
+    return count - 1;
+  }
+
+  // ---- removal ------------------------------------------------------------------------------
+
+  // Removes `count` clusters and appends their ids to `removed`.
+  void RemoveSegment(int count, Rng& rng, std::vector<int>& removed) {
+    int index = static_cast<int>(rng.Below(seq_.size()));
+    for (int k = 0; k < count; ++k) {
+      if (index >= static_cast<int>(seq_.size())) index = 0;
+      removed.push_back(inst_.cluster_of(seq_[index]));
+      RemoveAt(index);
+    }
+  }
+
+  // Biased towards the vertices whose removal saves the most.
+  void RemoveWorst(int count, double power, Rng& rng, std::vector<int>& removed) {
+    for (int k = 0; k < count; ++k) {
+      const int m = static_cast<int>(seq_.size());
+      scored_.resize(m);
+      for (int i = 0; i < m; ++i) {
+        const double saving = edge_[Prev(i)] + edge_[i] - c_(seq_[Prev(i)], seq_[Next(i)]);
+        scored_[i] = {-saving, i};
+      }
+      const int index = PickScored(power, rng);
+      removed.push_back(inst_.cluster_of(seq_[index]));
+      RemoveAt(index);
+    }
+  }
+
+  // A random seed vertex, then vertices close to a random already-removed one.
+  void RemoveDistance(int count, double power, Rng& rng, std::vector<int>& removed) {
+    removed_vertices_.clear();
+    int index = static_cast<int>(rng.Below(seq_.size()));
+    for (int k = 0; k < count; ++k) {
+      if (k > 0) {
+        const int seed = removed_vertices_[rng.Below(removed_vertices_.size())];
+        const int m = static_cast<int>(seq_.size());
+        scored_.resize(m);
+        for (int i = 0; i < m; ++i) {
+          scored_[i] = {std::min(c_(seed, seq_[i]), c_(seq_[i], seed)), i};
+        }
+        index = PickScored(power, rng);
+      }
+      removed_vertices_.push_back(seq_[index]);
+      removed.push_back(inst_.cluster_of(seq_[index]));
+      RemoveAt(index);
+    }
+  }
+
+  // Returns the tour index at a power-law rank of scored_ (ascending); selection, not a sort.
+  int PickScored(double power, Rng& rng) {
+    const size_t rank =
+        power == 0.0 ? rng.Below(scored_.size()) : PowerRank(scored_.size(), std::abs(power), rng);
+    const size_t k = power >= 0.0 ? rank : scored_.size() - 1 - rank;
+    std::nth_element(scored_.begin(), scored_.begin() + static_cast<long>(k), scored_.end());
+    return scored_[k].second;
+  }
+
+  // ---- local search -------------------------------------------------------------------------
+
+  // Exact best vertex per cluster for the current cluster order: a shortest path through
+  // the layers, from every vertex of the smallest cluster. Returns true if it improved.
+  bool ReoptimiseVertices() {
+    const int m = static_cast<int>(seq_.size());
+    if (m < 2) return false;
+    int start = 0;
+    for (int i = 1; i < m; ++i) {
+      if (inst_.cluster(inst_.cluster_of(seq_[i])).size() <
+          inst_.cluster(inst_.cluster_of(seq_[start])).size()) {
+        start = i;
+      }
+    }
+    const auto layer = [&](int k) -> const std::vector<int>& {
+      return inst_.cluster(inst_.cluster_of(seq_[(start + k) % m]));
+    };
+    const double before = Cost();
+    double best = before;
+    best_seq_.clear();
+    layer_cost_.resize(m);
+    layer_parent_.resize(m);
+    for (int s : layer(0)) {
+      for (int k = 1; k < m; ++k) {
+        const auto& here = layer(k);
+        layer_cost_[k].assign(here.size(), kInf);
+        layer_parent_[k].assign(here.size(), -1);
+        if (k == 1) {
+          for (size_t j = 0; j < here.size(); ++j) layer_cost_[1][j] = c_(s, here[j]);
+          continue;
+        }
+        const auto& prev = layer(k - 1);
+        double* cost_k = layer_cost_[k].data();
+        int* parent_k = layer_parent_[k].data();
+        for (size_t i = 0; i < prev.size(); ++i) {
+          const double base = layer_cost_[k - 1][i];
+          const double* row = c_.dense() ? c_.Row(prev[i]) : nullptr;
+          for (size_t j = 0; j < here.size(); ++j) {
+            const double c = base + (row != nullptr ? row[here[j]] : c_(prev[i], here[j]));
+            if (c < cost_k[j]) {
+              cost_k[j] = c;
+              parent_k[j] = static_cast<int>(i);
+            }
+          }
+        }
+      }
+      const auto& last = layer(m - 1);
+      for (size_t j = 0; j < last.size(); ++j) {
+        const double c = layer_cost_[m - 1][j] + c_(last[j], s);
+        if (c < best - 1e-9 * std::abs(best)) {
+          best = c;
+          best_seq_.assign(m, -1);
+          best_seq_[0] = s;
+          int at = static_cast<int>(j);
+          for (int k = m - 1; k >= 1; --k) {
+            best_seq_[k] = layer(k)[at];
+            at = layer_parent_[k][at];
+          }
+        }
+      }
+    }
+    if (best_seq_.empty()) return false;
+    SetTour(best_seq_);
+    return true;
+  }
+
+  // Moves each vertex of `focus` (all tour vertices if empty) to the best position, with
+  // the best vertex of its cluster, where that helps.
+  bool MoveToBestPosition(const std::vector<int>& focus, Rng& rng) {
+    if (seq_.size() < 3) return false;
+    bool improved = false;
+    order_.assign(focus.empty() ? seq_.begin() : focus.begin(),
+                  focus.empty() ? seq_.end() : focus.end());
+    for (int k = static_cast<int>(order_.size()) - 1; k > 0; --k) {
+      std::swap(order_[k], order_[rng.Below(k + 1)]);
+    }
+    for (int v : order_) {
+      const int index = pos_[v];
+      if (index < 0) continue;
+      const int p = seq_[Prev(index)];
+      const double saving = edge_[Prev(index)] + edge_[index] - c_(p, seq_[Next(index)]);
+      RemoveAt(index);
+      const Insertion best = BestPlaceOfCluster(inst_.cluster_of(v));
+      if (best.delta < saving - 1e-9 * std::abs(saving)) {
+        InsertAfter(best.after, best.vertex);
+        improved = true;
+      } else {
+        InsertAfter(p, v);
+      }
+    }
+    return improved;
+  }
+
+  // 2-opt on symmetric instances (a reversal keeps their costs), with neighbour lists:
+  // the move adds edge (a, c) for c among a's nearest, so (a, c) must beat (a, b).
+  bool TwoOpt() {
+    const int m = static_cast<int>(seq_.size());
+    if (m < 4 || !inst_.symmetric()) return false;
+    bool improved = false;
+    for (bool again = true; again;) {
+      again = false;
+      for (int i = 0; i < m; ++i) {
+        const int a = seq_[i];
+        const int b = seq_[Next(i)];
+        const double ab = edge_[i];
+        for (int c : c_.Neighbours(a)) {
+          const int j = pos_[c];
+          if (j < 0) continue;
+          const double ac = c_(a, c);
+          if (ac >= ab) break;
+          const int d = seq_[Next(j)];
+          if (c == b || d == a) continue;
+          const double delta = ac + c_(b, d) - ab - edge_[j];
+          if (delta < -1e-9 * (ab + 1.0)) {
+            // New edges (a, c) and (b, d): reverse the path b..c (or d..a, the same move).
+            const int lo = std::min(i, j);
+            const int hi = std::max(i, j);
+            std::reverse(seq_.begin() + lo + 1, seq_.begin() + hi + 1);
+            Refresh(lo);
+            improved = again = true;
+            break;
+          }
+        }
+      }
+    }
+    return improved;
+  }
+
+  // Or-opt: moves a segment of 1 to 3 clusters, in its orientation, to a place where its
+  // first vertex follows one of its neighbours. Works on asymmetric instances too.
+  bool OrOpt() {
+    const int m = static_cast<int>(seq_.size());
+    if (m < 5) return false;
+    bool improved = false;
+    for (int length = 1; length <= 3; ++length) {
+      for (int i = 0; i < m; ++i) {
+        const int last_index = (i + length - 1) % m;
+        const int first = seq_[i];
+        const int last = seq_[last_index];
+        const int p = seq_[Prev(i)];
+        const int n = seq_[Next(last_index)];
+        const double saving = edge_[Prev(i)] + edge_[last_index] - c_(p, n);
+        if (saving <= 1e-9 * std::abs(saving)) continue;
+        for (int a : c_.Neighbours(first)) {
+          const int j = pos_[a];
+          if (j < 0 || a == p || (j - i + m) % m < length) continue;
+          const int b = seq_[Next(j)];
+          const double delta = c_(a, first) + c_(last, b) - edge_[j];
+          if (delta < saving - 1e-9 * std::abs(saving)) {
+            MoveSegment(i, length, a);
+            improved = true;
+            break;
+          }
+        }
+      }
+    }
+    return improved;
+  }
+
+  // Moves seq_[i .. i + length) (cyclic) to right after vertex `after`, outside it.
+  void MoveSegment(int i, int length, int after) {
+    const int m = static_cast<int>(seq_.size());
+    best_seq_.clear();
+    for (int k = 0; k < m - length; ++k) {
+      const int v = seq_[(i + length + k) % m];
+      best_seq_.push_back(v);
+      if (v == after) {
+        for (int t = 0; t < length; ++t) best_seq_.push_back(seq_[(i + t) % m]);
+      }
+    }
+    SetTour(best_seq_);
+  }
+
+  // Local search around `focus` (the whole tour if empty): 2-opt, move-to-best-position
+  // and exact vertex re-optimisation, repeated while they improve (at most `rounds`).
+  void LocalSearch(const std::vector<int>& focus, int rounds, Rng& rng) {
+    for (int round = 0; round < rounds; ++round) {
+      bool improved = ReoptimiseVertices();
+      improved |= TwoOpt();
+      improved |= OrOpt();
+      improved |= MoveToBestPosition(focus, rng);
+      if (!improved || stop_.ShouldStop()) break;
+    }
+  }
+
+  // ---- construction -------------------------------------------------------------------------
+
+  // Random-order best insertion of every cluster.
+  void BuildRandom(Rng& rng) {
+    SetTour({});
+    std::vector<int> clusters(inst_.num_clusters());
+    for (int c = 0; c < inst_.num_clusters(); ++c) clusters[c] = c;
+    for (int k = static_cast<int>(clusters.size()) - 1; k > 0; --k) {
+      std::swap(clusters[k], clusters[rng.Below(k + 1)]);
+    }
+    for (int c : clusters) {
+      const Insertion ins = BestPlaceOfCluster(c);
+      InsertAfter(ins.after, ins.vertex);
+    }
+  }
+
+  // From a (possibly partial or stale) tour: unknown and repeated clusters are dropped,
+  // missing ones inserted cheapest first.
+  void BuildFrom(const std::vector<int>& warm, Rng& rng) {
+    std::vector<int> seq;
+    std::vector<bool> seen(inst_.num_clusters(), false);
+    for (int v : warm) {
+      if (v < 0 || v >= inst_.num_vertices() || seen[inst_.cluster_of(v)]) continue;
+      seen[inst_.cluster_of(v)] = true;
+      seq.push_back(v);
+    }
+    SetTour(seq);
+    std::vector<int> missing;
+    for (int c = 0; c < inst_.num_clusters(); ++c) {
+      if (!seen[c]) missing.push_back(c);
+    }
+    Insert(missing, 10.0, rng);
+  }
+
+ private:
+  struct Pending {
+    int cluster;
+    Insertion best;
+  };
+  const GtspInstance& inst_;
+  const CostView& c_;
+  const Termination& stop_;
+  std::vector<int> seq_;
+  std::vector<int> pos_;
+  std::vector<double> edge_;  // edge_[i] = cost of seq_[i] -> seq_[i + 1] (cyclic)
+  double noise_eps_ = 0.0;
+  uint64_t noise_seed_ = 0;
+  std::vector<Pending> pending_;
+  std::vector<int> order_;
+  std::vector<std::pair<double, int>> scored_;
+  std::vector<int> removed_vertices_;
+  std::vector<int> best_seq_;
+  std::vector<std::vector<double>> layer_cost_;
+  std::vector<std::vector<int>> layer_parent_;
+};
+
+// Shared between the trial threads: the global best and progress accounting.
+struct Shared {
+  const GtspOptions* options;
+  const common::ProgressSink* progress;
+  Clock::time_point start;
+  std::mutex mutex;
+  double best_cost = kInf;
+  std::atomic<long> iterations{0};
+  long iteration_budget = 0;
+  Clock::time_point last_report;
+
+  void Improved(double cost) {
+    std::lock_guard lock(mutex);
+    if (cost < best_cost) {
+      best_cost = cost;
+      ReportLocked(true);
+    }
+  }
+  void Tick() {
+    const long it = iterations.fetch_add(1, std::memory_order_relaxed) + 1;
+    if ((it & 255) != 0) return;
+    std::lock_guard lock(mutex);
+    ReportLocked(false);
+  }
+  void ReportLocked(bool force) {
+    if (!*progress) return;
+    const auto now = Clock::now();
+    if (!force && now - last_report < std::chrono::milliseconds(50)) return;
+    last_report = now;
+    common::ProgressEvent event;
+    event.stage = "gtsp";
+    event.total = static_cast<double>(std::max<long>(1, iteration_budget));
+    event.done =
+        std::min(event.total, static_cast<double>(iterations.load(std::memory_order_relaxed)));
+    event.best_cost = best_cost;
+    (*progress)(event);
+  }
+};
+
+struct TrialResult {
+  std::vector<int> tour;
+  double cost = kInf;
+  double found_at_s = 0.0;
+  long iterations = 0;
+};
+
+// Adaptive roulette over heuristics: each weight moves toward its mean score per use.
+class Roulette {
+ public:
+  explicit Roulette(int n) : weight_(n, 1.0), score_(n, 0.0), uses_(n, 0) {}
+  int Pick(Rng& rng) const {
+    double total = 0.0;
+    for (double w : weight_) total += w;
+    double u = rng.Uniform() * total;
+    for (size_t i = 0; i < weight_.size(); ++i) {
+      u -= weight_[i];
+      if (u < 0.0) return static_cast<int>(i);
+    }
+    return static_cast<int>(weight_.size()) - 1;
+  }
+  void Score(int i, double s) {
+    score_[i] += s;
+    uses_[i] += 1;
+  }
+  void Update() {
+    constexpr double kReaction = 0.2;
+    double mean = 0.0;
+    for (size_t i = 0; i < weight_.size(); ++i) {
+      if (uses_[i] > 0) {
+        weight_[i] = (1 - kReaction) * weight_[i] + kReaction * score_[i] / uses_[i];
+      }
+      mean += weight_[i];
+      score_[i] = 0.0;
+      uses_[i] = 0;
+    }
+    // Keep every heuristic alive and the weights on a fixed scale.
+    mean /= static_cast<double>(weight_.size());
+    for (double& w : weight_) w = std::max(w / std::max(mean, 1e-12), 0.1);
+  }
+
+ private:
+  std::vector<double> weight_;
+  std::vector<double> score_;
+  std::vector<int> uses_;
+};
+
+// The heuristic menus, after GLNS: removal {distance, worst, segment} with powers, and
+// insertion by power (nearest ... random ... farthest), each with or without noise.
+constexpr double kRemovalPowers[] = {-0.5, 0.0, 0.5, 1.0, 10.0};
+constexpr double kInsertionPowers[] = {10.0, 1.0, 0.5, 0.0, -0.5, -1.0, -10.0};
+constexpr double kNoise = 0.5;
+
+TrialResult RunTrial(const GtspInstance& instance, const CostView& cost, int trial,
+                     const Effort& effort, long iterations_cap, Shared& shared,
+                     const Termination& stop) {
+  const GtspOptions& options = *shared.options;
+  Rng rng(common::DeriveSeed(options.seed, static_cast<uint64_t>(trial)));
+  Search search(instance, cost, stop);
+  if (trial == 0 && !options.warm_start.empty()) {
+    search.BuildFrom(options.warm_start, rng);
+  } else {
+    search.BuildRandom(rng);
+  }
+  search.LocalSearch({}, 5, rng);
+
+  const int m = instance.num_clusters();
+  TrialResult result;
+  result.tour = search.tour();
+  result.cost = search.Cost();
+  result.found_at_s = std::chrono::duration<double>(Clock::now() - shared.start).count();
+  shared.Improved(result.cost);
+
+  constexpr int kRemovalKinds = 3;
+  constexpr int kRemovalChoices = kRemovalKinds * std::size(kRemovalPowers);
+  Roulette removal(kRemovalChoices);
+  Roulette insertion(std::size(kInsertionPowers));
+  Roulette noise(2);
+  // Small instances are cheap per iteration: give them a floor of iterations.
+  const long per_restart = std::max<long>(static_cast<long>(effort.iterations_per_cluster) * m,
+                                          50L * effort.iterations_per_cluster);
+  const auto stall_limit = static_cast<long>(effort.stall_fraction * per_restart);
+  const int max_removals = std::clamp(static_cast<int>(std::lround(effort.removal_fraction * m)), 2,
+                                      std::min(100, m - 1));
+  // Occasionally accept any trial, to leave deep basins.
+  const double random_accept = 10.0 / static_cast<double>(per_restart);
+  std::vector<int> removed;
+  std::vector<int> focus;
+
+  for (int restart = 0; restart < effort.warm_restarts; ++restart) {
+    std::vector<int> current = result.tour;
+    double current_cost = result.cost;
+    // Temperature: a tour 5% worse than the start is accepted half the time; it cools
+    // geometrically to a 100th of that. Warm restarts start ten times cooler.
+    const double t0 = 0.05 * current_cost / std::log(2.0);
+    const double cooling =
+        std::pow(0.01, 1.0 / static_cast<double>(std::max<long>(1, per_restart)));
+    double temperature = restart == 0 ? t0 : 0.1 * t0;
+    long since_improvement = 0;
+    for (long it = 0; it < per_restart && since_improvement <= stall_limit; ++it) {
+      if (iterations_cap > 0 && result.iterations >= iterations_cap) return result;
+      if (stop.ShouldStop()) return result;
+      ++result.iterations;
+      shared.Tick();
+      temperature *= cooling;
+
+      const int r = removal.Pick(rng);
+      const int ins = insertion.Pick(rng);
+      const int noisy = noise.Pick(rng);
+      const int count = 2 + static_cast<int>(rng.Below(max_removals - 1));
+      search.SetTour(current);
+      removed.clear();
+      const double removal_power = kRemovalPowers[r % std::size(kRemovalPowers)];
+      switch (r / static_cast<int>(std::size(kRemovalPowers))) {
+        case 0:
+          search.RemoveDistance(count, removal_power, rng, removed);
+          break;
+        case 1:
+          search.RemoveWorst(count, removal_power, rng, removed);
+          break;
+        default:
+          search.RemoveSegment(count, rng, removed);
+          break;
+      }
+      search.SetNoise(noisy ? kNoise : 0.0, rng.Next());
+      search.Insert(removed, kInsertionPowers[ins], rng);
+      search.SetNoise(0.0, 0);
+      focus.clear();
+      for (int c : removed) {
+        for (int v : instance.cluster(c)) {
+          if (search.InTour(v)) focus.push_back(v);
+        }
+      }
+      search.LocalSearch(focus, 1, rng);
+      double candidate = search.Cost();
+
+      if (candidate < result.cost - 1e-9 * std::abs(result.cost)) {
+        // A new best: polish it fully before keeping it.
+        search.LocalSearch({}, 5, rng);
+        candidate = search.Cost();
+        result.tour = search.tour();
+        result.cost = candidate;
+        result.found_at_s = std::chrono::duration<double>(Clock::now() - shared.start).count();
+        shared.Improved(candidate);
+        since_improvement = 0;
+      } else {
+        ++since_improvement;
+      }
+      const double score =
+          current_cost > 0 ? 100.0 * std::max(current_cost - candidate, 0.0) / current_cost : 0.0;
+      if (rng.Uniform() < random_accept ||
+          candidate < current_cost - temperature * std::log(std::max(rng.Uniform(), 1e-300))) {
+        current = search.tour();
+        current_cost = candidate;
+      }
+      removal.Score(r, score);
+      insertion.Score(ins, score);
+      noise.Score(noisy, score);
+      if (it % 100 == 99) {
+        removal.Update();
+        insertion.Update();
+        noise.Update();
+      }
+    }
+  }
+  return result;
+}
+
+std::vector<int> RotateToCluster(const GtspInstance& instance, std::vector<int> tour, int cluster) {
+  for (size_t i = 0; i < tour.size(); ++i) {
+    if (instance.cluster_of(tour[i]) == cluster) {
+      std::rotate(tour.begin(), tour.begin() + static_cast<long>(i), tour.end());
+      break;
+    }
+  }
+  return tour;
+}
+
+}  // namespace
+
+absl::StatusOr<GtspTour> SolveGtsp(const GtspInstance& instance, const GtspOptions& options,
+                                   const Termination& stop, const common::ProgressSink& progress) {
+  if (options.start_cluster >= instance.num_clusters()) {
+    return absl::InvalidArgumentError(absl::StrCat("gtsp.start_cluster: ", options.start_cluster,
+                                                   " is not a cluster (there are ",
+                                                   instance.num_clusters(), ")"));
+  }
+  if (std::isnan(options.time_limit_s) || options.time_limit_s < 0.0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("gtsp.time_limit_s: must be >= 0, got ", options.time_limit_s));
+  }
+  if (options.max_iterations < 0 || options.num_threads < 0) {
+    return absl::InvalidArgumentError("gtsp: max_iterations and num_threads must be >= 0");
+  }
+  const auto start = Clock::now();
+  const Termination budget = Termination::After(options.time_limit_s);
+  const Termination any = Termination::Any(stop, budget);
+
+  GtspTour out;
+  const int m = instance.num_clusters();
+  const CostView cost(instance);
+  if (m <= 3) {
+    auto exact = SolveGtspExact(instance);
+    if (!exact.ok()) return exact.status();
+    out = *std::move(exact);
+    out.stats.trials = 0;
+  } else {
+    const Effort effort = EffortOf(options.mode);
+    Shared shared;
+    shared.options = &options;
+    shared.progress = &progress;
+    shared.start = start;
+    shared.iteration_budget = static_cast<long>(effort.cold_trials) * effort.warm_restarts *
+                              effort.iterations_per_cluster * m;
+    const long cap = options.max_iterations > 0
+                         ? std::max<long>(1, options.max_iterations / effort.cold_trials)
+                         : 0;
+    if (cap > 0)
+      shared.iteration_budget = std::min(shared.iteration_budget, options.max_iterations);
+
+    std::vector<TrialResult> results(effort.cold_trials);
+    std::atomic<int> next_trial{0};
+    const auto worker = [&] {
+      for (int t = next_trial.fetch_add(1); t < effort.cold_trials; t = next_trial.fetch_add(1)) {
+        if (any.ShouldStop() && t > 0) break;
+        results[t] = RunTrial(instance, cost, t, effort, cap, shared, any);
+      }
+    };
+    int threads = options.num_threads > 0
+                      ? options.num_threads
+                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    threads = std::min(threads, effort.cold_trials);
+    std::vector<std::thread> pool;
+    for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
+
+    // The best trial, ties to the lowest index: independent of thread scheduling.
+    int best = -1;
+    for (int t = 0; t < effort.cold_trials; ++t) {
+      out.stats.iterations += results[t].iterations;
+      if (results[t].tour.empty()) continue;
+      ++out.stats.trials;
+      if (best < 0 || results[t].cost < results[best].cost) best = t;
+    }
+    out.vertices = results[best].tour;
+    out.stats.time_to_best_s = results[best].found_at_s;
+  }
+
+  out.cost = instance.TourCost(out.vertices);
+  out.stats.time_s = std::chrono::duration<double>(Clock::now() - start).count();
+  out.stats.memory_bytes = instance.memory_bytes() + cost.memory_bytes();
+  out.stats.stop_reason = stop.Check() == StopReason::kCancelled ? StopReason::kCancelled
+                          : budget.ShouldStop()                  ? StopReason::kBudget
+                                                                 : StopReason::kNone;
+  if (options.start_cluster >= 0) {
+    out.vertices = RotateToCluster(instance, std::move(out.vertices), options.start_cluster);
+  }
+  if (!std::isfinite(out.cost)) {
+    return absl::NotFoundError(absl::StrCat(
+        "gtsp: no tour of finite cost found (the best tour found misses edges); the cluster ",
+        "graph may be disconnected"));
+  }
+  common::ProgressEvent done;
+  done.stage = "gtsp";
+  done.done = done.total = 1.0;
+  done.best_cost = out.cost;
+  common::Report(progress, done);
+  return out;
+}
+
+}  // namespace taskseq::gtsp

@@ -1,0 +1,75 @@
+#include "core/kinematics/serial_chain.h"
+
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "core/common/check.h"
+
+namespace taskseq::kinematics {
+
+absl::StatusOr<SerialChain> SerialChain::Create(std::vector<ChainJoint> joints,
+                                                const Eigen::Isometry3d& X_LT) {
+  std::vector<JointLimit> limits;
+  for (size_t i = 0; i < joints.size(); ++i) {
+    ChainJoint& j = joints[i];
+    const double norm = j.axis_J.norm();
+    if (!j.axis_J.allFinite() || norm < 1e-9) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("joints[", i, "] (", j.name, "): axis must be finite and non-zero"));
+    }
+    j.axis_J /= norm;
+    if (!j.X_PJ.matrix().allFinite()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("joints[", i, "] (", j.name, "): origin is not finite"));
+    }
+    limits.push_back({j.name, j.type, j.lower, j.upper});
+  }
+  if (!X_LT.matrix().allFinite()) return absl::InvalidArgumentError("tool frame is not finite");
+  auto space = JointSpace::Create(std::move(limits), "joints");
+  if (!space.ok()) return space.status();
+  return SerialChain(std::move(joints), X_LT, *std::move(space));
+}
+
+SerialChain SerialChain::Planar(const std::vector<double>& link_lengths, double lower,
+                                double upper) {
+  std::vector<ChainJoint> joints;
+  for (size_t i = 0; i < link_lengths.size(); ++i) {
+    ChainJoint j;
+    j.name = absl::StrCat("joint", i + 1);
+    j.X_PJ = Eigen::Isometry3d::Identity();
+    if (i > 0) j.X_PJ.translation() = Eigen::Vector3d(link_lengths[i - 1], 0, 0);
+    j.lower = lower;
+    j.upper = upper;
+    joints.push_back(j);
+  }
+  Eigen::Isometry3d X_LT = Eigen::Isometry3d::Identity();
+  X_LT.translation() = Eigen::Vector3d(link_lengths.back(), 0, 0);
+  auto chain = Create(std::move(joints), X_LT);
+  TASKSEQ_DEMAND(chain.ok());
+  return *std::move(chain);
+}
+
+void SerialChain::CalcLinkPoses(const Eigen::VectorXd& q,
+                                std::vector<Eigen::Isometry3d>& X_BL) const {
+  TASKSEQ_DEMAND(q.size() == dof());
+  X_BL.resize(num_links());
+  X_BL[0] = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < dof(); ++i) {
+    const ChainJoint& j = joints_[i];
+    Eigen::Isometry3d X_JL = Eigen::Isometry3d::Identity();
+    if (j.type == JointType::kPrismatic) {
+      X_JL.translation() = q[i] * j.axis_J;
+    } else {
+      X_JL.linear() = Eigen::AngleAxisd(q[i], j.axis_J).toRotationMatrix();
+    }
+    X_BL[i + 1] = X_BL[i] * j.X_PJ * X_JL;
+  }
+}
+
+Eigen::Isometry3d SerialChain::CalcToolPose(const Eigen::VectorXd& q) const {
+  std::vector<Eigen::Isometry3d> X_BL;
+  CalcLinkPoses(q, X_BL);
+  return X_BL.back() * X_LT_;
+}
+
+}  // namespace taskseq::kinematics

@@ -1,0 +1,45 @@
+#pragma once
+
+/// @file
+/// Poisson-disk samples of the collision-free joint space: well spread, no two closer than
+/// a radius. Mitchell's best-candidate algorithm: each new sample is, of a few free
+/// uniform candidates, the one farthest from the samples so far. It works in any
+/// dimension, gives exactly the requested count, and is deterministic for a seed.
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+#include "absl/status/statusor.h"
+
+#include "core/collision/checkers.h"
+#include "core/common/termination.h"
+#include "core/kinematics/joint_space.h"
+
+namespace taskseq::roadmap {
+
+/// Options of SamplePoissonDisk.
+struct PoissonDiskOptions {
+  int target_count = 3000;  ///< Samples wanted.
+  int candidates = 8;       ///< Free candidates per sample (more: more even spacing).
+  uint64_t seed = 1;
+  /// Give up after this many collision checks per wanted sample (a nearly blocked space).
+  int max_checks_per_sample = 200;
+};
+
+/// Collision-free, well-spread samples, and what it took.
+struct PoissonDiskSamples {
+  std::vector<Eigen::VectorXd> qs;
+  double min_spacing = 0.0;  ///< Smallest distance between two samples [rad].
+  long collision_checks = 0;
+};
+
+/// Samples the joint-limit box of `space` (continuous joints over [-pi, pi)). Fewer than
+/// target_count samples come back only if the free space is too small to find them, or
+/// `stop` trips. InvalidArgument for a non-positive count.
+absl::StatusOr<PoissonDiskSamples> SamplePoissonDisk(const kinematics::JointSpace& space,
+                                                     const collision::ConfigurationChecker& checker,
+                                                     const PoissonDiskOptions& options,
+                                                     const common::Termination& stop = {});
+
+}  // namespace taskseq::roadmap

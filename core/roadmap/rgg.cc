@@ -1,0 +1,314 @@
+#include "core/roadmap/rgg.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numbers>
+
+#include "absl/strings/str_cat.h"
+#include "core/common/point_index.h"
+
+namespace taskseq::roadmap {
+
+namespace {
+
+constexpr char kMagic[4] = {'T', 'S', 'R', 'M'};
+constexpr uint32_t kVersion = 1;
+
+// FNV-1a, 64 bit: cheap and good enough to catch truncation and bit rot.
+uint64_t Fnv1a(const char* data, size_t size) {
+  uint64_t h = 0xcbf29ce484222325ULL;
+  for (size_t i = 0; i < size; ++i) {
+    h ^= static_cast<unsigned char>(data[i]);
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+// The joint space's types and limits, hashed: a roadmap only fits the space it was built in.
+uint64_t Fingerprint(const kinematics::JointSpace& space) {
+  std::string bytes;
+  for (const auto& j : space.joints()) {
+    bytes.append(reinterpret_cast<const char*>(&j.type), sizeof(j.type));
+    bytes.append(reinterpret_cast<const char*>(&j.lower), sizeof(j.lower));
+    bytes.append(reinterpret_cast<const char*>(&j.upper), sizeof(j.upper));
+  }
+  return Fnv1a(bytes.data(), bytes.size());
+}
+
+template <class T>
+void Put(std::string& out, const T& value) {
+  out.append(reinterpret_cast<const char*>(&value), sizeof(T));
+}
+
+class Reader {
+ public:
+  explicit Reader(const std::string& bytes) : bytes_(bytes) {}
+  template <class T>
+  bool Get(T& value) {
+    if (pos_ + sizeof(T) > bytes_.size()) return false;
+    std::memcpy(&value, bytes_.data() + pos_, sizeof(T));
+    pos_ += sizeof(T);
+    return true;
+  }
+  size_t pos() const { return pos_; }
+
+ private:
+  const std::string& bytes_;
+  size_t pos_ = 0;
+};
+
+}  // namespace
+
+struct Roadmap::Index {
+  explicit Index(const Eigen::MatrixXd& points) : tree(points) {}
+  common::PointIndex tree;
+};
+
+void Roadmap::StateArray::Reset(size_t n) {
+  data = std::make_unique<std::atomic<uint8_t>[]>(n);
+  count = n;
+  for (size_t i = 0; i < n; ++i) data[i].store(0, std::memory_order_relaxed);
+}
+
+Roadmap::Roadmap(kinematics::JointSpace space) : space_(std::move(space)) {}
+Roadmap::Roadmap(Roadmap&&) noexcept = default;
+Roadmap& Roadmap::operator=(Roadmap&&) noexcept = default;
+Roadmap::~Roadmap() = default;
+
+void Roadmap::BuildIndex() {
+  Eigen::MatrixXd points(space_.dof(), num_nodes());
+  for (int i = 0; i < num_nodes(); ++i) points.col(i) = nodes_[i];
+  index_ = std::make_unique<Index>(points);
+}
+
+std::vector<std::pair<int, double>> Roadmap::Near(const Eigen::VectorXd& q, double radius,
+                                                  int max_count) const {
+  std::vector<std::pair<int, double>> out;
+  if (num_nodes() == 0) return out;
+  // Continuous joints wrap: query the 3^c shifted images of q, keep true distances.
+  std::vector<int> wrapped;
+  for (int d = 0; d < space_.dof(); ++d) {
+    if (space_.joints()[d].type == kinematics::JointType::kContinuous) wrapped.push_back(d);
+  }
+  const int images = static_cast<int>(std::pow(3, wrapped.size()));
+  for (int image = 0; image < images; ++image) {
+    Eigen::VectorXd shifted = space_.Normalize(q);
+    int code = image;
+    for (int d : wrapped) {
+      shifted[d] += (code % 3 - 1) * 2.0 * std::numbers::pi;
+      code /= 3;
+    }
+    for (const auto& nb : index_->tree.WithinRadius(shifted, radius)) {
+      const double dist = space_.Distance(q, nodes_[nb.index]);
+      if (dist <= radius) out.emplace_back(nb.index, dist);
+    }
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+    return a.second < b.second || (a.second == b.second && a.first < b.first);
+  });
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  if (static_cast<int>(out.size()) > max_count) out.resize(max_count);
+  return out;
+}
+
+void Roadmap::Connect(int max_neighbours) {
+  const int n = num_nodes();
+  // Each node's nearest within the radius; the edge set is their symmetric union.
+  std::vector<std::vector<std::pair<int, double>>> adjacency(n);
+  for (int i = 0; i < n; ++i) {
+    for (const auto& [j, d] : Near(nodes_[i], connection_radius_, max_neighbours + 1)) {
+      if (j == i) continue;
+      adjacency[i].emplace_back(j, d);
+      adjacency[j].emplace_back(i, d);
+    }
+  }
+  row_start_.assign(n + 1, 0);
+  col_.clear();
+  length_.clear();
+  edge_id_.clear();
+  int edges = 0;
+  for (int i = 0; i < n; ++i) {
+    auto& list = adjacency[i];
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end(),
+                           [](const auto& a, const auto& b) { return a.first == b.first; }),
+               list.end());
+    for (const auto& [j, d] : list) {
+      col_.push_back(j);
+      length_.push_back(d);
+      edge_id_.push_back(-1);
+    }
+    row_start_[i + 1] = col_.size();
+  }
+  // Number each undirected edge once: the entry (i, j), i < j, owns the id.
+  for (int i = 0; i < n; ++i) {
+    for (size_t k = row_start_[i]; k < row_start_[i + 1]; ++k) {
+      const int j = col_[k];
+      if (i < j) {
+        edge_id_[k] = edges++;
+      } else {
+        const auto begin = col_.begin() + static_cast<long>(row_start_[j]);
+        const auto end = col_.begin() + static_cast<long>(row_start_[j + 1]);
+        edge_id_[k] = edge_id_[static_cast<size_t>(std::lower_bound(begin, end, i) - col_.begin())];
+      }
+    }
+  }
+  edge_state_.Reset(edges);
+}
+
+absl::StatusOr<Roadmap> Roadmap::Build(const kinematics::JointSpace& space,
+                                       const collision::ConfigurationChecker& checker,
+                                       const RoadmapOptions& options,
+                                       const common::Termination& stop,
+                                       const common::ProgressSink& progress) {
+  if (options.max_neighbours <= 0 || !(options.connection_factor > 0.0) ||
+      !(options.connection_radius >= 0.0)) {
+    return absl::InvalidArgumentError(
+        "roadmap: max_neighbours, connection_factor must be > 0 and connection_radius >= 0");
+  }
+  common::Report(progress, {"roadmap", 0.0, 1.0, std::numeric_limits<double>::infinity(),
+                            "sampling the free joint space"});
+  auto samples = SamplePoissonDisk(space, checker, options.sampling, stop);
+  if (!samples.ok()) return samples.status();
+  if (samples->qs.empty()) {
+    return absl::FailedPreconditionError(
+        "roadmap: no collision-free configuration found inside the joint limits");
+  }
+  Roadmap roadmap(space);
+  roadmap.nodes_ = std::move(samples->qs);
+  // Mean spacing of n well-spread points in a box of volume V: (V / n)^(1/d).
+  double volume = 1.0;
+  const Eigen::VectorXd extent = space.upper() - space.lower();
+  for (int d = 0; d < space.dof(); ++d) volume *= std::max(extent[d], 1e-9);
+  const double spacing =
+      std::pow(volume / roadmap.num_nodes(), 1.0 / static_cast<double>(space.dof()));
+  roadmap.connection_radius_ = options.connection_radius > 0.0
+                                   ? options.connection_radius
+                                   : options.connection_factor * spacing;
+  common::Report(progress, {"roadmap", 0.5, 1.0, std::numeric_limits<double>::infinity(),
+                            absl::StrCat(roadmap.num_nodes(), " nodes; connecting")});
+  roadmap.BuildIndex();
+  roadmap.Connect(options.max_neighbours);
+  common::Report(progress,
+                 {"roadmap", 1.0, 1.0, std::numeric_limits<double>::infinity(),
+                  absl::StrCat(roadmap.num_nodes(), " nodes, ", roadmap.num_edges(), " edges")});
+  return roadmap;
+}
+
+bool Roadmap::EnsureValid(int edge, int a, int b, const collision::MotionChecker& motion) const {
+  const auto s = static_cast<EdgeState>(edge_state_[edge].load(std::memory_order_relaxed));
+  if (s != EdgeState::kUnknown) return s == EdgeState::kValid;
+  // Both end nodes are free by construction: only the interior needs checking.
+  const bool valid = motion.IsInteriorFree(nodes_[a], nodes_[b]);
+  edge_state_[edge].store(static_cast<uint8_t>(valid ? EdgeState::kValid : EdgeState::kInvalid),
+                          std::memory_order_relaxed);
+  return valid;
+}
+
+int Roadmap::CountEdges(EdgeState s) const {
+  int count = 0;
+  for (size_t e = 0; e < edge_state_.size(); ++e) count += state(static_cast<int>(e)) == s;
+  return count;
+}
+
+size_t Roadmap::memory_bytes() const {
+  return nodes_.size() * (sizeof(Eigen::VectorXd) + space_.dof() * sizeof(double)) +
+         row_start_.capacity() * sizeof(size_t) + col_.capacity() * sizeof(int) +
+         length_.capacity() * sizeof(double) + edge_id_.capacity() * sizeof(int) +
+         edge_state_.size();
+}
+
+std::string Roadmap::Serialize() const {
+  std::string out(kMagic, 4);
+  Put(out, kVersion);
+  Put(out, Fingerprint(space_));
+  Put(out, static_cast<uint32_t>(space_.dof()));
+  Put(out, static_cast<uint64_t>(nodes_.size()));
+  Put(out, connection_radius_);
+  for (const auto& q : nodes_)
+    out.append(reinterpret_cast<const char*>(q.data()), q.size() * sizeof(double));
+  Put(out, static_cast<uint64_t>(col_.size()));
+  for (size_t r : row_start_) Put(out, static_cast<uint64_t>(r));
+  for (size_t k = 0; k < col_.size(); ++k) {
+    Put(out, col_[k]);
+    Put(out, length_[k]);
+    Put(out, edge_id_[k]);
+  }
+  Put(out, static_cast<uint64_t>(edge_state_.size()));
+  for (size_t e = 0; e < edge_state_.size(); ++e) Put(out, edge_state_[e].load());
+  Put(out, Fnv1a(out.data(), out.size()));
+  return out;
+}
+
+absl::StatusOr<Roadmap> Roadmap::Deserialize(const std::string& bytes,
+                                             const kinematics::JointSpace& space) {
+  const auto corrupt = [](const std::string& why) {
+    return absl::InvalidArgumentError(absl::StrCat("roadmap bytes: ", why));
+  };
+  if (bytes.size() < 4 + sizeof(uint64_t) || std::memcmp(bytes.data(), kMagic, 4) != 0) {
+    return corrupt("not a taskseq roadmap (bad magic)");
+  }
+  uint64_t stored_sum = 0;
+  std::memcpy(&stored_sum, bytes.data() + bytes.size() - sizeof(uint64_t), sizeof(uint64_t));
+  if (Fnv1a(bytes.data(), bytes.size() - sizeof(uint64_t)) != stored_sum) {
+    return corrupt("checksum mismatch (truncated or corrupt)");
+  }
+  Reader in(bytes);
+  char magic[4];
+  uint32_t version = 0;
+  uint64_t fingerprint = 0;
+  uint32_t dof = 0;
+  uint64_t n = 0;
+  Roadmap roadmap(space);
+  for (char& c : magic) in.Get(c);
+  if (!in.Get(version) || version != kVersion) return corrupt("unsupported version");
+  if (!in.Get(fingerprint) || fingerprint != Fingerprint(space)) {
+    return corrupt("built for other joint limits");
+  }
+  if (!in.Get(dof) || static_cast<int>(dof) != space.dof()) return corrupt("dof mismatch");
+  const size_t payload = bytes.size() - sizeof(uint64_t);
+  if (!in.Get(n) || n > payload / (dof * sizeof(double) + 1)) return corrupt("bad node count");
+  if (!in.Get(roadmap.connection_radius_)) return corrupt("truncated");
+  roadmap.nodes_.resize(n, Eigen::VectorXd(dof));
+  for (auto& q : roadmap.nodes_) {
+    for (uint32_t d = 0; d < dof; ++d) {
+      if (!in.Get(q[d])) return corrupt("truncated nodes");
+    }
+  }
+  uint64_t entries = 0;
+  if (!in.Get(entries) || entries > payload) return corrupt("bad neighbour count");
+  roadmap.row_start_.resize(n + 1);
+  for (auto& r : roadmap.row_start_) {
+    uint64_t v = 0;
+    if (!in.Get(v) || v > entries) return corrupt("bad neighbour lists");
+    r = v;
+  }
+  roadmap.col_.resize(entries);
+  roadmap.length_.resize(entries);
+  roadmap.edge_id_.resize(entries);
+  for (size_t k = 0; k < entries; ++k) {
+    if (!in.Get(roadmap.col_[k]) || !in.Get(roadmap.length_[k]) || !in.Get(roadmap.edge_id_[k])) {
+      return corrupt("truncated edges");
+    }
+    if (roadmap.col_[k] < 0 || static_cast<uint64_t>(roadmap.col_[k]) >= n) {
+      return corrupt("edge names an unknown node");
+    }
+  }
+  uint64_t edges = 0;
+  if (!in.Get(edges) || edges > entries) return corrupt("bad edge count");
+  for (int id : roadmap.edge_id_) {
+    if (id < 0 || static_cast<uint64_t>(id) >= edges) return corrupt("bad edge id");
+  }
+  roadmap.edge_state_.Reset(edges);
+  for (size_t e = 0; e < edges; ++e) {
+    uint8_t s = 0;
+    if (!in.Get(s) || s > 2) return corrupt("bad edge state");
+    roadmap.edge_state_[e].store(s);
+  }
+  if (in.pos() != payload) return corrupt("trailing bytes");
+  roadmap.BuildIndex();
+  return roadmap;
+}
+
+}  // namespace taskseq::roadmap

@@ -1,0 +1,206 @@
+#include "core/gtsp/solver.h"
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "core/common/random.h"
+#include "core/gtsp/exact_solver.h"
+
+namespace taskseq::gtsp {
+namespace {
+
+// m clusters of 1..max_size vertices with Euclidean costs; asymmetric instances stretch
+// each direction of every edge by its own random factor in [1, 1.5), as real asymmetric
+// instances (travel times, one-way costs) do.
+GtspInstance RandomInstance(int m, int max_size, bool symmetric, uint64_t seed) {
+  common::Rng rng(seed);
+  std::vector<std::vector<int>> clusters(m);
+  int n = 0;
+  for (int c = 0; c < m; ++c) {
+    const int size = 1 + static_cast<int>(rng.Below(max_size));
+    for (int k = 0; k < size; ++k) clusters[c].push_back(n++);
+  }
+  std::vector<double> xs(n);
+  std::vector<double> ys(n);
+  for (int v = 0; v < n; ++v) {
+    xs[v] = rng.Uniform(0, 100);
+    ys[v] = rng.Uniform(0, 100);
+  }
+  std::vector<double> costs(static_cast<size_t>(n) * n);
+  for (int u = 0; u < n; ++u) {
+    for (int v = 0; v < n; ++v) {
+      const double d = std::hypot(xs[u] - xs[v], ys[u] - ys[v]);
+      costs[u * n + v] = std::round(symmetric ? d : d * rng.Uniform(1.0, 1.5));
+    }
+  }
+  return *GtspInstance::FromMatrix(std::move(clusters), std::move(costs));
+}
+
+TEST(ExactSolverTest, SmallByHand) {
+  // Two clusters {0}, {1, 2}: the best tour takes vertex 2 (0->2->0 costs 2 + 2).
+  const auto inst = GtspInstance::FromMatrix({{0}, {1, 2}}, {0, 5, 2, 5, 0, 1, 2, 1, 0});
+  ASSERT_TRUE(inst.ok());
+  const auto tour = SolveGtspExact(*inst);
+  ASSERT_TRUE(tour.ok());
+  EXPECT_EQ(tour->cost, 4);
+  EXPECT_TRUE(inst->ValidateTour(tour->vertices).ok());
+}
+
+class HeuristicEqualsExact : public ::testing::TestWithParam<bool> {};
+
+TEST_P(HeuristicEqualsExact, OnRandomSmallInstances) {
+  const bool symmetric = GetParam();
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    const GtspInstance inst = RandomInstance(4 + static_cast<int>(seed % 9), 4, symmetric, seed);
+    const auto exact = SolveGtspExact(inst);
+    ASSERT_TRUE(exact.ok());
+    GtspOptions options;
+    options.seed = seed;
+    const auto heuristic = SolveGtsp(inst, options);
+    ASSERT_TRUE(heuristic.ok()) << heuristic.status();
+    ASSERT_TRUE(inst.ValidateTour(heuristic->vertices).ok());
+    EXPECT_DOUBLE_EQ(heuristic->cost, inst.TourCost(heuristic->vertices));
+    EXPECT_DOUBLE_EQ(heuristic->cost, exact->cost) << "seed " << seed;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(SymmetricAndAsymmetric, HeuristicEqualsExact, ::testing::Bool(),
+                         [](const auto& info) { return info.param ? "symmetric" : "asymmetric"; });
+
+// A ring of m clusters where only consecutive clusters are joined, plus decoy vertices
+// with no edges at all: the only finite tours follow the ring through the real vertices.
+TEST(SolverTest, NeverUsesAMissingEdgeWhenAFiniteTourExists) {
+  const int m = 30;
+  std::vector<std::vector<int>> clusters(m);
+  std::vector<GtspEdge> edges;
+  for (int c = 0; c < m; ++c) clusters[c] = {2 * c, 2 * c + 1};  // 2c real, 2c+1 decoy
+  for (int c = 0; c < m; ++c) edges.push_back({2 * c, 2 * ((c + 1) % m), 1.0 + c % 3});
+  const auto inst = GtspInstance::FromEdges(clusters, edges, /*symmetric=*/true);
+  ASSERT_TRUE(inst.ok());
+  EXPECT_EQ(inst->storage(), CostStorage::kSparse);
+  const auto tour = SolveGtsp(*inst, {});
+  ASSERT_TRUE(tour.ok()) << tour.status();
+  EXPECT_TRUE(std::isfinite(tour->cost));
+  for (int v : tour->vertices) EXPECT_EQ(v % 2, 0);
+  // Sparse storage: far below a dense matrix of n^2 doubles.
+  EXPECT_LT(tour->stats.memory_bytes, static_cast<size_t>(2 * m) * (2 * m) * sizeof(double));
+}
+
+TEST(SolverTest, SaysSoWhenNoFiniteTourExists) {
+  // A path, not a cycle: 0 - 1 - 2 - 3 - 4 with no edge back.
+  std::vector<GtspEdge> edges = {{0, 1, 1}, {1, 2, 1}, {2, 3, 1}, {3, 4, 1}};
+  const auto inst = GtspInstance::FromEdges({{0}, {1}, {2}, {3}, {4}}, edges, true);
+  ASSERT_TRUE(inst.ok());
+  const auto tour = SolveGtsp(*inst, {});
+  ASSERT_FALSE(tour.ok());
+  EXPECT_EQ(tour.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(SolveGtspExact(*inst).status().code(), absl::StatusCode::kNotFound);
+}
+
+TEST(SolverTest, SameSeedSameTourWhateverTheThreadCount) {
+  const GtspInstance inst = RandomInstance(40, 5, true, 99);
+  GtspOptions options;
+  options.seed = 7;
+  options.mode = GtspMode::kFast;
+  options.num_threads = 1;
+  const auto one = SolveGtsp(inst, options);
+  options.num_threads = 2;
+  const auto two = SolveGtsp(inst, options);
+  ASSERT_TRUE(one.ok() && two.ok());
+  EXPECT_EQ(one->vertices, two->vertices);
+  EXPECT_EQ(one->cost, two->cost);
+}
+
+TEST(SolverTest, StartClusterAndWarmStart) {
+  const GtspInstance inst = RandomInstance(25, 4, false, 5);
+  GtspOptions options;
+  options.start_cluster = 17;
+  const auto tour = SolveGtsp(inst, options);
+  ASSERT_TRUE(tour.ok());
+  EXPECT_EQ(inst.cluster_of(tour->vertices[0]), 17);
+  // Warm start from the answer with one cluster missing: the missing one is inserted.
+  GtspOptions warm;
+  warm.mode = GtspMode::kFast;
+  warm.warm_start = tour->vertices;
+  warm.warm_start.pop_back();
+  warm.warm_start.push_back(-3);  // unknown vertex: dropped
+  const auto again = SolveGtsp(inst, warm);
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(inst.ValidateTour(again->vertices).ok());
+  EXPECT_LE(again->cost, tour->cost * 1.02);
+}
+
+TEST(SolverTest, CancellationIsHonouredPromptly) {
+  const GtspInstance inst = RandomInstance(150, 6, true, 3);
+  const common::Termination stop;
+  GtspOptions options;
+  options.mode = GtspMode::kThorough;
+  std::thread canceller([stop] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    stop.Cancel();
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto tour = SolveGtsp(inst, options, stop);
+  const double elapsed =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  canceller.join();
+  ASSERT_TRUE(tour.ok());
+  EXPECT_EQ(tour->stats.stop_reason, common::StopReason::kCancelled);
+  EXPECT_TRUE(inst.ValidateTour(tour->vertices).ok());
+  // Generous on a shared machine; the latency itself is measured by the benchmark.
+  EXPECT_LT(elapsed, 3.0);
+}
+
+TEST(SolverTest, ProgressReportsNonIncreasingBestCost) {
+  const GtspInstance inst = RandomInstance(30, 4, true, 8);
+  std::vector<double> bests;
+  std::mutex mutex;
+  GtspOptions options;
+  options.num_threads = 1;
+  const auto tour = SolveGtsp(inst, options, {}, [&](const common::ProgressEvent& e) {
+    std::lock_guard lock(mutex);
+    EXPECT_EQ(e.stage, "gtsp");
+    EXPECT_LE(e.done, e.total);
+    bests.push_back(e.best_cost);
+  });
+  ASSERT_TRUE(tour.ok());
+  ASSERT_FALSE(bests.empty());
+  for (size_t i = 1; i < bests.size(); ++i) EXPECT_LE(bests[i], bests[i - 1]);
+  EXPECT_EQ(bests.back(), tour->cost);
+}
+
+TEST(SolverTest, RejectsBadOptionsAndInstances) {
+  const GtspInstance inst = RandomInstance(5, 2, true, 1);
+  GtspOptions options;
+  options.start_cluster = 5;
+  EXPECT_EQ(SolveGtsp(inst, options).status().code(), absl::StatusCode::kInvalidArgument);
+  options = {};
+  options.time_limit_s = -1;
+  EXPECT_FALSE(SolveGtsp(inst, options).ok());
+  EXPECT_FALSE(GtspInstance::FromMatrix({{0}, {0}}, {0, 1, 1, 0}).ok());
+  EXPECT_FALSE(GtspInstance::FromMatrix({{0}, {1}}, {0, NAN, 1, 0}).ok());
+  EXPECT_FALSE(GtspInstance::FromMatrix({{0}, {}}, {0, 1, 1, 0}).ok());
+  EXPECT_FALSE(GtspInstance::FromEdges({{0}, {1}}, {{0, 5, 1.0}}, true).ok());
+}
+
+TEST(SolverTest, CallbackCostsMatchTheMatrix) {
+  const GtspInstance dense = RandomInstance(12, 3, false, 4);
+  const auto callback = GtspInstance::FromCallback(
+      [&] {
+        std::vector<std::vector<int>> c;
+        for (int i = 0; i < dense.num_clusters(); ++i) c.push_back(dense.cluster(i));
+        return c;
+      }(),
+      dense.num_vertices(), [&](int u, int v) { return dense.Cost(u, v); });
+  ASSERT_TRUE(callback.ok());
+  const auto a = SolveGtspExact(dense);
+  const auto b = SolveGtsp(*callback, {});
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->cost, b->cost);
+}
+
+}  // namespace
+}  // namespace taskseq::gtsp

@@ -1,0 +1,203 @@
+#include "core/roadmap/rgg.h"
+
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "core/roadmap/edge_costs.h"
+#include "tests/roadmap/fake_worlds.h"
+
+namespace taskseq::roadmap {
+namespace {
+
+using testing::DiskWorld;
+using testing::WallWorld;
+
+Eigen::VectorXd Q(double x, double y) { return Eigen::Vector2d(x, y); }
+
+kinematics::JointSpace Box2d() { return kinematics::JointSpace::Symmetric(2, 1.0); }
+
+RoadmapOptions SmallOptions(int count, uint64_t seed = 1) {
+  RoadmapOptions options;
+  options.sampling.target_count = count;
+  options.sampling.seed = seed;
+  return options;
+}
+
+TEST(PoissonDiskTest, FreeWellSpreadAndDeterministic) {
+  const DiskWorld world({{Eigen::Vector2d(0, 0), 0.4}});
+  const auto space = Box2d();
+  PoissonDiskOptions options;
+  options.target_count = 400;
+  const auto a = SamplePoissonDisk(space, world, options);
+  const auto b = SamplePoissonDisk(space, world, options);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->qs.size(), 400u);
+  for (size_t i = 0; i < a->qs.size(); ++i) {
+    EXPECT_TRUE(world.IsFree(a->qs[i]));
+    EXPECT_TRUE(space.Contains(a->qs[i]));
+    EXPECT_EQ(a->qs[i], b->qs[i]);
+  }
+  // Free area about 4 - 0.5 = 3.5; a uniform sample of 400 points would have pairs far
+  // closer than this; best-candidate keeps them apart.
+  EXPECT_GT(a->min_spacing, 0.25 * std::sqrt(3.5 / 400));
+  options.target_count = 0;
+  EXPECT_FALSE(SamplePoissonDisk(space, world, options).ok());
+}
+
+TEST(PoissonDiskTest, WorksInSevenDimensions) {
+  const DiskWorld world({});
+  PoissonDiskOptions options;
+  options.target_count = 500;
+  const auto samples = SamplePoissonDisk(kinematics::JointSpace::Symmetric(7, 3.0), world, options);
+  ASSERT_TRUE(samples.ok());
+  EXPECT_EQ(samples->qs.size(), 500u);
+  EXPECT_GT(samples->min_spacing, 0.5);
+}
+
+TEST(RoadmapTest, StraightLineWhenFreeAndDetourAroundADisk) {
+  const DiskWorld world({{Eigen::Vector2d(0, 0), 0.3}});
+  const auto space = Box2d();
+  const collision::MotionChecker motion(space, world, 0.005);
+  const auto roadmap = Roadmap::Build(space, world, SmallOptions(800));
+  ASSERT_TRUE(roadmap.ok()) << roadmap.status();
+  const std::vector<Eigen::VectorXd> configs = {Q(-0.8, 0.8), Q(0.8, 0.8), Q(-0.8, 0), Q(0.8, 0)};
+  const auto costs = EstimateEdgeCosts(*roadmap, motion, configs, {{0, 1}, {2, 3}});
+  ASSERT_TRUE(costs.ok()) << costs.status();
+  const CostEstimate& free = costs->estimates[0];
+  EXPECT_TRUE(free.straight);
+  EXPECT_DOUBLE_EQ(free.cost, 1.6);
+  ASSERT_EQ(free.path.size(), 2u);
+  const CostEstimate& around = costs->estimates[1];
+  EXPECT_FALSE(around.straight);
+  // The geodesic around a disk of radius 0.3 between (-0.8, 0) and (0.8, 0):
+  // two tangents of sqrt(0.8^2 - 0.3^2) and an arc of 0.3 * (pi - 2 acos(0.3 / 0.8)).
+  const double tangent = std::sqrt(0.64 - 0.09);
+  const double geodesic = 2 * tangent + 0.3 * (std::numbers::pi - 2 * std::acos(0.3 / 0.8));
+  EXPECT_GE(around.cost, geodesic - 1e-9);
+  EXPECT_LT(around.cost, geodesic * 1.08);
+  EXPECT_EQ(costs->stats.straight, 1);
+  EXPECT_EQ(costs->stats.via_roadmap, 1);
+}
+
+TEST(RoadmapTest, NoPathThroughAClosedWall) {
+  const WallWorld world(0.0, 0.05, 0.0, 0.0);
+  const auto space = Box2d();
+  const collision::MotionChecker motion(space, world, 0.005);
+  const auto roadmap = Roadmap::Build(space, world, SmallOptions(500));
+  ASSERT_TRUE(roadmap.ok());
+  const auto costs = EstimateEdgeCosts(*roadmap, motion, {Q(-0.5, 0), Q(0.5, 0.2)}, {{0, 1}});
+  ASSERT_TRUE(costs.ok());
+  EXPECT_TRUE(std::isinf(costs->estimates[0].cost));
+  EXPECT_NE(costs->estimates[0].reason.find("no collision-free path"), std::string::npos);
+  EXPECT_EQ(costs->stats.no_path, 1);
+}
+
+TEST(RoadmapTest, LazyPathsNeverContainACollidingEdge) {
+  const WallWorld world(0.0, 0.05, 0.6, 0.08);  // a narrow gap near the top
+  const auto space = Box2d();
+  const collision::MotionChecker motion(space, world, 0.01);
+  const collision::MotionChecker fine(space, world, 0.0005);
+  const auto roadmap = Roadmap::Build(space, world, SmallOptions(1500));
+  ASSERT_TRUE(roadmap.ok());
+  std::vector<Eigen::VectorXd> configs;
+  std::vector<std::pair<int, int>> pairs;
+  for (int i = 0; i < 6; ++i) {
+    configs.push_back(Q(-0.9 + 0.1 * i, -0.8 + 0.3 * i));
+    configs.push_back(Q(0.4 + 0.1 * i, 0.9 - 0.3 * i));
+    pairs.emplace_back(2 * i, 2 * i + 1);
+  }
+  const auto costs = EstimateEdgeCosts(*roadmap, motion, configs, pairs);
+  ASSERT_TRUE(costs.ok());
+  for (const CostEstimate& est : costs->estimates) {
+    ASSERT_TRUE(std::isfinite(est.cost)) << est.reason;
+    for (size_t k = 1; k < est.path.size(); ++k) {
+      EXPECT_TRUE(fine.IsFree(est.path[k - 1], est.path[k]));
+    }
+    EXPECT_NEAR(est.cost, PathLength(space, est.path), 1e-12);
+  }
+  // Lazy: far fewer edges checked than exist.
+  EXPECT_LT(costs->stats.edges_checked, roadmap->num_edges() / 2);
+}
+
+TEST(RoadmapTest, SameResultWithOneAndTwoThreads) {
+  const DiskWorld world({{Eigen::Vector2d(0.2, 0.1), 0.3}, {Eigen::Vector2d(-0.5, -0.4), 0.2}});
+  const auto space = Box2d();
+  const collision::MotionChecker motion(space, world, 0.01);
+  std::vector<Eigen::VectorXd> configs;
+  for (int i = 0; i < 12; ++i)
+    configs.push_back(Q(std::cos(i * 0.5) * 0.85, std::sin(i * 0.5) * 0.85));
+  std::vector<std::pair<int, int>> pairs;
+  for (int a = 0; a < 12; ++a) {
+    for (int b = a + 1; b < 12; ++b) pairs.emplace_back(a, b);
+  }
+  std::vector<EdgeCosts> results;
+  for (int threads : {1, 2}) {
+    const auto roadmap = Roadmap::Build(space, world, SmallOptions(600, 9));
+    ASSERT_TRUE(roadmap.ok());
+    EdgeCostOptions options;
+    options.num_threads = threads;
+    auto costs = EstimateEdgeCosts(*roadmap, motion, configs, pairs, options);
+    ASSERT_TRUE(costs.ok());
+    results.push_back(*std::move(costs));
+  }
+  for (size_t p = 0; p < pairs.size(); ++p) {
+    EXPECT_EQ(results[0].estimates[p].cost, results[1].estimates[p].cost);
+    EXPECT_EQ(results[0].estimates[p].path, results[1].estimates[p].path);
+  }
+}
+
+TEST(RoadmapTest, SerialisationRoundTripGivesIdenticalResults) {
+  const DiskWorld world({{Eigen::Vector2d(0, 0), 0.35}});
+  const auto space = Box2d();
+  const collision::MotionChecker motion(space, world, 0.01);
+  auto roadmap = Roadmap::Build(space, world, SmallOptions(500));
+  ASSERT_TRUE(roadmap.ok());
+  const std::vector<Eigen::VectorXd> configs = {Q(-0.7, 0.05), Q(0.7, -0.05), Q(0, 0.8)};
+  const std::vector<std::pair<int, int>> pairs = {{0, 1}, {0, 2}, {1, 2}};
+  const auto first = EstimateEdgeCosts(*roadmap, motion, configs, pairs);
+  ASSERT_TRUE(first.ok());
+  const std::string bytes = roadmap->Serialize();
+  auto loaded = Roadmap::Deserialize(bytes, space);
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_EQ(loaded->num_nodes(), roadmap->num_nodes());
+  EXPECT_EQ(loaded->num_edges(), roadmap->num_edges());
+  EXPECT_EQ(loaded->CountEdges(EdgeState::kValid), roadmap->CountEdges(EdgeState::kValid));
+  EXPECT_EQ(loaded->Serialize(), bytes);
+  const auto second = EstimateEdgeCosts(*loaded, motion, configs, pairs);
+  ASSERT_TRUE(second.ok());
+  for (size_t p = 0; p < pairs.size(); ++p) {
+    EXPECT_EQ(first->estimates[p].cost, second->estimates[p].cost);
+  }
+  // Warm: the verdicts came along, so nothing new needed checking.
+  EXPECT_EQ(second->stats.edges_checked, 0);
+  // Corruption is detected, never trusted.
+  std::string corrupt = bytes;
+  corrupt[corrupt.size() / 2] ^= 0x5a;
+  EXPECT_FALSE(Roadmap::Deserialize(corrupt, space).ok());
+  EXPECT_FALSE(Roadmap::Deserialize(bytes.substr(0, bytes.size() - 9), space).ok());
+  EXPECT_FALSE(Roadmap::Deserialize("", space).ok());
+  EXPECT_FALSE(Roadmap::Deserialize(bytes, kinematics::JointSpace::Symmetric(2, 2.0)).ok());
+}
+
+TEST(RoadmapTest, ContinuousJointsConnectAcrossTheSeam) {
+  const auto space =
+      kinematics::JointSpace::Create({{"a", kinematics::JointType::kContinuous, 0, 0},
+                                      {"b", kinematics::JointType::kRevolute, -1, 1}});
+  ASSERT_TRUE(space.ok());
+  const DiskWorld world({});
+  const collision::MotionChecker motion(*space, world, 0.01);
+  const auto roadmap = Roadmap::Build(*space, world, SmallOptions(300));
+  ASSERT_TRUE(roadmap.ok());
+  // Just either side of +-pi: the short way round is 0.2 rad, not 2pi - 0.2.
+  const auto near = roadmap->Near(Q(3.1, 0.0), 0.5, 100);
+  bool across = false;
+  for (const auto& [node, d] : near) across |= roadmap->node(node)[0] < 0;
+  EXPECT_TRUE(across);
+  const auto costs = EstimateEdgeCosts(*roadmap, motion, {Q(3.04, 0), Q(-3.04, 0)}, {{0, 1}});
+  ASSERT_TRUE(costs.ok());
+  EXPECT_NEAR(costs->estimates[0].cost, 2 * std::numbers::pi - 6.08, 1e-9);
+}
+
+}  // namespace
+}  // namespace taskseq::roadmap
