@@ -9,3 +9,13 @@ endfunction()
 
 taskseq_add_bench(correlation_bench taskseq_sequencing)
 taskseq_add_bench(gtsp_bench taskseq_gtsp)
+
+find_package(nlohmann_json 3 REQUIRED)
+find_package(ompl REQUIRED)
+taskseq_add_bench(roadmap_bench taskseq_roadmap nlohmann_json::nlohmann_json ${OMPL_LIBRARIES})
+target_include_directories(roadmap_bench PRIVATE ${OMPL_INCLUDE_DIRS})
+target_compile_definitions(roadmap_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                 TASKSEQ_BINARY_DIR="${CMAKE_BINARY_DIR}")
+
+taskseq_add_bench(collision_bench taskseq_collision nlohmann_json::nlohmann_json)
+target_compile_definitions(collision_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,6 +1,7 @@
 #include "core/collision/fcl_world.h"
 
 #include <algorithm>
+#include <atomic>
 #include <exception>
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
@@ -106,7 +107,11 @@ bool BroadphaseCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, vo
 
 }  // namespace
 
+// Identifies a world for per-thread caches, never reused.
+std::atomic<uint64_t> next_world_id{1};
+
 struct FclWorld::Impl {
+  uint64_t id;
   kinematics::SerialChain chain;
   Eigen::Isometry3d X_WB;
   FclWorldOptions options;
@@ -127,8 +132,8 @@ absl::StatusOr<std::unique_ptr<FclWorld>> FclWorld::Create(const kinematics::Ser
                                                            std::vector<Obstacle> obstacles,
                                                            FclWorldOptions options) {
   try {
-    auto impl =
-        std::make_unique<Impl>(Impl{chain, X_WB, std::move(options), {}, {}, {}, {}, {}, {}});
+    auto impl = std::make_unique<Impl>(
+        Impl{next_world_id.fetch_add(1), chain, X_WB, std::move(options), {}, {}, {}, {}, {}, {}});
     for (size_t i = 0; i < links.size(); ++i) {
       const std::string field = absl::StrCat("links[", i, "]");
       if (links[i].link < 0 || links[i].link >= chain.num_links()) {
@@ -177,7 +182,18 @@ bool FclWorld::IsFree(const Eigen::VectorXd& q) const {
   CountCheck();
   thread_local std::vector<Eigen::Isometry3d> X_BL;
   thread_local std::vector<Eigen::Isometry3d> X_WG;
+  // This thread's collision objects for the links of the world it last checked: FCL
+  // objects carry a pose, so they cannot be shared between threads.
+  thread_local uint64_t cached_world = 0;
+  thread_local std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
   const Impl& w = *impl_;
+  if (cached_world != w.id) {
+    objects.clear();
+    for (const LinkShape& link : w.links) {
+      objects.push_back(std::make_unique<fcl::CollisionObjectd>(link.geometry));
+    }
+    cached_world = w.id;
+  }
   w.chain.CalcLinkPoses(q, X_BL);
   X_WG.resize(w.links.size());
   for (size_t i = 0; i < w.links.size(); ++i) {
@@ -186,7 +202,9 @@ bool FclWorld::IsFree(const Eigen::VectorXd& q) const {
   for (size_t i = 0; i < w.links.size(); ++i) {
     const fcl::CollisionGeometryd* g = w.links[i].geometry.get();
     if (w.options.use_broadphase) {
-      fcl::CollisionObjectd object(w.links[i].geometry, X_WG[i]);
+      fcl::CollisionObjectd& object = *objects[i];
+      object.setTransform(X_WG[i]);
+      object.computeAABB();
       BroadphaseData data;
       w.manager->collide(&object, &data, BroadphaseCallback);
       if (data.collision) return false;

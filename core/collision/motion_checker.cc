@@ -30,11 +30,13 @@ bool MotionChecker::IsInteriorFree(const Eigen::VectorXd& q_a, const Eigen::Vect
   // 3/4, then the odd eighths, ... so coarse samples across the whole motion come first.
   long segments = 1;
   while (segments < needed) segments <<= 1;
-  const Eigen::VectorXd delta = space_.Difference(q_a, q_b);
+  thread_local Eigen::VectorXd delta;
+  thread_local Eigen::VectorXd q;
+  delta = space_.Difference(q_a, q_b);
   for (long step = segments / 2; step >= 1; step /= 2) {
     for (long k = step; k < segments; k += 2 * step) {
-      const Eigen::VectorXd q =
-          space_.Normalize(q_a + (static_cast<double>(k) / static_cast<double>(segments)) * delta);
+      q = q_a + (static_cast<double>(k) / static_cast<double>(segments)) * delta;
+      space_.NormalizeInPlace(q);
       if (!checker_.IsFree(q)) {
         invalid_.fetch_add(1, std::memory_order_relaxed);
         return false;

@@ -93,10 +93,14 @@ std::string JointSpace::WhyOutside(const Eigen::VectorXd& q, double tolerance) c
 
 Eigen::VectorXd JointSpace::Normalize(const Eigen::VectorXd& q) const {
   Eigen::VectorXd out = q;
-  for (int i = 0; i < dof(); ++i) {
-    if (joints_[i].type == JointType::kContinuous) out[i] = WrapToPi(out[i]);
-  }
+  NormalizeInPlace(out);
   return out;
+}
+
+void JointSpace::NormalizeInPlace(Eigen::VectorXd& q) const {
+  for (int i = 0; i < dof(); ++i) {
+    if (joints_[i].type == JointType::kContinuous) q[i] = WrapToPi(q[i]);
+  }
 }
 
 Eigen::VectorXd JointSpace::lower() const {

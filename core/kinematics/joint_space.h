@@ -69,6 +69,9 @@ class JointSpace {
   /// Wraps continuous joints to [-pi, pi) and leaves the others alone.
   Eigen::VectorXd Normalize(const Eigen::VectorXd& q) const;
 
+  /// Normalize, in place (no allocation).
+  void NormalizeInPlace(Eigen::VectorXd& q) const;
+
   /// Lower and upper bounds per joint; continuous joints report [-pi, pi).
   Eigen::VectorXd lower() const;
   Eigen::VectorXd upper() const;

@@ -5,7 +5,9 @@
 /// the length of a collision-free joint-space path between them: the straight segment
 /// when it is free (then it is the exact optimum), otherwise the shortest path through the
 /// roadmap, found by a lazy Dijkstra that collision-checks an edge only when the search
-/// settles a node through it (so every edge it returns is checked), and then shortened.
+/// settles a node through it (so every edge it returns is checked). Shortening the paths
+/// is refinement's job (step 4): on the planar benchmark it makes the estimates 0.7 %
+/// closer to the geodesics but costs 15x the collision checks.
 
 #include <string>
 #include <utility>
@@ -26,7 +28,7 @@ struct EdgeCostOptions {
   int attach_neighbours = 16;         ///< Roadmap nodes each configuration connects to.
   double attach_radius_factor = 1.5;  ///< Their radius, times the roadmap's.
   bool try_straight = true;           ///< Test the straight segment first.
-  bool shortcut = true;               ///< Shorten roadmap paths by straight skips.
+  bool shortcut = false;              ///< Shorten roadmap paths by straight skips.
   int num_threads = 0;                ///< 0: all cores. Results do not depend on it.
 };
 
