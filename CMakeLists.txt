@@ -29,6 +29,7 @@ find_package(Threads REQUIRED)
 include(cmake/taskseq_module.cmake)
 
 add_subdirectory(core)
+add_subdirectory(proto)
 add_subdirectory(client)
 
 if(TASKSEQ_BUILD_TESTS)

@@ -1,5 +1,12 @@
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-add_executable(taskseq main.cc gtsp_command.cc)
-target_include_directories(taskseq PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(taskseq PRIVATE taskseq_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# Job files, results and plots: shared by the CLI and the benchmarks.
+add_library(taskseq_client STATIC job.cc svg_plot.cc progress_bar.cc)
+target_include_directories(taskseq_client PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(taskseq_client PUBLIC taskseq_core taskseq_proto
+                      PRIVATE nlohmann_json::nlohmann_json absl::str_format)
+
+add_executable(taskseq main.cc gtsp_command.cc solve_command.cc)
+target_link_libraries(taskseq PRIVATE taskseq_client CLI11::CLI11 nlohmann_json::nlohmann_json
+                      absl::str_format)

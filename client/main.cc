@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "client/gtsp_command.h"
+#include "client/solve_command.h"
 #include "core/taskseq_core.h"
 
 int main(int argc, char** argv) {
@@ -16,6 +17,7 @@ int main(int argc, char** argv) {
     std::printf("taskseq %s\n", std::string(taskseq::Version()).c_str());
   });
   taskseq::client::AddGtspCommand(app, exit_code);
+  taskseq::client::AddSolveCommand(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -24,13 +24,17 @@ taskseq_add_module(roadmap
   SOURCES roadmap/poisson_disk.cc roadmap/rgg.cc roadmap/edge_costs.cc
   DEPS taskseq_collision)
 
+taskseq_add_module(refine
+  SOURCES refine/path_validation.cc refine/shortcut.cc refine/stomp.cc
+  DEPS taskseq_collision)
+
 taskseq_add_module(gtsp
   SOURCES gtsp/instance.cc gtsp/exact_solver.cc gtsp/solver.cc gtsp/gtsplib_io.cc
   DEPS taskseq_common)
 
 taskseq_add_module(sequencing
-  SOURCES sequencing/correlation.cc
-  DEPS taskseq_roadmap taskseq_gtsp)
+  SOURCES sequencing/correlation.cc sequencing/planar_cell.cc sequencing/pipeline.cc
+  DEPS taskseq_roadmap taskseq_refine taskseq_gtsp)
 
 add_library(taskseq_core STATIC taskseq_core.cc)
 target_link_libraries(taskseq_core PUBLIC taskseq_sequencing)

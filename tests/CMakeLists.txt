@@ -12,15 +12,15 @@ taskseq_add_test(kinematics_test
           kinematics/planar_arm_test.cc
   DEPS taskseq_kinematics)
 
+find_package(nlohmann_json 3 REQUIRED)
 taskseq_add_test(sequencing_test
-  SOURCES sequencing/correlation_test.cc
-  DEPS taskseq_sequencing)
+  SOURCES sequencing/correlation_test.cc sequencing/pipeline_test.cc
+  DEPS taskseq_sequencing nlohmann_json::nlohmann_json)
 
 taskseq_add_test(gtsp_test
   SOURCES gtsp/gtsplib_io_test.cc gtsp/solver_test.cc
   DEPS taskseq_gtsp)
 
-find_package(nlohmann_json 3 REQUIRED)
 taskseq_add_test(collision_test
   SOURCES collision/fcl_world_test.cc collision/planar_scene_test.cc
   DEPS taskseq_collision nlohmann_json::nlohmann_json)

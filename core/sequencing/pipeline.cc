@@ -1,0 +1,492 @@
+#include "core/sequencing/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "absl/strings/str_cat.h"
+#include "core/collision/motion_checker.h"
+#include "core/common/random.h"
+#include "core/common/status_macros.h"
+#include "core/gtsp/instance.h"
+#include "core/kinematics/torus_copies.h"
+#include "core/refine/path_validation.h"
+#include "core/roadmap/edge_costs.h"
+#include "core/roadmap/rgg.h"
+
+namespace taskseq::sequencing {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The stop check between and inside stages: cancellation and deadline become errors.
+absl::Status CheckStop(const common::Termination& stop, const char* stage) {
+  switch (stop.Check()) {
+    case common::StopReason::kCancelled:
+      return absl::CancelledError(absl::StrCat("solve cancelled during ", stage));
+    case common::StopReason::kBudget:
+      return absl::DeadlineExceededError(absl::StrCat("time budget ran out during ", stage));
+    case common::StopReason::kNone:
+      break;
+  }
+  return absl::OkStatus();
+}
+
+// Wall time per stage; a stage entered again adds to its first entry.
+class StageClock {
+ public:
+  explicit StageClock(std::vector<StageTiming>& timings) : timings_(timings) {}
+  void Next(const std::string& stage) {
+    const auto now = Clock::now();
+    if (!current_.empty()) {
+      const double seconds = std::chrono::duration<double>(now - start_).count();
+      const auto it = std::find_if(timings_.begin(), timings_.end(),
+                                   [&](const StageTiming& t) { return t.stage == current_; });
+      if (it != timings_.end()) {
+        it->seconds += seconds;
+      } else {
+        timings_.push_back({current_, seconds});
+      }
+    }
+    current_ = stage;
+    start_ = now;
+  }
+
+ private:
+  std::vector<StageTiming>& timings_;
+  std::string current_;
+  Clock::time_point start_;
+};
+
+// Configurations of the problem: per task (cluster) and, optionally, home.
+struct Configurations {
+  std::vector<Eigen::VectorXd> qs;
+  std::vector<int> task_of;                // -1 for home
+  std::vector<std::vector<int>> of_task;   // per task index
+  std::vector<int> reachable;              // task indices with configurations
+  int home = -1;                           // index into qs
+};
+
+absl::Status ValidateProblem(const Problem& problem) {
+  if (problem.cell == nullptr) return absl::InvalidArgumentError("problem: no robot cell");
+  std::set<std::string> ids;
+  for (size_t i = 0; i < problem.tasks.size(); ++i) {
+    const Task& t = problem.tasks[i];
+    if (t.id.empty()) return absl::InvalidArgumentError(absl::StrCat("tasks[", i, "].id: empty"));
+    if (t.id == "home") {
+      return absl::InvalidArgumentError(absl::StrCat("tasks[", i, "].id: 'home' is reserved"));
+    }
+    if (!ids.insert(t.id).second) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("tasks[", i, "].id: duplicate id '", t.id, "'"));
+    }
+  }
+  if (problem.q_home) {
+    const kinematics::JointSpace& space = problem.cell->joint_space();
+    const std::string why = space.WhyOutside(*problem.q_home);
+    if (!why.empty()) return absl::InvalidArgumentError(absl::StrCat("home: ", why));
+    if (!problem.cell->checker().IsFree(*problem.q_home)) {
+      return absl::InvalidArgumentError("home: the home configuration is in collision");
+    }
+  }
+  return absl::OkStatus();
+}
+
+Configurations ComputeConfigurations(const Problem& problem, std::vector<UnreachableTask>& unreachable,
+                                     bool torus_copies) {
+  Configurations c;
+  const RobotCell& cell = *problem.cell;
+  const kinematics::JointSpace& space = cell.joint_space();
+  c.of_task.resize(problem.tasks.size());
+  for (size_t t = 0; t < problem.tasks.size(); ++t) {
+    const kinematics::IkSolutions ik = cell.SolveIk(problem.tasks[t]);
+    if (!ik.reachable()) {
+      unreachable.push_back({problem.tasks[t].id, absl::StrCat("no IK solution: ", ik.reason)});
+      continue;
+    }
+    int inside = 0;
+    int free = 0;
+    for (const Eigen::VectorXd& q : ik.solutions) {
+      std::vector<Eigen::VectorXd> copies = kinematics::TorusCopies(space, q);
+      if (!torus_copies && copies.size() > 1) copies.resize(1);
+      inside += static_cast<int>(copies.size());
+      for (Eigen::VectorXd& copy : copies) {
+        if (!cell.checker().IsFree(copy)) continue;
+        ++free;
+        c.of_task[t].push_back(static_cast<int>(c.qs.size()));
+        c.task_of.push_back(static_cast<int>(t));
+        c.qs.push_back(std::move(copy));
+      }
+    }
+    if (free == 0) {
+      unreachable.push_back(
+          {problem.tasks[t].id,
+           inside == 0 ? absl::StrCat("all ", ik.solutions.size(), " IK solutions are outside the joint limits")
+                       : absl::StrCat("all ", inside, " configurations (IK solutions and their 2pi copies) are in collision")});
+      continue;
+    }
+    c.reachable.push_back(static_cast<int>(t));
+  }
+  if (problem.q_home) {
+    c.home = static_cast<int>(c.qs.size());
+    c.qs.push_back(*problem.q_home);
+    c.task_of.push_back(-1);
+  }
+  return c;
+}
+
+// Per-leg refinement: shortcut, then STOMP; every result validated at the fine resolution.
+struct Refined {
+  std::vector<Eigen::VectorXd> path;
+  double cost = kInf;
+};
+
+absl::StatusOr<Refined> RefineLeg(const std::vector<Eigen::VectorXd>& rough,
+                                  const collision::MotionChecker& motion,
+                                  const collision::MotionChecker& fine,
+                                  const SequencingOptions& options, uint64_t seed,
+                                  const common::Termination& stop) {
+  refine::ShortcutOptions shortcut = options.shortcut;
+  shortcut.seed = seed;
+  std::vector<Eigen::VectorXd> path = refine::ShortenPath(rough, fine, shortcut, stop);
+  if (!refine::IsPathValid(path, fine)) path = rough;
+  if (options.smooth && path.size() > 2) {
+    refine::StompOptions stomp = options.stomp;
+    stomp.seed = seed;
+    const refine::StompResult smoothed = refine::SmoothPath(path, fine, stomp, stop);
+    if (smoothed.improved) path = smoothed.path;
+  }
+  const std::string why = refine::WhyPathInvalid(path, fine);
+  if (!why.empty()) {
+    return absl::InternalError(absl::StrCat("refinement produced an invalid leg: ", why));
+  }
+  (void)motion;
+  return Refined{path, roadmap::PathLength(fine.space(), path)};
+}
+
+// The best configuration per cluster for a fixed cyclic order (layered shortest path).
+std::vector<int> BestConfigurationsForOrder(const std::vector<std::vector<int>>& layers,
+                                            const std::vector<Eigen::VectorXd>& qs,
+                                            const kinematics::JointSpace& space) {
+  const size_t m = layers.size();
+  if (m == 0) return {};
+  if (m == 1) return {layers[0][0]};
+  size_t start = 0;
+  for (size_t i = 1; i < m; ++i) {
+    if (layers[i].size() < layers[start].size()) start = i;
+  }
+  double best = kInf;
+  std::vector<int> best_choice;
+  for (int s : layers[start]) {
+    std::vector<std::vector<double>> cost(m);
+    std::vector<std::vector<int>> parent(m);
+    cost[0] = {0.0};
+    std::vector<int> prev_layer = {s};
+    for (size_t k = 1; k < m; ++k) {
+      const auto& layer = layers[(start + k) % m];
+      cost[k].assign(layer.size(), kInf);
+      parent[k].assign(layer.size(), -1);
+      for (size_t j = 0; j < layer.size(); ++j) {
+        for (size_t i = 0; i < prev_layer.size(); ++i) {
+          const double c = cost[k - 1][i] + space.Distance(qs[prev_layer[i]], qs[layer[j]]);
+          if (c < cost[k][j]) {
+            cost[k][j] = c;
+            parent[k][j] = static_cast<int>(i);
+          }
+        }
+      }
+      prev_layer = layer;
+    }
+    for (size_t j = 0; j < prev_layer.size(); ++j) {
+      const double c = cost[m - 1][j] + space.Distance(qs[prev_layer[j]], qs[s]);
+      if (c < best) {
+        best = c;
+        best_choice.assign(m, -1);
+        int at = static_cast<int>(j);
+        for (size_t k = m - 1; k >= 1; --k) {
+          best_choice[(start + k) % m] = layers[(start + k) % m][at];
+          at = parent[k][at];
+        }
+        best_choice[start] = s;
+      }
+    }
+  }
+  return best_choice;
+}
+
+}  // namespace
+
+absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingOptions& options,
+                                       const common::Termination& stop,
+                                       const common::ProgressSink& progress) {
+  TASKSEQ_RETURN_IF_ERROR(ValidateProblem(problem));
+  const RobotCell& cell = *problem.cell;
+  const kinematics::JointSpace& space = cell.joint_space();
+  const long checks_start = cell.checker().num_checks();
+  SequencingResult result;
+  StageClock clock(result.timings);
+  const bool robotsp = options.method == Method::kRoboTsp;
+  const auto report = [&](const std::string& stage, double done, double total, double best,
+                          const std::string& message) {
+    common::Report(progress, {stage, done, total, best, message});
+  };
+
+  // IK, torus copies, collision filter.
+  clock.Next("ik");
+  report("ik", 0, 1, kInf, absl::StrCat(problem.tasks.size(), " tasks"));
+  const Configurations c =
+      ComputeConfigurations(problem, result.unreachable, /*torus_copies=*/!robotsp);
+  result.stats.tasks = static_cast<int>(problem.tasks.size());
+  result.stats.reachable_tasks = static_cast<int>(c.reachable.size());
+  result.stats.configurations = static_cast<int>(c.qs.size()) - (c.home >= 0);
+  report("ik", 1, 1, kInf,
+         absl::StrCat(c.reachable.size(), " reachable, ", result.unreachable.size(),
+                      " unreachable, ", result.stats.configurations, " configurations"));
+  TASKSEQ_RETURN_IF_ERROR(CheckStop(stop, "ik"));
+  const int clusters = static_cast<int>(c.reachable.size()) + (c.home >= 0);
+  if (c.reachable.empty()) {
+    clock.Next("");
+    result.stats.collision_checks = cell.checker().num_checks() - checks_start;
+    return result;
+  }
+
+  const collision::MotionChecker motion(space, cell.checker(), options.resolution);
+  const collision::MotionChecker fine(space, cell.checker(), options.validation_resolution);
+
+  // Cluster index of each reachable task; home is the last cluster.
+  std::vector<int> cluster_of_task(problem.tasks.size(), -1);
+  for (size_t k = 0; k < c.reachable.size(); ++k) cluster_of_task[c.reachable[k]] = static_cast<int>(k);
+  std::vector<std::vector<int>> cluster_vertices(clusters);
+  for (size_t k = 0; k < c.reachable.size(); ++k) cluster_vertices[k] = c.of_task[c.reachable[k]];
+  if (c.home >= 0) cluster_vertices.back() = {c.home};
+  const int home_cluster = c.home >= 0 ? clusters - 1 : -1;
+
+  // Steps 1-3 choose the tour: a sequence of configuration indices.
+  std::vector<int> tour;
+  std::map<std::pair<int, int>, roadmap::CostEstimate> estimates;  // keyed (min, max)
+  std::unique_ptr<roadmap::Roadmap> map;
+  std::vector<gtsp::GtspEdge> edges;
+
+  const auto build_roadmap = [&]() -> absl::Status {
+    clock.Next("roadmap");
+    roadmap::RoadmapOptions rm = options.roadmap;
+    rm.sampling.seed = common::DeriveSeed(options.seed, 1);
+    auto built = roadmap::Roadmap::Build(space, cell.checker(), rm, stop, progress);
+    if (!built.ok()) return built.status();
+    map = std::make_unique<roadmap::Roadmap>(*std::move(built));
+    result.stats.roadmap_nodes = map->num_nodes();
+    return CheckStop(stop, "roadmap");
+  };
+  const auto estimate = [&](const std::vector<std::pair<int, int>>& pairs) -> absl::Status {
+    clock.Next("edge costs");
+    roadmap::EdgeCostOptions ec = options.edge_costs;
+    ec.num_threads = options.num_threads;
+    auto costs = roadmap::EstimateEdgeCosts(*map, motion, c.qs, pairs, ec, stop, progress);
+    if (!costs.ok()) return costs.status();
+    for (size_t p = 0; p < pairs.size(); ++p) estimates[pairs[p]] = std::move(costs->estimates[p]);
+    result.stats.configuration_pairs += static_cast<long>(pairs.size());
+    return CheckStop(stop, "edge costs");
+  };
+
+  gtsp::GtspOptions gtsp_options;
+  gtsp_options.mode = options.gtsp_mode;
+  gtsp_options.seed = options.seed;
+  gtsp_options.time_limit_s = options.gtsp_time_limit_s;
+  gtsp_options.num_threads = options.num_threads;
+  gtsp_options.start_cluster = home_cluster;
+  const auto gtsp_progress = [&](const common::ProgressEvent& e) {
+    report("gtsp", e.done, e.total, e.best_cost, "");
+  };
+  const auto solve_gtsp = [&](const std::vector<gtsp::GtspEdge>& edge_list,
+                              const std::vector<int>& warm) -> absl::StatusOr<gtsp::GtspTour> {
+    auto instance = gtsp::GtspInstance::FromEdges(cluster_vertices, edge_list, /*symmetric=*/true);
+    if (!instance.ok()) return instance.status();
+    gtsp::GtspOptions o = gtsp_options;
+    o.warm_start = warm;
+    // A warm re-solve after a few refined edges needs less search than the first.
+    if (!warm.empty()) o.mode = gtsp::GtspMode::kFast;
+    return gtsp::SolveGtsp(*instance, o, stop, gtsp_progress);
+  };
+  const auto edge_list = [&]() {
+    std::vector<gtsp::GtspEdge> list;
+    for (const auto& [key, est] : estimates) {
+      if (std::isfinite(est.cost)) list.push_back({key.first, key.second, est.cost});
+    }
+    return list;
+  };
+
+  if (!robotsp) {
+    // Step 1: task correlation (home is correlated with every task).
+    clock.Next("correlation");
+    std::vector<CorrelationTask> ctasks;
+    for (int t : c.reachable) ctasks.push_back({problem.tasks[t].X_WK, problem.tasks[t].position_only});
+    CorrelationOptions correlation = options.correlation;
+    std::vector<std::pair<int, int>> pairs;
+    TASKSEQ_RETURN_IF_ERROR(build_roadmap());
+    absl::StatusOr<gtsp::GtspTour> gtsp_tour = absl::NotFoundError("not solved");
+    // If the correlated graph admits no tour, widen the neighbourhood and try again.
+    while (true) {
+      clock.Next("correlation");
+      TASKSEQ_ASSIGN_OR_RETURN(const TaskCorrelation correlated, CorrelateTasks(ctasks, correlation));
+      result.stats.correlated_task_pairs = static_cast<long>(correlated.num_pairs());
+      report("correlation", 1, 1, kInf, absl::StrCat(correlated.num_pairs(), " correlated task pairs"));
+      std::vector<std::pair<int, int>> new_pairs;
+      const auto add = [&](int a, int b) {
+        const std::pair<int, int> key(std::min(a, b), std::max(a, b));
+        if (!estimates.count(key)) new_pairs.push_back(key);
+      };
+      for (const auto& [i, j] : correlated.Pairs()) {
+        for (int a : cluster_vertices[i]) {
+          for (int b : cluster_vertices[j]) add(a, b);
+        }
+      }
+      if (c.home >= 0) {
+        for (size_t a = 0; a < c.qs.size(); ++a) {
+          if (static_cast<int>(a) != c.home) add(static_cast<int>(a), c.home);
+        }
+      }
+      std::sort(new_pairs.begin(), new_pairs.end());
+      new_pairs.erase(std::unique(new_pairs.begin(), new_pairs.end()), new_pairs.end());
+      TASKSEQ_RETURN_IF_ERROR(estimate(new_pairs));
+      clock.Next("gtsp");
+      gtsp_tour = solve_gtsp(edge_list(), {});
+      if (gtsp_tour.ok() || gtsp_tour.status().code() != absl::StatusCode::kNotFound ||
+          correlation.k >= static_cast<int>(ctasks.size()) - 1) {
+        break;
+      }
+      correlation.k = std::max(1, correlation.k * 2);
+    }
+    if (!gtsp_tour.ok()) return gtsp_tour.status();
+    TASKSEQ_RETURN_IF_ERROR(CheckStop(stop, "gtsp"));
+    tour = gtsp_tour->vertices;
+    result.stats.estimated_tour_cost = gtsp_tour->cost;
+  } else {
+    // RoboTSP: a TSP over task positions (home by its tool position), then the best
+    // configuration per task in that order, by joint-space distance.
+    clock.Next("gtsp");
+    std::vector<Eigen::Vector3d> points;
+    for (int t : c.reachable) points.push_back(problem.tasks[t].X_WK.translation());
+    if (c.home >= 0) points.push_back(cell.CalcToolPose(*problem.q_home).translation());
+    const int m = static_cast<int>(points.size());
+    std::vector<std::vector<int>> singletons(m);
+    std::vector<double> d(static_cast<size_t>(m) * m);
+    for (int i = 0; i < m; ++i) {
+      singletons[i] = {i};
+      for (int j = 0; j < m; ++j) d[static_cast<size_t>(i) * m + j] = (points[i] - points[j]).norm();
+    }
+    TASKSEQ_ASSIGN_OR_RETURN(auto tsp_instance, gtsp::GtspInstance::FromMatrix(singletons, d));
+    gtsp::GtspOptions o = gtsp_options;
+    o.start_cluster = c.home >= 0 ? m - 1 : -1;
+    TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspTour order, gtsp::SolveGtsp(tsp_instance, o, stop, gtsp_progress));
+    std::vector<std::vector<int>> layers;
+    for (int cluster : order.vertices) layers.push_back(cluster_vertices[cluster]);
+    tour = BestConfigurationsForOrder(layers, c.qs, space);
+    TASKSEQ_RETURN_IF_ERROR(build_roadmap());
+    std::vector<std::pair<int, int>> legs;
+    for (size_t i = 0; i < tour.size() && tour.size() > 1; ++i) {
+      const int a = tour[i];
+      const int b = tour[(i + 1) % tour.size()];
+      legs.emplace_back(std::min(a, b), std::max(a, b));
+    }
+    std::sort(legs.begin(), legs.end());
+    legs.erase(std::unique(legs.begin(), legs.end()), legs.end());
+    TASKSEQ_RETURN_IF_ERROR(estimate(legs));
+    for (size_t i = 0; i < tour.size(); ++i) {
+      const auto key = std::minmax(tour[i], tour[(i + 1) % tour.size()]);
+      if (tour.size() > 1 && !std::isfinite(estimates[key].cost)) {
+        return absl::FailedPreconditionError(absl::StrCat(
+            "robotsp: no collision-free path between the configurations chosen for consecutive "
+            "tasks (", estimates[key].reason, ")"));
+      }
+    }
+    double estimated = 0.0;
+    for (size_t i = 0; i < tour.size() && tour.size() > 1; ++i) {
+      estimated += estimates[std::minmax(tour[i], tour[(i + 1) % tour.size()])].cost;
+    }
+    result.stats.estimated_tour_cost = estimated;
+  }
+
+  // Step 4: refinement, and (ours) lazy confirmation.
+  std::map<std::pair<int, int>, Refined> refined;  // keyed (min, max), path from min to max
+  const auto refine_tour = [&](const std::vector<int>& t) -> absl::Status {
+    clock.Next("refine");
+    for (size_t i = 0; i < t.size() && t.size() > 1; ++i) {
+      const auto key = std::minmax(t[i], t[(i + 1) % t.size()]);
+      if (refined.count(key)) continue;
+      TASKSEQ_RETURN_IF_ERROR(CheckStop(stop, "refine"));
+      const roadmap::CostEstimate& est = estimates.at(key);
+      TASKSEQ_ASSIGN_OR_RETURN(
+          Refined r, RefineLeg(est.path, motion, fine, options,
+                               common::DeriveSeed(options.seed, static_cast<uint64_t>(key.first) * 1000003u + key.second),
+                               stop));
+      refined[key] = std::move(r);
+      report("refine", static_cast<double>(i + 1), static_cast<double>(t.size()), kInf, "");
+    }
+    return absl::OkStatus();
+  };
+  TASKSEQ_RETURN_IF_ERROR(refine_tour(tour));
+  const auto tour_cost = [&](const std::vector<int>& t) {
+    double total = 0.0;
+    for (size_t i = 0; i < t.size() && t.size() > 1; ++i) total += refined.at(std::minmax(t[i], t[(i + 1) % t.size()])).cost;
+    return total;
+  };
+  if (!robotsp) {
+    for (int round = 0; round < options.confirmation_rounds; ++round) {
+      clock.Next("confirm");
+      // Replace estimates by refined costs where known, and re-solve warm.
+      std::vector<gtsp::GtspEdge> list;
+      for (const auto& [key, est] : estimates) {
+        if (!std::isfinite(est.cost)) continue;
+        const auto it = refined.find(key);
+        list.push_back({key.first, key.second, it != refined.end() ? it->second.cost : est.cost});
+      }
+      auto next = solve_gtsp(list, tour);
+      if (!next.ok()) return next.status();
+      ++result.stats.confirmation_rounds;
+      report("confirm", round + 1, options.confirmation_rounds, tour_cost(tour), "");
+      if (next->vertices == tour) break;
+      TASKSEQ_RETURN_IF_ERROR(refine_tour(next->vertices));
+      if (tour_cost(next->vertices) < tour_cost(tour) - 1e-12) {
+        tour = next->vertices;
+      } else {
+        break;
+      }
+    }
+  }
+
+  // The result: stops from home (if any), dense legs.
+  clock.Next("output");
+  if (c.home >= 0) {
+    const auto it = std::find(tour.begin(), tour.end(), c.home);
+    std::rotate(tour.begin(), it, tour.end());
+  }
+  for (int v : tour) {
+    const int t = c.task_of[v];
+    result.stops.push_back({t < 0 ? "home" : problem.tasks[t].id, t, c.qs[v]});
+  }
+  for (size_t i = 0; i < tour.size() && tour.size() > 1; ++i) {
+    const int a = tour[i];
+    const int b = tour[(i + 1) % tour.size()];
+    const auto key = std::minmax(a, b);
+    const Refined& r = refined.at(key);
+    Leg leg;
+    leg.from = static_cast<int>(i);
+    leg.to = static_cast<int>((i + 1) % tour.size());
+    leg.path = refine::Densify(r.path, space, options.output_step);
+    if (a != key.first) std::reverse(leg.path.begin(), leg.path.end());
+    leg.cost = roadmap::PathLength(space, leg.path);
+    leg.estimated_cost = estimates.at(key).cost;
+    result.cost += leg.cost;
+    result.legs.push_back(std::move(leg));
+  }
+  clock.Next("");
+  result.stats.collision_checks = cell.checker().num_checks() - checks_start;
+  report("done", 1, 1, result.cost, absl::StrCat(result.stops.size(), " stops"));
+  return result;
+}
+
+}  // namespace taskseq::sequencing

@@ -1,0 +1,30 @@
+#pragma once
+
+/// @file
+/// The method end to end (the seed paper's Algorithm 2, plus lazy confirmation):
+///   IK of every task -> torus copies -> collision filter -> (1) task correlation ->
+///   (2) edge-cost estimation on the lazy RGG -> (3) GTSP -> (4) refinement (shortcut,
+///   STOMP, fine validation) -> lazy confirmation: the tour's estimated edge costs are
+///   replaced by refined ones and the GTSP re-solved, warm, until the tour is stable.
+/// The RoboTSP baseline shares everything but steps 1-3: a task-space TSP, then the best
+/// configuration per task for that order.
+
+#include "absl/status/statusor.h"
+
+#include "core/common/progress.h"
+#include "core/common/termination.h"
+#include "core/sequencing/problem.h"
+#include "core/sequencing/result.h"
+
+namespace taskseq::sequencing {
+
+/// Solves `problem`. Unreachable tasks are reported in the result, never an error.
+/// InvalidArgument for bad input (duplicate task ids, a home configuration outside the
+/// limits or in collision); Cancelled when `stop` is cancelled; DeadlineExceeded when its
+/// deadline passes before a tour exists. Progress stages: "ik", "correlation", "roadmap",
+/// "edge costs", "gtsp", "refine", "confirm".
+absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingOptions& options,
+                                       const common::Termination& stop = {},
+                                       const common::ProgressSink& progress = {});
+
+}  // namespace taskseq::sequencing

@@ -1,0 +1,88 @@
+#pragma once
+
+/// @file
+/// A sequencing problem: a robot in its cell, the tasks to visit, an optional home, and
+/// how to solve it. Frames: W world, B robot base, T tool, K a task's target frame.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/collision/checkers.h"
+#include "core/geometry/pose.h"
+#include "core/gtsp/solver.h"
+#include "core/kinematics/ik_solutions.h"
+#include "core/kinematics/joint_space.h"
+#include "core/refine/shortcut.h"
+#include "core/refine/stomp.h"
+#include "core/roadmap/edge_costs.h"
+#include "core/roadmap/rgg.h"
+#include "core/sequencing/correlation.h"
+
+namespace taskseq::sequencing {
+
+/// One task: reach X_WK with the tool (its position only, if position_only).
+struct Task {
+  std::string id;
+  geometry::Pose X_WK;
+  bool position_only = false;
+};
+
+/// The robot in its cell, as the pipeline needs it: joint space, IK, FK and collisions.
+/// Implementations are immutable and thread-safe.
+class RobotCell {
+ public:
+  virtual ~RobotCell() = default;
+
+  /// The joint space (types and the limits in force for this problem).
+  virtual const kinematics::JointSpace& joint_space() const = 0;
+
+  /// Every IK solution of `task`, angles wrapped to [-pi, pi) (torus copies come later).
+  virtual kinematics::IkSolutions SolveIk(const Task& task) const = 0;
+
+  /// X_WT, the tool in the world at q.
+  virtual geometry::Pose CalcToolPose(const Eigen::VectorXd& q) const = 0;
+
+  /// The collision checker of the robot among its obstacles.
+  virtual const collision::ConfigurationChecker& checker() const = 0;
+};
+
+/// Which method solves the problem.
+enum class Method {
+  kTaskseq,  ///< GTSP over all IK solutions and their torus copies (this project).
+  kRoboTsp,  ///< Task-space TSP, then one configuration per task (Suarez-Ruiz et al. 2018).
+};
+
+/// How to solve.
+struct SequencingOptions {
+  Method method = Method::kTaskseq;
+  CorrelationOptions correlation;
+  roadmap::RoadmapOptions roadmap;
+  roadmap::EdgeCostOptions edge_costs;
+  /// Motion resolution [rad] of edge-cost estimation and refinement.
+  double resolution = collision::MotionChecker::kDefaultResolution;
+  /// Resolution [rad] at which every returned leg is validated.
+  double validation_resolution = 0.002;
+  gtsp::GtspMode gtsp_mode = gtsp::GtspMode::kDefault;
+  double gtsp_time_limit_s = 30.0;
+  /// Lazy confirmation: GTSP re-solves with refined costs, until the tour is stable.
+  int confirmation_rounds = 6;
+  refine::ShortcutOptions shortcut;
+  refine::StompOptions stomp;
+  bool smooth = true;  ///< Run STOMP after shortcutting.
+  /// Waypoint spacing [rad] of the dense leg paths in the result.
+  double output_step = 0.05;
+  uint64_t seed = 1;
+  int num_threads = 0;  ///< 0: all cores. Results do not depend on it.
+};
+
+/// A problem: not owning the cell, which must outlive the solve.
+struct Problem {
+  const RobotCell* cell = nullptr;
+  std::vector<Task> tasks;
+  std::optional<Eigen::VectorXd> q_home;  ///< When set, the tour starts and ends here.
+};
+
+}  // namespace taskseq::sequencing

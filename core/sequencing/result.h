@@ -1,0 +1,67 @@
+#pragma once
+
+/// @file
+/// What a sequencing solve returns.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/common/termination.h"
+
+namespace taskseq::sequencing {
+
+/// A stop of the tour: a task (or home), with the configuration chosen for it.
+struct TourStop {
+  std::string task_id;  ///< "home" for the home configuration.
+  int task_index = -1;  ///< Index into Problem::tasks; -1 for home.
+  Eigen::VectorXd q;
+};
+
+/// The motion from stop `from` to the next stop.
+struct Leg {
+  int from = 0;
+  int to = 0;
+  std::vector<Eigen::VectorXd> path;  ///< Dense, collision-free, within the limits.
+  double cost = 0.0;                  ///< Its joint-space length [rad].
+  double estimated_cost = 0.0;        ///< What edge-cost estimation predicted [rad].
+};
+
+/// A task that cannot be visited, and why.
+struct UnreachableTask {
+  std::string task_id;
+  std::string reason;
+};
+
+/// Wall time of one stage.
+struct StageTiming {
+  std::string stage;
+  double seconds = 0.0;
+};
+
+/// Sizes and counts of one solve.
+struct SequencingStats {
+  int tasks = 0;
+  int reachable_tasks = 0;
+  int configurations = 0;
+  long correlated_task_pairs = 0;
+  long configuration_pairs = 0;
+  int roadmap_nodes = 0;
+  long collision_checks = 0;
+  int confirmation_rounds = 0;
+  double estimated_tour_cost = 0.0;  ///< The GTSP's cost on estimated edge costs [rad].
+};
+
+/// The tour, closed: legs[i] joins stops[i] and stops[(i + 1) % n].
+struct SequencingResult {
+  std::vector<TourStop> stops;
+  std::vector<Leg> legs;
+  double cost = 0.0;  ///< Sum of the legs' costs [rad]: the paper's measure.
+  std::vector<UnreachableTask> unreachable;
+  std::vector<StageTiming> timings;
+  SequencingStats stats;
+  common::StopReason stop_reason = common::StopReason::kNone;
+};
+
+}  // namespace taskseq::sequencing

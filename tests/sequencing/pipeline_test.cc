@@ -1,0 +1,112 @@
+#include "core/sequencing/pipeline.h"
+
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "core/refine/path_validation.h"
+#include "core/roadmap/edge_costs.h"
+#include "tests/sequencing/planar_fixture.h"
+
+namespace taskseq::sequencing {
+namespace {
+
+constexpr double kTwoPi = 2 * std::numbers::pi;
+
+SequencingOptions FastOptions() {
+  SequencingOptions options;
+  options.correlation = {8, 2.0, 0.0};
+  options.gtsp_mode = gtsp::GtspMode::kFast;
+  return options;
+}
+
+TEST(PipelineTest, PlanarTourIsValidReachesItsTasksAndCostsItsPaths) {
+  auto f = testing::LoadPlanar(kTwoPi, false);
+  const auto result = Solve(f.problem, FastOptions());
+  ASSERT_TRUE(result.ok()) << result.status();
+  std::vector<std::string> unreachable;
+  for (const auto& u : result->unreachable) unreachable.push_back(u.task_id);
+  std::sort(unreachable.begin(), unreachable.end());
+  auto expected = f.expected_unreachable;
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(unreachable, expected);
+  ASSERT_EQ(result->stops.size(), 21u);
+  ASSERT_EQ(result->legs.size(), 21u);
+  const collision::MotionChecker fine(f.cell->joint_space(), f.cell->checker(), 0.002);
+  double total = 0.0;
+  for (size_t i = 0; i < result->legs.size(); ++i) {
+    const Leg& leg = result->legs[i];
+    EXPECT_EQ(refine::WhyPathInvalid(leg.path, fine), "") << "leg " << i;
+    EXPECT_TRUE(leg.path.front().isApprox(result->stops[leg.from].q));
+    EXPECT_TRUE(leg.path.back().isApprox(result->stops[leg.to].q));
+    EXPECT_NEAR(leg.cost, roadmap::PathLength(f.cell->joint_space(), leg.path), 1e-9);
+    total += leg.cost;
+  }
+  EXPECT_NEAR(result->cost, total, 1e-9);
+  for (const TourStop& stop : result->stops) {
+    const auto& task = f.problem.tasks[stop.task_index];
+    const Eigen::Vector3d reached = f.cell->CalcToolPose(stop.q).translation();
+    EXPECT_LT((reached - task.X_WK.translation()).norm(), 1e-6) << stop.task_id;
+  }
+  // Far better than RoboTSP's 31.8 and near the optimum 18.13 (scenarios/README.md).
+  EXPECT_LT(result->cost, 19.5);
+}
+
+TEST(PipelineTest, SameSeedSameTour) {
+  auto f = testing::LoadPlanar(kTwoPi, true);
+  SequencingOptions options = FastOptions();
+  options.num_threads = 1;
+  const auto a = Solve(f.problem, options);
+  options.num_threads = 2;
+  const auto b = Solve(f.problem, options);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->stops.size(), b->stops.size());
+  for (size_t i = 0; i < a->stops.size(); ++i) {
+    EXPECT_EQ(a->stops[i].task_id, b->stops[i].task_id);
+    EXPECT_EQ(a->stops[i].q, b->stops[i].q);
+  }
+  EXPECT_EQ(a->cost, b->cost);
+  EXPECT_EQ(a->stops.front().task_id, "home");
+}
+
+TEST(PipelineTest, RoboTspBaselineKeepsAllTwentyOneTasksAtPlusMinusPi) {
+  auto f = testing::LoadPlanar(std::numbers::pi, false);
+  SequencingOptions options = FastOptions();
+  options.method = Method::kRoboTsp;
+  const auto result = Solve(f.problem, options);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->stops.size(), 21u);
+  EXPECT_EQ(result->unreachable.size(), 9u);
+}
+
+TEST(PipelineTest, BadInputIsAnErrorNamingTheField) {
+  auto f = testing::LoadPlanar(kTwoPi, false);
+  Problem dup = f.problem;
+  dup.tasks[3].id = dup.tasks[0].id;
+  auto r = Solve(dup, FastOptions());
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("tasks[3].id: duplicate"), std::string::npos);
+  Problem home = f.problem;
+  home.q_home = Eigen::Vector2d(7.0, 0.0);
+  r = Solve(home, FastOptions());
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("home: q[0] = 7"), std::string::npos);
+  Problem none = f.problem;
+  none.tasks.clear();
+  r = Solve(none, FastOptions());
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->stops.empty());
+}
+
+TEST(PipelineTest, CancellationStopsTheSolve) {
+  auto f = testing::LoadPlanar(kTwoPi, false);
+  const common::Termination stop;
+  stop.Cancel();
+  const auto r = Solve(f.problem, FastOptions(), stop);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kCancelled);
+}
+
+}  // namespace
+}  // namespace taskseq::sequencing
