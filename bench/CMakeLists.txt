@@ -19,3 +19,6 @@ target_compile_definitions(roadmap_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_S
 
 taskseq_add_bench(collision_bench taskseq_collision nlohmann_json::nlohmann_json)
 target_compile_definitions(collision_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+taskseq_add_bench(planar_bench taskseq_client)
+target_compile_definitions(planar_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -104,7 +104,8 @@ absl::StatusOr<v1::SolveJob> ReadJobFile(const std::string& path) {
   std::stringstream text;
   text << in.rdbuf();
   auto job = ParseJobJson(text.str());
-  if (!job.ok()) return absl::InvalidArgumentError(absl::StrCat(path, ": ", job.status().message()));
+  if (!job.ok())
+    return absl::InvalidArgumentError(absl::StrCat(path, ": ", job.status().message()));
   return job;
 }
 
@@ -147,7 +148,8 @@ absl::StatusOr<LoadedJob> LoadJob(const v1::SolveJob& job) {
     const std::string field = absl::StrCat("tasks[", i, "].pose");
     auto pose = ToPose(t.pose(), field);
     if (!pose.ok()) return pose.status();
-    out.problem.tasks.push_back({t.id().empty() ? absl::StrCat(i) : t.id(), *pose, t.position_only()});
+    out.problem.tasks.push_back(
+        {t.id().empty() ? absl::StrCat(i) : t.id(), *pose, t.position_only()});
   }
   if (job.home_size() > 0) {
     Eigen::VectorXd home(job.home_size());
@@ -173,7 +175,8 @@ std::string ResultToJson(const LoadedJob& job, const sequencing::SequencingResul
   j["method"] = job.options.method == sequencing::Method::kRoboTsp ? "robotsp" : "taskseq";
   j["cost"] = result.cost;
   j["stops"] = json::array();
-  for (const auto& s : result.stops) j["stops"].push_back({{"task_id", s.task_id}, {"q", vec(s.q)}});
+  for (const auto& s : result.stops)
+    j["stops"].push_back({{"task_id", s.task_id}, {"q", vec(s.q)}});
   j["legs"] = json::array();
   for (const auto& leg : result.legs) {
     json path = json::array();

@@ -8,8 +8,8 @@
 #include <string>
 
 #include "absl/status/statusor.h"
-#include "core/sequencing/planar_cell.h"
 #include "core/sequencing/pipeline.h"
+#include "core/sequencing/planar_cell.h"
 #include "taskseq/v1/planner.pb.h"
 
 namespace taskseq::client {

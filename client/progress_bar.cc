@@ -14,7 +14,8 @@ void ProgressBar::Update(const common::ProgressEvent& event) {
   stage_ = event.stage;
   const double fraction = event.total > 0 ? std::clamp(event.done / event.total, 0.0, 1.0) : 0.0;
   char best[32] = "";
-  if (std::isfinite(event.best_cost)) std::snprintf(best, sizeof(best), "  best %.3f", event.best_cost);
+  if (std::isfinite(event.best_cost))
+    std::snprintf(best, sizeof(best), "  best %.3f", event.best_cost);
   if (tty_) {
     const int width = 30;
     const int filled = static_cast<int>(fraction * width);

@@ -7,11 +7,11 @@
 #include <memory>
 #include <string>
 
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "client/job.h"
 #include "client/progress_bar.h"
 #include "client/svg_plot.h"
-#include "absl/strings/str_cat.h"
-#include "absl/strings/str_format.h"
 
 namespace taskseq::client {
 

@@ -45,16 +45,20 @@ std::string PlanarSvg(const LoadedJob& job, const sequencing::SequencingResult& 
       "unreachable</text>\n",
       job.name, job.options.method == sequencing::Method::kRoboTsp ? "RoboTSP" : "taskseq",
       result.cost, result.stops.size() - (job.problem.q_home ? 1 : 0), result.unreachable.size());
-  svg += "<text x='40' y='52'>task space [m]</text><text x='620' y='52'>joint space [rad] "
-         "(C-space obstacles grey)</text>\n";
+  svg +=
+      "<text x='40' y='52'>task space [m]</text><text x='620' y='52'>joint space [rad] "
+      "(C-space obstacles grey)</text>\n";
   for (const Panel* p : {&task, &joint}) {
-    svg += absl::StrFormat("<rect x='%.1f' y='%.1f' width='%.1f' height='%.1f' fill='none' "
-                           "stroke='black'/>\n", p->x0, p->y0, p->size, p->size);
+    svg += absl::StrFormat(
+        "<rect x='%.1f' y='%.1f' width='%.1f' height='%.1f' fill='none' "
+        "stroke='black'/>\n",
+        p->x0, p->y0, p->size, p->size);
   }
   // Task space, clipped to its panel: obstacles, tasks, the arm at each stop, the tool path.
-  svg += absl::StrFormat("<clipPath id='task'><rect x='%.1f' y='%.1f' width='%.1f' height='%.1f'/>"
-                         "</clipPath>\n<g clip-path='url(#task)'>\n",
-                         task.x0, task.y0, task.size, task.size);
+  svg += absl::StrFormat(
+      "<clipPath id='task'><rect x='%.1f' y='%.1f' width='%.1f' height='%.1f'/>"
+      "</clipPath>\n<g clip-path='url(#task)'>\n",
+      task.x0, task.y0, task.size, task.size);
   for (const auto& b : cell.boxes()) {
     svg += absl::StrFormat("<rect x='%.2f' y='%.2f' width='%.2f' height='%.2f' fill='#999'/>\n",
                            task.X(b.min.x()), task.Y(b.max.y()), task.L(b.max.x() - b.min.x()),

@@ -24,9 +24,12 @@ taskseq_add_module(roadmap
   SOURCES roadmap/poisson_disk.cc roadmap/rgg.cc roadmap/edge_costs.cc
   DEPS taskseq_collision)
 
+find_package(ompl REQUIRED)
 taskseq_add_module(refine
-  SOURCES refine/path_validation.cc refine/shortcut.cc refine/stomp.cc
-  DEPS taskseq_collision)
+  SOURCES refine/path_validation.cc refine/shortcut.cc refine/stomp.cc refine/fresh_plan.cc
+  DEPS taskseq_collision
+  PRIVATE_DEPS ${OMPL_LIBRARIES})
+target_include_directories(taskseq_refine PRIVATE ${OMPL_INCLUDE_DIRS})
 
 taskseq_add_module(gtsp
   SOURCES gtsp/instance.cc gtsp/exact_solver.cc gtsp/solver.cc gtsp/gtsplib_io.cc

@@ -15,7 +15,8 @@ std::string WhyPathInvalid(const std::vector<Eigen::VectorXd>& path,
   }
   if (!fine.checker().IsFree(path.front())) return "waypoint 0: in collision";
   for (size_t i = 1; i < path.size(); ++i) {
-    if (!fine.IsFree(path[i - 1], path[i])) return absl::StrCat("segment ", i - 1, ": in collision");
+    if (!fine.IsFree(path[i - 1], path[i]))
+      return absl::StrCat("segment ", i - 1, ": in collision");
   }
   return "";
 }
@@ -28,7 +29,9 @@ std::vector<Eigen::VectorXd> Densify(const std::vector<Eigen::VectorXd>& path,
     const double length = space.Distance(path[i - 1], path[i]);
     const int steps = std::max(1, static_cast<int>(std::ceil(length / max_step)));
     for (int s = 1; s <= steps; ++s) {
-      out.push_back(s == steps ? path[i] : space.Interpolate(path[i - 1], path[i], static_cast<double>(s) / steps));
+      out.push_back(s == steps
+                        ? path[i]
+                        : space.Interpolate(path[i - 1], path[i], static_cast<double>(s) / steps));
     }
   }
   return out;

@@ -12,7 +12,8 @@ namespace {
 std::vector<double> Stations(const std::vector<Eigen::VectorXd>& path,
                              const kinematics::JointSpace& space) {
   std::vector<double> s{0.0};
-  for (size_t i = 1; i < path.size(); ++i) s.push_back(s.back() + space.Distance(path[i - 1], path[i]));
+  for (size_t i = 1; i < path.size(); ++i)
+    s.push_back(s.back() + space.Distance(path[i - 1], path[i]));
   return s;
 }
 
@@ -63,7 +64,12 @@ std::vector<Eigen::VectorXd> ShortenPath(const std::vector<Eigen::VectorXd>& pat
     if (seg_a == seg_b) continue;
     const double old_length = (s[seg_a + 1] - a) + (s[seg_b] - s[seg_a + 1]) + (b - s[seg_b]);
     if (space.Distance(qa, qb) >= old_length - 1e-9) continue;
-    if (!motion.IsFree(qa, qb)) continue;
+    // The cut pieces of the old segments are re-checked too: validity at a resolution is
+    // a property of the sampled points, and a sub-segment is sampled elsewhere.
+    if (!motion.IsFree(qa, qb) || !motion.IsFree(out[seg_a], qa) ||
+        !motion.IsFree(qb, out[seg_b + 1])) {
+      continue;
+    }
     std::vector<Eigen::VectorXd> next(out.begin(), out.begin() + static_cast<long>(seg_a) + 1);
     next.push_back(qa);
     next.push_back(qb);

@@ -24,7 +24,8 @@ double Length(const kinematics::JointSpace& space, const std::vector<Eigen::Vect
 std::vector<Eigen::VectorXd> Resample(const std::vector<Eigen::VectorXd>& path,
                                       const kinematics::JointSpace& space, int n) {
   std::vector<double> s{0.0};
-  for (size_t i = 1; i < path.size(); ++i) s.push_back(s.back() + space.Distance(path[i - 1], path[i]));
+  for (size_t i = 1; i < path.size(); ++i)
+    s.push_back(s.back() + space.Distance(path[i - 1], path[i]));
   std::vector<Eigen::VectorXd> out;
   size_t seg = 0;
   for (int k = 0; k < n; ++k) {
@@ -78,7 +79,8 @@ StompResult SmoothPath(const std::vector<Eigen::VectorXd>& path,
     q[0] = 0.0;
     for (int i = 1; i < n; ++i) {
       q[i] = space.Distance(traj[i - 1], traj[i]);
-      if (i < n - 1 && (!space.Contains(traj[i]) || !checker.IsFree(traj[i]))) q[i] += options.collision_cost;
+      if (i < n - 1 && (!space.Contains(traj[i]) || !checker.IsFree(traj[i])))
+        q[i] += options.collision_cost;
     }
   };
   const auto total_cost = [&](const std::vector<Eigen::VectorXd>& traj) {
@@ -116,7 +118,8 @@ StompResult SmoothPath(const std::vector<Eigen::VectorXd>& path,
         for (int i = 0; i < interior; ++i) z[i] = rng.Normal();
         noise[k].col(d) = scale * (L * z);
       }
-      for (int i = 0; i < interior; ++i) rollout[k][i + 1] = theta[i + 1] + noise[k].row(i).transpose();
+      for (int i = 0; i < interior; ++i)
+        rollout[k][i + 1] = theta[i + 1] + noise[k].row(i).transpose();
       waypoint_costs(rollout[k], q);
       // Cost-to-go from each waypoint.
       double acc = 0.0;

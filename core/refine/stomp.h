@@ -18,13 +18,13 @@ namespace taskseq::refine {
 
 /// Options of SmoothPath.
 struct StompOptions {
-  int waypoints = 32;            ///< Trajectory samples, end points included.
+  int waypoints = 32;  ///< Trajectory samples, end points included.
   int iterations = 40;
   int rollouts = 12;             ///< Noisy trajectories per iteration.
   double noise_stddev = 0.08;    ///< [rad], scales the smooth noise.
   double collision_cost = 20.0;  ///< Per waypoint in collision [rad-equivalent].
   double smoothness_weight = 0.02;
-  double sensitivity = 10.0;     ///< h of the paper's exp(-h (S - min) / (max - min)).
+  double sensitivity = 10.0;  ///< h of the paper's exp(-h (S - min) / (max - min)).
   uint64_t seed = 1;
 };
 

@@ -12,6 +12,7 @@
 #include "core/common/status_macros.h"
 #include "core/gtsp/instance.h"
 #include "core/kinematics/torus_copies.h"
+#include "core/refine/fresh_plan.h"
 #include "core/refine/path_validation.h"
 #include "core/roadmap/edge_costs.h"
 #include "core/roadmap/rgg.h"
@@ -65,10 +66,10 @@ class StageClock {
 // Configurations of the problem: per task (cluster) and, optionally, home.
 struct Configurations {
   std::vector<Eigen::VectorXd> qs;
-  std::vector<int> task_of;                // -1 for home
-  std::vector<std::vector<int>> of_task;   // per task index
-  std::vector<int> reachable;              // task indices with configurations
-  int home = -1;                           // index into qs
+  std::vector<int> task_of;               // -1 for home
+  std::vector<std::vector<int>> of_task;  // per task index
+  std::vector<int> reachable;             // task indices with configurations
+  int home = -1;                          // index into qs
 };
 
 absl::Status ValidateProblem(const Problem& problem) {
@@ -96,8 +97,8 @@ absl::Status ValidateProblem(const Problem& problem) {
   return absl::OkStatus();
 }
 
-Configurations ComputeConfigurations(const Problem& problem, std::vector<UnreachableTask>& unreachable,
-                                     bool torus_copies) {
+Configurations ComputeConfigurations(const Problem& problem,
+                                     std::vector<UnreachableTask>& unreachable, bool torus_copies) {
   Configurations c;
   const RobotCell& cell = *problem.cell;
   const kinematics::JointSpace& space = cell.joint_space();
@@ -125,8 +126,12 @@ Configurations ComputeConfigurations(const Problem& problem, std::vector<Unreach
     if (free == 0) {
       unreachable.push_back(
           {problem.tasks[t].id,
-           inside == 0 ? absl::StrCat("all ", ik.solutions.size(), " IK solutions are outside the joint limits")
-                       : absl::StrCat("all ", inside, " configurations (IK solutions and their 2pi copies) are in collision")});
+           inside == 0
+               ? absl::StrCat("all ", ik.solutions.size(),
+                              " IK solutions are outside the joint limits")
+               : absl::StrCat(
+                     "all ", inside,
+                     " configurations (IK solutions and their 2pi copies) are in collision")});
       continue;
     }
     c.reachable.push_back(static_cast<int>(t));
@@ -152,8 +157,29 @@ absl::StatusOr<Refined> RefineLeg(const std::vector<Eigen::VectorXd>& rough,
                                   const common::Termination& stop) {
   refine::ShortcutOptions shortcut = options.shortcut;
   shortcut.seed = seed;
-  std::vector<Eigen::VectorXd> path = refine::ShortenPath(rough, fine, shortcut, stop);
-  if (!refine::IsPathValid(path, fine)) path = rough;
+  std::vector<Eigen::VectorXd> path;
+  // The roadmap path passed the estimation resolution; a segment that fails the fine one
+  // grazes an obstacle: replace just that segment by a fresh local plan.
+  path.push_back(rough.front());
+  for (size_t i = 1; i < rough.size(); ++i) {
+    if (fine.IsFree(rough[i - 1], rough[i])) {
+      path.push_back(rough[i]);
+      continue;
+    }
+    auto detour = refine::PlanFresh(rough[i - 1], rough[i], fine, 0.5, seed + i, stop);
+    if (detour) {
+      path.insert(path.end(), detour->begin() + 1, detour->end());
+      continue;
+    }
+    auto whole = refine::PlanFresh(rough.front(), rough.back(), fine, 2.0, seed, stop);
+    if (!whole) {
+      return absl::InternalError(
+          "refinement: a leg's roadmap path fails fine validation and no fresh plan was found");
+    }
+    path = *std::move(whole);
+    break;
+  }
+  path = refine::ShortenPath(path, fine, shortcut, stop);
   if (options.smooth && path.size() > 2) {
     refine::StompOptions stomp = options.stomp;
     stomp.seed = seed;
@@ -259,7 +285,8 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
 
   // Cluster index of each reachable task; home is the last cluster.
   std::vector<int> cluster_of_task(problem.tasks.size(), -1);
-  for (size_t k = 0; k < c.reachable.size(); ++k) cluster_of_task[c.reachable[k]] = static_cast<int>(k);
+  for (size_t k = 0; k < c.reachable.size(); ++k)
+    cluster_of_task[c.reachable[k]] = static_cast<int>(k);
   std::vector<std::vector<int>> cluster_vertices(clusters);
   for (size_t k = 0; k < c.reachable.size(); ++k) cluster_vertices[k] = c.of_task[c.reachable[k]];
   if (c.home >= 0) cluster_vertices.back() = {c.home};
@@ -323,7 +350,8 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     // Step 1: task correlation (home is correlated with every task).
     clock.Next("correlation");
     std::vector<CorrelationTask> ctasks;
-    for (int t : c.reachable) ctasks.push_back({problem.tasks[t].X_WK, problem.tasks[t].position_only});
+    for (int t : c.reachable)
+      ctasks.push_back({problem.tasks[t].X_WK, problem.tasks[t].position_only});
     CorrelationOptions correlation = options.correlation;
     std::vector<std::pair<int, int>> pairs;
     TASKSEQ_RETURN_IF_ERROR(build_roadmap());
@@ -331,9 +359,11 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     // If the correlated graph admits no tour, widen the neighbourhood and try again.
     while (true) {
       clock.Next("correlation");
-      TASKSEQ_ASSIGN_OR_RETURN(const TaskCorrelation correlated, CorrelateTasks(ctasks, correlation));
+      TASKSEQ_ASSIGN_OR_RETURN(const TaskCorrelation correlated,
+                               CorrelateTasks(ctasks, correlation));
       result.stats.correlated_task_pairs = static_cast<long>(correlated.num_pairs());
-      report("correlation", 1, 1, kInf, absl::StrCat(correlated.num_pairs(), " correlated task pairs"));
+      report("correlation", 1, 1, kInf,
+             absl::StrCat(correlated.num_pairs(), " correlated task pairs"));
       std::vector<std::pair<int, int>> new_pairs;
       const auto add = [&](int a, int b) {
         const std::pair<int, int> key(std::min(a, b), std::max(a, b));
@@ -376,12 +406,14 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     std::vector<double> d(static_cast<size_t>(m) * m);
     for (int i = 0; i < m; ++i) {
       singletons[i] = {i};
-      for (int j = 0; j < m; ++j) d[static_cast<size_t>(i) * m + j] = (points[i] - points[j]).norm();
+      for (int j = 0; j < m; ++j)
+        d[static_cast<size_t>(i) * m + j] = (points[i] - points[j]).norm();
     }
     TASKSEQ_ASSIGN_OR_RETURN(auto tsp_instance, gtsp::GtspInstance::FromMatrix(singletons, d));
     gtsp::GtspOptions o = gtsp_options;
     o.start_cluster = c.home >= 0 ? m - 1 : -1;
-    TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspTour order, gtsp::SolveGtsp(tsp_instance, o, stop, gtsp_progress));
+    TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspTour order,
+                             gtsp::SolveGtsp(tsp_instance, o, stop, gtsp_progress));
     std::vector<std::vector<int>> layers;
     for (int cluster : order.vertices) layers.push_back(cluster_vertices[cluster]);
     tour = BestConfigurationsForOrder(layers, c.qs, space);
@@ -400,7 +432,8 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
       if (tour.size() > 1 && !std::isfinite(estimates[key].cost)) {
         return absl::FailedPreconditionError(absl::StrCat(
             "robotsp: no collision-free path between the configurations chosen for consecutive "
-            "tasks (", estimates[key].reason, ")"));
+            "tasks (",
+            estimates[key].reason, ")"));
       }
     }
     double estimated = 0.0;
@@ -420,9 +453,11 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
       TASKSEQ_RETURN_IF_ERROR(CheckStop(stop, "refine"));
       const roadmap::CostEstimate& est = estimates.at(key);
       TASKSEQ_ASSIGN_OR_RETURN(
-          Refined r, RefineLeg(est.path, motion, fine, options,
-                               common::DeriveSeed(options.seed, static_cast<uint64_t>(key.first) * 1000003u + key.second),
-                               stop));
+          Refined r,
+          RefineLeg(est.path, motion, fine, options,
+                    common::DeriveSeed(options.seed,
+                                       static_cast<uint64_t>(key.first) * 1000003u + key.second),
+                    stop));
       refined[key] = std::move(r);
       report("refine", static_cast<double>(i + 1), static_cast<double>(t.size()), kInf, "");
     }
@@ -431,7 +466,8 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
   TASKSEQ_RETURN_IF_ERROR(refine_tour(tour));
   const auto tour_cost = [&](const std::vector<int>& t) {
     double total = 0.0;
-    for (size_t i = 0; i < t.size() && t.size() > 1; ++i) total += refined.at(std::minmax(t[i], t[(i + 1) % t.size()])).cost;
+    for (size_t i = 0; i < t.size() && t.size() > 1; ++i)
+      total += refined.at(std::minmax(t[i], t[(i + 1) % t.size()])).cost;
     return total;
   };
   if (!robotsp) {

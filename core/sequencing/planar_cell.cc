@@ -16,8 +16,8 @@ absl::StatusOr<std::unique_ptr<PlanarCell>> PlanarCell::Create(
         absl::StrCat("robot.planar.link_lengths: 2 or 3 links are supported, got ", arm->dof()));
   }
   if (space.dof() != arm->dof()) {
-    return absl::InvalidArgumentError(absl::StrCat("joint_limits: ", space.dof(),
-                                                   " given, the arm has ", arm->dof(), " joints"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("joint_limits: ", space.dof(), " given, the arm has ", arm->dof(), " joints"));
   }
   auto world = collision::MakePlanarFclWorld(link_lengths, space.lower().minCoeff(),
                                              space.upper().maxCoeff(), boxes);

@@ -36,7 +36,9 @@ class PlanarCell final : public RobotCell {
  private:
   PlanarCell(kinematics::PlanarArm arm, kinematics::JointSpace space,
              std::vector<collision::PlanarBox> boxes, std::unique_ptr<collision::FclWorld> world)
-      : arm_(std::move(arm)), space_(std::move(space)), boxes_(std::move(boxes)),
+      : arm_(std::move(arm)),
+        space_(std::move(space)),
+        boxes_(std::move(boxes)),
         world_(std::move(world)) {}
   kinematics::PlanarArm arm_;
   kinematics::JointSpace space_;

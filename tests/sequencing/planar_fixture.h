@@ -24,7 +24,8 @@ inline PlanarFixture LoadPlanar(double limit, bool with_home) {
   const nlohmann::json j = nlohmann::json::parse(in);
   std::vector<collision::PlanarBox> boxes;
   for (const auto& o : j["obstacles"]) {
-    boxes.push_back({Eigen::Vector2d(o["min"][0], o["min"][1]), Eigen::Vector2d(o["max"][0], o["max"][1])});
+    boxes.push_back(
+        {Eigen::Vector2d(o["min"][0], o["min"][1]), Eigen::Vector2d(o["max"][0], o["max"][1])});
   }
   PlanarFixture f;
   f.cell = *PlanarCell::Create(j["robot"]["link_lengths"].get<std::vector<double>>(),
