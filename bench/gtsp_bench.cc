@@ -3,9 +3,10 @@
 // local search: one "fast"-mode trial); and, as published data with their source, GLNS's
 // default mode (bench/data/glns_reference.tsv is ../shared/data/gtsplib/GLNS_REFERENCE.tsv).
 //   build/bench/gtsp_bench [--seeds 5] [--mode default|fast|thorough] [--filter NAME]
-//                          [--max-sets N] [--threads N]
+//                          [--min-sets N] [--max-sets N] [--threads N]
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -14,6 +15,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/gtsp/gtsplib_io.h"
@@ -44,7 +46,7 @@ std::map<std::string, Reference> ReadReferences(const std::string& dir) {
     in >> name >> nodes >> sets >> best;
     refs[name].best_known = best;
   }
-  std::ifstream glns(dir + "/GLNS_REFERENCE.tsv");
+  std::ifstream glns(std::string(TASKSEQ_SOURCE_DIR) + "/bench/data/glns_reference.tsv");
   while (std::getline(glns, line)) {
     if (line.empty() || line[0] == '#' || line.rfind("name", 0) == 0) continue;
     std::istringstream in(line);
@@ -72,6 +74,7 @@ int main(int argc, char** argv) {
   std::string mode_name = "default";
   std::string filter;
   int max_sets = 1 << 30;
+  int min_sets = 0;
   int threads = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i];
@@ -117,7 +120,7 @@ int main(int argc, char** argv) {
   std::vector<double> base_gaps;
   int within_half = 0;
   for (const auto& [sets, path] : files) {
-    if (sets > max_sets) continue;
+    if (sets > max_sets || sets < min_sets) continue;
     auto problem = taskseq::gtsp::ReadGtsplibFile(path);
     if (!problem.ok()) {
       std::printf("%s: %s\n", path.c_str(), std::string(problem.status().message()).c_str());

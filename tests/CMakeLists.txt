@@ -28,3 +28,24 @@ taskseq_add_test(collision_test
 taskseq_add_test(roadmap_test
   SOURCES roadmap/rgg_test.cc
   DEPS taskseq_roadmap)
+
+taskseq_add_test(client_test
+  SOURCES client/job_test.cc
+  DEPS taskseq_client)
+
+# The CLI itself: exit codes and one-line messages.
+add_test(NAME cli.solve_reports_a_bad_job
+         COMMAND taskseq solve ${PROJECT_SOURCE_DIR}/tests/client/data/bad_quaternion.json)
+set_tests_properties(cli.solve_reports_a_bad_job PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.solve_bad_job_message
+         COMMAND sh -c "$<TARGET_FILE:taskseq> solve ${PROJECT_SOURCE_DIR}/tests/client/data/bad_quaternion.json 2>&1; test $? -eq 2")
+set_tests_properties(cli.solve_bad_job_message PROPERTIES
+                     PASS_REGULAR_EXPRESSION "tasks\\[1\\]\\.pose\\.rotation: quaternion norm is 2")
+add_test(NAME cli.gtsp_reports_a_malformed_file
+         COMMAND sh -c "$<TARGET_FILE:taskseq> gtsp ${PROJECT_SOURCE_DIR}/tests/client/data/unknown_vertex.gtsp 2>&1; test $? -eq 2")
+set_tests_properties(cli.gtsp_reports_a_malformed_file PROPERTIES
+                     PASS_REGULAR_EXPRESSION "unknown_vertex.gtsp:12: set 2 names vertex 5")
+add_test(NAME cli.gtsp_json COMMAND taskseq gtsp ${PROJECT_SOURCE_DIR}/examples/gtsp/11berlin52.gtsp --json)
+set_tests_properties(cli.gtsp_json PROPERTIES PASS_REGULAR_EXPRESSION "\"cost\":4040")
+add_test(NAME cli.solve_planar COMMAND taskseq solve ${PROJECT_SOURCE_DIR}/examples/planar_rr_pi.json)
+set_tests_properties(cli.solve_planar PROPERTIES PASS_REGULAR_EXPRESSION "21 of 30 tasks reached, 9 unreachable")

@@ -778,7 +778,7 @@ TrialResult RunTrial(const GtspInstance& instance, const CostView& cost, int tri
   Roulette noise(2);
   // Small instances are cheap per iteration: give them a floor of iterations.
   const long per_restart = std::max<long>(static_cast<long>(effort.iterations_per_cluster) * m,
-                                          50L * effort.iterations_per_cluster);
+                                          25L * effort.iterations_per_cluster);
   const auto stall_limit = static_cast<long>(effort.stall_fraction * per_restart);
   const int max_removals = std::clamp(static_cast<int>(std::lround(effort.removal_fraction * m)), 2,
                                       std::min(100, m - 1));

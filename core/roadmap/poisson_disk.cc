@@ -33,7 +33,7 @@ absl::StatusOr<PoissonDiskSamples> SamplePoissonDisk(const kinematics::JointSpac
                                                      const collision::ConfigurationChecker& checker,
                                                      const PoissonDiskOptions& options,
                                                      const common::Termination& stop) {
-  if (options.target_count <= 0 || options.candidates <= 0) {
+  if (options.target_count <= 0 || options.candidates <= 0 || !(options.min_spacing >= 0.0)) {
     return absl::InvalidArgumentError(
         absl::StrCat("roadmap.sampling: target_count and candidates must be > 0, got ",
                      options.target_count, " and ", options.candidates));
@@ -48,6 +48,8 @@ absl::StatusOr<PoissonDiskSamples> SamplePoissonDisk(const kinematics::JointSpac
   const long budget = static_cast<long>(options.max_checks_per_sample) * options.target_count;
   Eigen::VectorXd best(dof);
   Eigen::VectorXd q(dof);
+  constexpr int kSaturation = 20;
+  int too_close = 0;
   while (static_cast<int>(samples.qs.size()) < options.target_count &&
          out.collision_checks < budget) {
     if ((samples.qs.size() & 63) == 0 && stop.ShouldStop()) break;
@@ -72,6 +74,11 @@ absl::StatusOr<PoissonDiskSamples> SamplePoissonDisk(const kinematics::JointSpac
       if (samples.qs.empty()) break;  // the first sample needs no comparison
     }
     if (found == 0) break;
+    if (options.min_spacing > 0.0 && best_d2 < options.min_spacing * options.min_spacing) {
+      if (++too_close >= kSaturation) break;
+      continue;
+    }
+    too_close = 0;
     samples.qs.push_back(best);
     tree.addPoints(samples.qs.size() - 1, samples.qs.size() - 1);
   }

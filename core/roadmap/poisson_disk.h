@@ -20,8 +20,11 @@ namespace taskseq::roadmap {
 
 /// Options of SamplePoissonDisk.
 struct PoissonDiskOptions {
-  int target_count = 3000;  ///< Samples wanted.
-  int candidates = 8;       ///< Free candidates per sample (more: more even spacing).
+  int target_count = 3000;  ///< Samples wanted (at most, when min_spacing is set).
+  /// When > 0 [rad]: no two samples closer than this (dart throwing); sampling ends when
+  /// the space is saturated (20 best candidates in a row too close) or at target_count.
+  double min_spacing = 0.0;
+  int candidates = 8;  ///< Free candidates per sample (more: more even spacing).
   uint64_t seed = 1;
   /// Give up after this many collision checks per wanted sample (a nearly blocked space).
   int max_checks_per_sample = 200;

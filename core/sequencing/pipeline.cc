@@ -186,6 +186,19 @@ absl::StatusOr<Refined> RefineLeg(const std::vector<Eigen::VectorXd>& rough,
     const refine::StompResult smoothed = refine::SmoothPath(path, fine, stomp, stop);
     if (smoothed.improved) path = smoothed.path;
   }
+  // A fresh plan, shortened, replaces the leg when it is shorter (a roadmap path can sit
+  // in the wrong homotopy class of a narrow passage).
+  if (options.fresh_plan_time_s > 0.0 && path.size() > 2) {
+    auto fresh = refine::PlanFresh(path.front(), path.back(), fine, options.fresh_plan_time_s,
+                                   seed ^ 0x5bd1e995u, stop);
+    if (fresh) {
+      std::vector<Eigen::VectorXd> shorter = refine::ShortenPath(*fresh, fine, shortcut, stop);
+      if (roadmap::PathLength(fine.space(), shorter) <
+          roadmap::PathLength(fine.space(), path) - 1e-9) {
+        path = std::move(shorter);
+      }
+    }
+  }
   const std::string why = refine::WhyPathInvalid(path, fine);
   if (!why.empty()) {
     return absl::InternalError(absl::StrCat("refinement produced an invalid leg: ", why));

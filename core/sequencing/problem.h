@@ -72,6 +72,8 @@ struct SequencingOptions {
   refine::ShortcutOptions shortcut;
   refine::StompOptions stomp;
   bool smooth = true;  ///< Run STOMP after shortcutting.
+  /// Budget [s] of a fresh RRTConnect plan per leg, kept when shorter; 0 disables it.
+  double fresh_plan_time_s = 0.02;
   /// Waypoint spacing [rad] of the dense leg paths in the result.
   double output_step = 0.05;
   uint64_t seed = 1;

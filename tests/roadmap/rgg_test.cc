@@ -45,6 +45,19 @@ TEST(PoissonDiskTest, FreeWellSpreadAndDeterministic) {
   EXPECT_FALSE(SamplePoissonDisk(space, world, options).ok());
 }
 
+TEST(PoissonDiskTest, MinSpacingIsHonouredAndSaturates) {
+  const DiskWorld world({});
+  PoissonDiskOptions options;
+  options.target_count = 100000;
+  options.min_spacing = 0.2;
+  const auto samples = SamplePoissonDisk(Box2d(), world, options);
+  ASSERT_TRUE(samples.ok());
+  EXPECT_GE(samples->min_spacing, 0.2);
+  // A 2 x 2 square holds at most about 4 / (0.2^2 * sqrt(3) / 2) = 115 such points.
+  EXPECT_GT(samples->qs.size(), 40u);
+  EXPECT_LT(samples->qs.size(), 120u);
+}
+
 TEST(PoissonDiskTest, WorksInSevenDimensions) {
   const DiskWorld world({});
   PoissonDiskOptions options;
