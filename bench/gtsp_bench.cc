@@ -86,6 +86,8 @@ int main(int argc, char** argv) {
       filter = argv[i + 1];
     else if (flag == "--max-sets")
       max_sets = std::atoi(argv[i + 1]);
+    else if (flag == "--min-sets")
+      min_sets = std::atoi(argv[i + 1]);
     else if (flag == "--threads")
       threads = std::atoi(argv[i + 1]);
     else {
