@@ -180,6 +180,36 @@ int main(int argc, char** argv) {
       mean_gap, Median(gaps), within_half, gaps.size(), mean_base);
   std::printf(
       "GLNS columns: stephenlsmith/glns-cpp docs/benchmark-2026-09-14.md (C++ port, "
-      "Apple M4 Pro), via ../shared/data/gtsplib/GLNS_REFERENCE.tsv\n");
+      "Apple M4 Pro), via bench/data/glns_reference.tsv\n");
+  std::printf(
+      "GLKH (MAX_TRIALS 1000, one run, seed 1; measured on a machine like this one, as reported "
+      "in issue 3): best known on 22 of 24 instances up to 1002 nodes, +0.37 %% on 157rat783, "
+      "+0.08 %% on 200dsj1000, mean gap about 0.02 %%; 1.5-25 s up to 41 sets, 11-63 s at 40 "
+      "sets, 5 min on 65rbg323, 1-2 min at 107-157 sets, 3.5-7.3 min at 200 sets\n");
+
+  // Cancellation latency: cancel a thorough solve of the largest instance after 300 ms.
+  if (!files.empty() && filter.empty() && max_sets >= files.back().first) {
+    auto problem = taskseq::gtsp::ReadGtsplibFile(files.back().second);
+    std::vector<double> latencies;
+    for (int r = 0; r < 5; ++r) {
+      const taskseq::common::Termination stop;
+      GtspOptions options;
+      options.mode = GtspMode::kThorough;
+      std::thread canceller([stop] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        stop.Cancel();
+      });
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto tour = taskseq::gtsp::SolveGtsp(problem->instance, options, stop);
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      canceller.join();
+      latencies.push_back(1000 * (elapsed - 0.3));
+    }
+    std::printf("cancellation latency on %s (5 runs, thorough mode, cancelled at 300 ms): "
+                "median %.1f ms, max %.1f ms\n",
+                problem->name.c_str(), Median(latencies),
+                *std::max_element(latencies.begin(), latencies.end()));
+  }
   return 0;
 }
