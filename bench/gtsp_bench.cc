@@ -206,10 +206,11 @@ int main(int argc, char** argv) {
       canceller.join();
       latencies.push_back(1000 * (elapsed - 0.3));
     }
-    std::printf("cancellation latency on %s (5 runs, thorough mode, cancelled at 300 ms): "
-                "median %.1f ms, max %.1f ms\n",
-                problem->name.c_str(), Median(latencies),
-                *std::max_element(latencies.begin(), latencies.end()));
+    std::printf(
+        "cancellation latency on %s (5 runs, thorough mode, cancelled at 300 ms): "
+        "median %.1f ms, max %.1f ms\n",
+        problem->name.c_str(), Median(latencies),
+        *std::max_element(latencies.begin(), latencies.end()));
   }
   return 0;
 }

@@ -54,7 +54,7 @@ struct RunResult {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): a benchmark may abort
   int runs = 5;
   int nodes = 0;
   int ompl_pairs = 300;

@@ -1,6 +1,7 @@
 // taskseq: the command-line interface.
 
 #include <cstdio>
+#include <exception>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -9,7 +10,9 @@
 #include "client/solve_command.h"
 #include "core/taskseq_core.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int Run(int argc, char** argv) {
   CLI::App app{"taskseq: robotic task sequencing in torus C-space"};
   app.require_subcommand(1);
   int exit_code = 0;
@@ -24,4 +27,16 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   return exit_code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Nothing may escape as a crash: a last resort, the core itself returns errors as values.
+  try {
+    return Run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "taskseq: internal error: %s\n", e.what());
+    return 3;
+  }
 }

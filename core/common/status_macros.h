@@ -12,10 +12,12 @@
 /// Returns the status from the enclosing function when `expr` is not OK.
 #define TASKSEQ_RETURN_IF_ERROR(expr)                  \
   do {                                                 \
-    const ::absl::Status taskseq_status_ = (expr);     \
+    ::absl::Status taskseq_status_ = (expr);           \
     if (!taskseq_status_.ok()) return taskseq_status_; \
   } while (false)
 
+// `lhs` is a declaration ("T x"), which parentheses would break.
+// NOLINTBEGIN(bugprone-macro-parentheses)
 #define TASKSEQ_ASSIGN_OR_RETURN_IMPL(tmp, lhs, expr) \
   auto tmp = (expr);                                  \
   if (!tmp.ok()) return tmp.status();                 \
@@ -24,3 +26,4 @@
 /// `TASKSEQ_ASSIGN_OR_RETURN(T x, StatusOrExpr)`: assigns the value or returns the error.
 #define TASKSEQ_ASSIGN_OR_RETURN(lhs, expr) \
   TASKSEQ_ASSIGN_OR_RETURN_IMPL(TASKSEQ_STATUS_CONCAT(taskseq_statusor_, __LINE__), lhs, expr)
+// NOLINTEND(bugprone-macro-parentheses)

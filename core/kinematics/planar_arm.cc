@@ -92,8 +92,9 @@ std::vector<Eigen::Vector2d> PlanarArm::CalcJointPositions(const Eigen::VectorXd
   double heading = 0.0;
   for (int i = 0; i < dof(); ++i) {
     heading += q[i];
-    points.push_back(points.back() +
-                     link_lengths_[i] * Eigen::Vector2d(std::cos(heading), std::sin(heading)));
+    const Eigen::Vector2d next =
+        points.back() + link_lengths_[i] * Eigen::Vector2d(std::cos(heading), std::sin(heading));
+    points.push_back(next);
   }
   return points;
 }

@@ -7,7 +7,7 @@
 namespace taskseq::sequencing {
 
 absl::StatusOr<std::unique_ptr<PlanarCell>> PlanarCell::Create(
-    std::vector<double> link_lengths, kinematics::JointSpace space,
+    const std::vector<double>& link_lengths, kinematics::JointSpace space,
     std::vector<collision::PlanarBox> boxes) {
   auto arm = kinematics::PlanarArm::Create(link_lengths);
   if (!arm.ok()) return arm.status();

@@ -21,7 +21,7 @@ class PlanarCell final : public RobotCell {
  public:
   /// `space` gives the joint limits (its dof must match the link count, 2 or 3).
   static absl::StatusOr<std::unique_ptr<PlanarCell>> Create(
-      std::vector<double> link_lengths, kinematics::JointSpace space,
+      const std::vector<double>& link_lengths, kinematics::JointSpace space,
       std::vector<collision::PlanarBox> boxes);
 
   const kinematics::JointSpace& joint_space() const override { return space_; }
