@@ -242,6 +242,21 @@ class Search {
     }
     if (c_.sparse() && SparsePlaceOfCluster(cluster, best)) return;
     if (c_.dense()) {
+      // First the places next to each vertex's nearest tour neighbours: a tight bound early
+      // makes the pruning below effective.
+      for (int v : vertices) {
+        int seen = 0;
+        for (int w : c_.Neighbours(v)) {
+          const int j = pos_[w];
+          if (j < 0) continue;
+          for (const int i : {Prev(j), j}) {
+            const double d =
+                Noisy(c_.Row(seq_[i])[v] + c_.Col(seq_[Next(i)])[v] - edge_[i], v, seq_[i]);
+            if (d < best.delta) best = {d, v, seq_[i]};
+          }
+          if (++seen == 2) break;
+        }
+      }
       // Skip every position whose lower bound (cheapest way into and out of the cluster)
       // cannot beat the best so far.
       const double* to_s = c_.ToSet(cluster);
