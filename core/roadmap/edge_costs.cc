@@ -108,7 +108,7 @@ absl::StatusOr<EdgeCosts> EstimateEdgeCosts(const Roadmap& roadmap,
     }
   }
   const long checks_before = motion.checker().num_checks();
-  std::vector<int> unknown_before(1, roadmap.CountEdges(EdgeState::kUnknown));
+  const int unknown_before = roadmap.CountEdges(EdgeState::kUnknown);
 
   // Attach every configuration to its nearest roadmap nodes.
   std::vector<Attachment> attach(num_configs);
@@ -282,7 +282,7 @@ absl::StatusOr<EdgeCosts> EstimateEdgeCosts(const Roadmap& roadmap,
     }
   }
   out.stats.searches = searches.load();
-  out.stats.edges_checked = unknown_before[0] - roadmap.CountEdges(EdgeState::kUnknown);
+  out.stats.edges_checked = unknown_before - roadmap.CountEdges(EdgeState::kUnknown);
   out.stats.collision_checks = motion.checker().num_checks() - checks_before;
   out.stats.time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

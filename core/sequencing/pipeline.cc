@@ -151,7 +151,6 @@ struct Refined {
 };
 
 absl::StatusOr<Refined> RefineLeg(const std::vector<Eigen::VectorXd>& rough,
-                                  const collision::MotionChecker& motion,
                                   const collision::MotionChecker& fine,
                                   const SequencingOptions& options, uint64_t seed,
                                   const common::Termination& stop) {
@@ -203,7 +202,6 @@ absl::StatusOr<Refined> RefineLeg(const std::vector<Eigen::VectorXd>& rough,
   if (!why.empty()) {
     return absl::InternalError(absl::StrCat("refinement produced an invalid leg: ", why));
   }
-  (void)motion;
   return Refined{path, roadmap::PathLength(fine.space(), path)};
 }
 
@@ -467,7 +465,7 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
       const roadmap::CostEstimate& est = estimates.at(key);
       TASKSEQ_ASSIGN_OR_RETURN(
           Refined r,
-          RefineLeg(est.path, motion, fine, options,
+          RefineLeg(est.path, fine, options,
                     common::DeriveSeed(options.seed,
                                        static_cast<uint64_t>(key.first) * 1000003u + key.second),
                     stop));
