@@ -141,6 +141,17 @@ void SplitHeader(const std::string& line, std::string& key, std::string& value) 
   value = rest;
 }
 
+// The next non-blank line, split into key and value; false at end of input.
+bool NextHeader(Lexer& lex, std::string& key, std::string& value) {
+  std::string line;
+  while (lex.NextLine(line)) {
+    if (absl::StripAsciiWhitespace(line).empty()) continue;
+    SplitHeader(line, key, value);
+    return true;
+  }
+  return false;
+}
+
 constexpr long kMaxDimension = 200000;
 
 }  // namespace
@@ -161,12 +172,9 @@ absl::StatusOr<GtsplibProblem> ReadGtsplib(std::istream& in, const std::string& 
   bool have_weights = false;
   bool have_sets = false;
 
-  std::string line;
   std::string key;
   std::string value;
-  while (lex.NextLine(line)) {
-    if (absl::StripAsciiWhitespace(line).empty()) continue;
-    SplitHeader(line, key, value);
+  while (NextHeader(lex, key, value)) {
     if (key == "EOF") break;
     if (key == "NAME") {
       name = value;
@@ -354,12 +362,9 @@ void WriteGtsplib(const GtspInstance& instance, const std::string& name, std::os
 
 absl::StatusOr<std::vector<int>> ReadGtspTour(std::istream& in, const std::string& source) {
   Lexer lex(in, source);
-  std::string line;
   std::string key;
   std::string value;
-  while (lex.NextLine(line)) {
-    if (absl::StripAsciiWhitespace(line).empty()) continue;
-    SplitHeader(line, key, value);
+  while (NextHeader(lex, key, value)) {
     if (key == "TOUR_SECTION") {
       std::vector<int> tour;
       while (true) {

@@ -62,6 +62,12 @@ double JointSpace::Distance(const Eigen::VectorXd& q_a, const Eigen::VectorXd& q
   return Difference(q_a, q_b).norm();
 }
 
+double JointSpace::PathLength(const std::vector<Eigen::VectorXd>& path) const {
+  double length = 0.0;
+  for (size_t i = 1; i < path.size(); ++i) length += Distance(path[i - 1], path[i]);
+  return length;
+}
+
 Eigen::VectorXd JointSpace::Interpolate(const Eigen::VectorXd& q_a, const Eigen::VectorXd& q_b,
                                         double t) const {
   Eigen::VectorXd q = q_a + t * Difference(q_a, q_b);

@@ -55,6 +55,10 @@ class JointSpace {
   /// wrapped over continuous ones [rad, with metres mixed in for prismatic joints].
   double Distance(const Eigen::VectorXd& q_a, const Eigen::VectorXd& q_b) const;
 
+  /// Length of the piecewise-straight path through `path` (Distance summed over its
+  /// segments) [rad]: the tour cost measure.
+  double PathLength(const std::vector<Eigen::VectorXd>& path) const;
+
   /// The point at fraction t in [0, 1] of the straight motion q_a -> q_b, with
   /// continuous joints wrapped back to [-pi, pi).
   Eigen::VectorXd Interpolate(const Eigen::VectorXd& q_a, const Eigen::VectorXd& q_b,

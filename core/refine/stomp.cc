@@ -14,12 +14,6 @@ namespace taskseq::refine {
 
 namespace {
 
-double Length(const kinematics::JointSpace& space, const std::vector<Eigen::VectorXd>& path) {
-  double l = 0.0;
-  for (size_t i = 1; i < path.size(); ++i) l += space.Distance(path[i - 1], path[i]);
-  return l;
-}
-
 // Evenly spaced by arc length, n points, end points kept.
 std::vector<Eigen::VectorXd> Resample(const std::vector<Eigen::VectorXd>& path,
                                       const kinematics::JointSpace& space, int n) {
@@ -48,7 +42,7 @@ StompResult SmoothPath(const std::vector<Eigen::VectorXd>& path,
   const kinematics::JointSpace& space = motion.space();
   StompResult result;
   result.path = path;
-  result.length = Length(space, path);
+  result.length = space.PathLength(path);
   if (path.size() < 2 || options.waypoints < 4) return result;
   const int n = options.waypoints;
   const int interior = n - 2;
@@ -149,7 +143,7 @@ StompResult SmoothPath(const std::vector<Eigen::VectorXd>& path,
       result.path = theta;
     }
   }
-  result.length = Length(space, result.path);
+  result.length = space.PathLength(result.path);
   result.improved = result.length < input_length - 1e-12 && result.path != start;
   if (!IsPathValid(result.path, motion)) {
     result.path = path;

@@ -65,12 +65,6 @@ struct HeapEntry {
 
 }  // namespace
 
-double PathLength(const kinematics::JointSpace& space, const std::vector<Eigen::VectorXd>& path) {
-  double length = 0.0;
-  for (size_t i = 1; i < path.size(); ++i) length += space.Distance(path[i - 1], path[i]);
-  return length;
-}
-
 std::vector<Eigen::VectorXd> ShortcutPath(const std::vector<Eigen::VectorXd>& path,
                                           const collision::MotionChecker& motion) {
   if (path.size() <= 2) return path;
@@ -239,7 +233,7 @@ absl::StatusOr<EdgeCosts> EstimateEdgeCosts(const Roadmap& roadmap,
       reversed.push_back(configs[source]);
       est.path.assign(reversed.rbegin(), reversed.rend());
       if (options.shortcut) est.path = ShortcutPath(est.path, motion);
-      est.cost = PathLength(space, est.path);
+      est.cost = space.PathLength(est.path);
     }
   };
 

@@ -75,7 +75,4 @@ absl::StatusOr<EdgeCosts> EstimateEdgeCosts(const Roadmap& roadmap,
 std::vector<Eigen::VectorXd> ShortcutPath(const std::vector<Eigen::VectorXd>& path,
                                           const collision::MotionChecker& motion);
 
-/// Length of a piecewise-straight joint path [rad].
-double PathLength(const kinematics::JointSpace& space, const std::vector<Eigen::VectorXd>& path);
-
 }  // namespace taskseq::roadmap

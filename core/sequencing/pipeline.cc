@@ -192,8 +192,7 @@ absl::StatusOr<Refined> RefineLeg(const std::vector<Eigen::VectorXd>& rough,
                                    seed ^ 0x5bd1e995u, stop);
     if (fresh) {
       std::vector<Eigen::VectorXd> shorter = refine::ShortenPath(*fresh, fine, shortcut, stop);
-      if (roadmap::PathLength(fine.space(), shorter) <
-          roadmap::PathLength(fine.space(), path) - 1e-9) {
+      if (fine.space().PathLength(shorter) < fine.space().PathLength(path) - 1e-9) {
         path = std::move(shorter);
       }
     }
@@ -202,7 +201,19 @@ absl::StatusOr<Refined> RefineLeg(const std::vector<Eigen::VectorXd>& rough,
   if (!why.empty()) {
     return absl::InternalError(absl::StrCat("refinement produced an invalid leg: ", why));
   }
-  return Refined{path, roadmap::PathLength(fine.space(), path)};
+  return Refined{path, fine.space().PathLength(path)};
+}
+
+// The closed tour's legs, in tour order, each as its (min, max) configuration pair.
+std::vector<std::pair<int, int>> LegKeys(const std::vector<int>& tour) {
+  std::vector<std::pair<int, int>> keys;
+  if (tour.size() < 2) return keys;
+  for (size_t i = 0; i < tour.size(); ++i) {
+    const int a = tour[i];
+    const int b = tour[(i + 1) % tour.size()];
+    keys.emplace_back(std::min(a, b), std::max(a, b));
+  }
+  return keys;
 }
 
 // The best configuration per cluster for a fixed cyclic order (layered shortest path).
@@ -294,10 +305,7 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
   const collision::MotionChecker motion(space, cell.checker(), options.resolution);
   const collision::MotionChecker fine(space, cell.checker(), options.validation_resolution);
 
-  // Cluster index of each reachable task; home is the last cluster.
-  std::vector<int> cluster_of_task(problem.tasks.size(), -1);
-  for (size_t k = 0; k < c.reachable.size(); ++k)
-    cluster_of_task[c.reachable[k]] = static_cast<int>(k);
+  // One cluster per reachable task; home is the last cluster.
   std::vector<std::vector<int>> cluster_vertices(clusters);
   for (size_t k = 0; k < c.reachable.size(); ++k) cluster_vertices[k] = c.of_task[c.reachable[k]];
   if (c.home >= 0) cluster_vertices.back() = {c.home};
@@ -306,8 +314,8 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
   // Steps 1-3 choose the tour: a sequence of configuration indices.
   std::vector<int> tour;
   std::map<std::pair<int, int>, roadmap::CostEstimate> estimates;  // keyed (min, max)
+  std::map<std::pair<int, int>, Refined> refined;  // keyed (min, max), path from min to max
   std::unique_ptr<roadmap::Roadmap> map;
-  std::vector<gtsp::GtspEdge> edges;
 
   const auto build_roadmap = [&]() -> absl::Status {
     clock.Next("roadmap");
@@ -349,22 +357,24 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     if (!warm.empty()) o.mode = gtsp::GtspMode::kFast;
     return gtsp::SolveGtsp(*instance, o, stop, gtsp_progress);
   };
+  // The GTSP's edges: refined costs where a leg has been refined (lazy confirmation),
+  // estimates elsewhere.
   const auto edge_list = [&]() {
     std::vector<gtsp::GtspEdge> list;
     for (const auto& [key, est] : estimates) {
-      if (std::isfinite(est.cost)) list.push_back({key.first, key.second, est.cost});
+      if (!std::isfinite(est.cost)) continue;
+      const auto it = refined.find(key);
+      list.push_back({key.first, key.second, it != refined.end() ? it->second.cost : est.cost});
     }
     return list;
   };
 
   if (!robotsp) {
     // Step 1: task correlation (home is correlated with every task).
-    clock.Next("correlation");
     std::vector<CorrelationTask> ctasks;
     for (int t : c.reachable)
       ctasks.push_back({problem.tasks[t].X_WK, problem.tasks[t].position_only});
     CorrelationOptions correlation = options.correlation;
-    std::vector<std::pair<int, int>> pairs;
     TASKSEQ_RETURN_IF_ERROR(build_roadmap());
     absl::StatusOr<gtsp::GtspTour> gtsp_tour = absl::NotFoundError("not solved");
     // If the correlated graph admits no tour, widen the neighbourhood and try again.
@@ -429,37 +439,30 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     for (int cluster : order.vertices) layers.push_back(cluster_vertices[cluster]);
     tour = BestConfigurationsForOrder(layers, c.qs, space);
     TASKSEQ_RETURN_IF_ERROR(build_roadmap());
-    std::vector<std::pair<int, int>> legs;
-    for (size_t i = 0; i < tour.size() && tour.size() > 1; ++i) {
-      const int a = tour[i];
-      const int b = tour[(i + 1) % tour.size()];
-      legs.emplace_back(std::min(a, b), std::max(a, b));
-    }
+    std::vector<std::pair<int, int>> legs = LegKeys(tour);
     std::sort(legs.begin(), legs.end());
     legs.erase(std::unique(legs.begin(), legs.end()), legs.end());
     TASKSEQ_RETURN_IF_ERROR(estimate(legs));
-    for (size_t i = 0; i < tour.size(); ++i) {
-      const auto key = std::minmax(tour[i], tour[(i + 1) % tour.size()]);
-      if (tour.size() > 1 && !std::isfinite(estimates[key].cost)) {
+    double estimated = 0.0;
+    for (const auto& key : LegKeys(tour)) {
+      const roadmap::CostEstimate& est = estimates.at(key);
+      if (!std::isfinite(est.cost)) {
         return absl::FailedPreconditionError(absl::StrCat(
             "robotsp: no collision-free path between the configurations chosen for consecutive "
             "tasks (",
-            estimates[key].reason, ")"));
+            est.reason, ")"));
       }
-    }
-    double estimated = 0.0;
-    for (size_t i = 0; i < tour.size() && tour.size() > 1; ++i) {
-      estimated += estimates[std::minmax(tour[i], tour[(i + 1) % tour.size()])].cost;
+      estimated += est.cost;
     }
     result.stats.estimated_tour_cost = estimated;
   }
 
   // Step 4: refinement, and (ours) lazy confirmation.
-  std::map<std::pair<int, int>, Refined> refined;  // keyed (min, max), path from min to max
   const auto refine_tour = [&](const std::vector<int>& t) -> absl::Status {
     clock.Next("refine");
-    for (size_t i = 0; i < t.size() && t.size() > 1; ++i) {
-      const auto key = std::minmax(t[i], t[(i + 1) % t.size()]);
+    const std::vector<std::pair<int, int>> keys = LegKeys(t);
+    for (size_t i = 0; i < keys.size(); ++i) {
+      const auto& key = keys[i];
       if (refined.count(key)) continue;
       TASKSEQ_RETURN_IF_ERROR(CheckStop(stop, "refine"));
       const roadmap::CostEstimate& est = estimates.at(key);
@@ -470,28 +473,21 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
                                        static_cast<uint64_t>(key.first) * 1000003u + key.second),
                     stop));
       refined[key] = std::move(r);
-      report("refine", static_cast<double>(i + 1), static_cast<double>(t.size()), kInf, "");
+      report("refine", static_cast<double>(i + 1), static_cast<double>(keys.size()), kInf, "");
     }
     return absl::OkStatus();
   };
   TASKSEQ_RETURN_IF_ERROR(refine_tour(tour));
   const auto tour_cost = [&](const std::vector<int>& t) {
     double total = 0.0;
-    for (size_t i = 0; i < t.size() && t.size() > 1; ++i)
-      total += refined.at(std::minmax(t[i], t[(i + 1) % t.size()])).cost;
+    for (const auto& key : LegKeys(t)) total += refined.at(key).cost;
     return total;
   };
   if (!robotsp) {
     for (int round = 0; round < options.confirmation_rounds; ++round) {
       clock.Next("confirm");
-      // Replace estimates by refined costs where known, and re-solve warm.
-      std::vector<gtsp::GtspEdge> list;
-      for (const auto& [key, est] : estimates) {
-        if (!std::isfinite(est.cost)) continue;
-        const auto it = refined.find(key);
-        list.push_back({key.first, key.second, it != refined.end() ? it->second.cost : est.cost});
-      }
-      auto next = solve_gtsp(list, tour);
+      // Re-solve warm, with the refined costs in place of their estimates.
+      auto next = solve_gtsp(edge_list(), tour);
       if (!next.ok()) return next.status();
       ++result.stats.confirmation_rounds;
       report("confirm", round + 1, options.confirmation_rounds, tour_cost(tour), "");
@@ -515,17 +511,16 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     const int t = c.task_of[v];
     result.stops.push_back({t < 0 ? "home" : problem.tasks[t].id, t, c.qs[v]});
   }
-  for (size_t i = 0; i < tour.size() && tour.size() > 1; ++i) {
-    const int a = tour[i];
-    const int b = tour[(i + 1) % tour.size()];
-    const auto key = std::minmax(a, b);
+  const std::vector<std::pair<int, int>> keys = LegKeys(tour);
+  for (size_t i = 0; i < keys.size(); ++i) {
+    const auto& key = keys[i];
     const Refined& r = refined.at(key);
     Leg leg;
     leg.from = static_cast<int>(i);
     leg.to = static_cast<int>((i + 1) % tour.size());
     leg.path = refine::Densify(r.path, space, options.output_step);
-    if (a != key.first) std::reverse(leg.path.begin(), leg.path.end());
-    leg.cost = roadmap::PathLength(space, leg.path);
+    if (tour[i] != key.first) std::reverse(leg.path.begin(), leg.path.end());
+    leg.cost = space.PathLength(leg.path);
     leg.estimated_cost = estimates.at(key).cost;
     result.cost += leg.cost;
     result.legs.push_back(std::move(leg));

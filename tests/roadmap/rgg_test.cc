@@ -127,7 +127,7 @@ TEST(RoadmapTest, LazyPathsNeverContainACollidingEdge) {
     for (size_t k = 1; k < est.path.size(); ++k) {
       EXPECT_TRUE(fine.IsFree(est.path[k - 1], est.path[k]));
     }
-    EXPECT_NEAR(est.cost, PathLength(space, est.path), 1e-12);
+    EXPECT_NEAR(est.cost, space.PathLength(est.path), 1e-12);
   }
   // Lazy: far fewer edges checked than exist.
   EXPECT_LT(costs->stats.edges_checked, roadmap->num_edges() / 2);

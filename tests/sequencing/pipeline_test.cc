@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include "core/refine/path_validation.h"
-#include "core/roadmap/edge_costs.h"
 #include "tests/sequencing/planar_fixture.h"
 
 namespace taskseq::sequencing {
@@ -39,7 +38,7 @@ TEST(PipelineTest, PlanarTourIsValidReachesItsTasksAndCostsItsPaths) {
     EXPECT_EQ(refine::WhyPathInvalid(leg.path, fine), "") << "leg " << i;
     EXPECT_TRUE(leg.path.front().isApprox(result->stops[leg.from].q));
     EXPECT_TRUE(leg.path.back().isApprox(result->stops[leg.to].q));
-    EXPECT_NEAR(leg.cost, roadmap::PathLength(f.cell->joint_space(), leg.path), 1e-9);
+    EXPECT_NEAR(leg.cost, f.cell->joint_space().PathLength(leg.path), 1e-9);
     total += leg.cost;
   }
   EXPECT_NEAR(result->cost, total, 1e-9);
