@@ -1,5 +1,5 @@
 # One static library per module (the DAG: common <- geometry <- kinematics <- collision <-
-# roadmap <- sequencing;
+# {model, roadmap <- refine} <- sequencing;
 # gtsp uses common only), gathered into taskseq_core, the one library server and client link.
 taskseq_add_module(common
   SOURCES common/termination.cc common/point_index.cc
@@ -11,7 +11,8 @@ taskseq_add_module(geometry
 
 taskseq_add_module(kinematics
   SOURCES kinematics/joint_space.cc kinematics/torus_copies.cc kinematics/planar_arm.cc
-          kinematics/serial_chain.cc
+          kinematics/serial_chain.cc kinematics/axis_geometry.cc
+          kinematics/opw_arm.cc kinematics/ur_arm.cc kinematics/numeric_ik.cc kinematics/ik_solver.cc
   DEPS taskseq_geometry)
 
 find_package(fcl REQUIRED)
@@ -19,6 +20,18 @@ taskseq_add_module(collision
   SOURCES collision/motion_checker.cc collision/fcl_world.cc collision/planar_scene.cc
   DEPS taskseq_kinematics
   PRIVATE_DEPS fcl)
+
+# Robot models from files: URDF (urdfdom), meshes (assimp), SRDF (TinyXML), MoveIt YAML.
+find_package(urdfdom REQUIRED)
+find_package(console_bridge REQUIRED)
+find_package(assimp REQUIRED)
+find_package(yaml-cpp REQUIRED)
+taskseq_add_module(model
+  SOURCES model/mesh_source.cc model/mesh_loader.cc model/srdf.cc model/urdf_model.cc
+          model/moveit_scene.cc
+  DEPS taskseq_collision
+  PRIVATE_DEPS urdfdom::urdfdom_model console_bridge::console_bridge assimp::assimp yaml-cpp
+               tinyxml)
 
 taskseq_add_module(roadmap
   SOURCES roadmap/poisson_disk.cc roadmap/rgg.cc roadmap/edge_costs.cc
@@ -36,8 +49,9 @@ taskseq_add_module(gtsp
   DEPS taskseq_common)
 
 taskseq_add_module(sequencing
-  SOURCES sequencing/correlation.cc sequencing/planar_cell.cc sequencing/pipeline.cc
+  SOURCES sequencing/correlation.cc sequencing/planar_cell.cc sequencing/chain_cell.cc
+          sequencing/pipeline.cc
   DEPS taskseq_roadmap taskseq_refine taskseq_gtsp)
 
 add_library(taskseq_core STATIC taskseq_core.cc)
-target_link_libraries(taskseq_core PUBLIC taskseq_sequencing)
+target_link_libraries(taskseq_core PUBLIC taskseq_sequencing taskseq_model)

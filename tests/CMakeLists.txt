@@ -9,7 +9,7 @@ taskseq_add_test(geometry_test
 
 taskseq_add_test(kinematics_test
   SOURCES kinematics/joint_space_test.cc kinematics/torus_copies_test.cc
-          kinematics/planar_arm_test.cc
+          kinematics/planar_arm_test.cc kinematics/analytic_ik_test.cc
   DEPS taskseq_kinematics)
 
 find_package(nlohmann_json 3 REQUIRED)
@@ -49,3 +49,7 @@ add_test(NAME cli.gtsp_json COMMAND taskseq gtsp ${PROJECT_SOURCE_DIR}/examples/
 set_tests_properties(cli.gtsp_json PROPERTIES PASS_REGULAR_EXPRESSION "\"cost\":4040")
 add_test(NAME cli.solve_planar COMMAND taskseq solve ${PROJECT_SOURCE_DIR}/examples/planar_rr_pi.json)
 set_tests_properties(cli.solve_planar PROPERTIES PASS_REGULAR_EXPRESSION "21 of 30 tasks reached, 9 unreachable")
+
+taskseq_add_test(model_test
+  SOURCES model/urdf_model_test.cc model/moveit_scene_test.cc
+  DEPS taskseq_model GTest::gmock)

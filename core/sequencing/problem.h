@@ -28,6 +28,9 @@ struct Task {
   std::string id;
   geometry::Pose X_WK;
   bool position_only = false;
+  /// > 0: the tool may turn freely about its z axis (drilling, welding); IK solutions are
+  /// taken every free_axis_step [rad] of the turn.
+  double free_axis_step = 0.0;
 };
 
 /// The robot in its cell, as the pipeline needs it: joint space, IK, FK and collisions.

@@ -1,0 +1,206 @@
+#include "core/kinematics/ik_solver.h"
+
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+
+namespace taskseq::kinematics {
+
+namespace {
+
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+
+class OpwSolver final : public IkSolver {
+ public:
+  explicit OpwSolver(OpwArm arm) : arm_(std::move(arm)) {}
+  std::string description() const override { return "OPW closed form"; }
+  void Solve(const Eigen::Isometry3d& X_BT, bool /*position_only*/,
+             std::vector<Eigen::VectorXd>& out) const override {
+    Ik6Solutions solutions;
+    SolveOpwIk(arm_, X_BT, solutions);
+    for (const Vector6d& q : solutions) out.emplace_back(q);
+  }
+
+ private:
+  OpwArm arm_;
+};
+
+class UrSolver final : public IkSolver {
+ public:
+  explicit UrSolver(UrArm arm) : arm_(std::move(arm)) {}
+  std::string description() const override { return "UR closed form"; }
+  void Solve(const Eigen::Isometry3d& X_BT, bool /*position_only*/,
+             std::vector<Eigen::VectorXd>& out) const override {
+    Ik6Solutions solutions;
+    SolveUrIk(arm_, X_BT, solutions);
+    for (const Vector6d& q : solutions) out.emplace_back(q);
+  }
+
+ private:
+  UrArm arm_;
+};
+
+class NumericSolver final : public IkSolver {
+ public:
+  NumericSolver(const SerialChain& chain, const NumericIkOptions& options)
+      : ik_(chain, options) {}
+  std::string description() const override {
+    return absl::StrCat("numeric (damped least squares, ", ik_.options().starts, " starts)");
+  }
+  void Solve(const Eigen::Isometry3d& X_BT, bool position_only,
+             std::vector<Eigen::VectorXd>& out) const override {
+    ik_.Solve(X_BT, position_only, out);
+  }
+
+ private:
+  NumericIk ik_;
+};
+
+// One joint held at each of a set of values; the other joints solved by `inner`.
+class FreeJointSolver final : public IkSolver {
+ public:
+  struct Slice {
+    double value;
+    std::unique_ptr<IkSolver> inner;
+  };
+  FreeJointSolver(int joint, std::string name, double step, std::vector<Slice> slices)
+      : joint_(joint), name_(std::move(name)), step_(step), slices_(std::move(slices)) {}
+  std::string description() const override {
+    return absl::StrFormat("%s every %g rad (%d values), %s", name_, step_,
+                           static_cast<int>(slices_.size()), slices_.front().inner->description());
+  }
+  void Solve(const Eigen::Isometry3d& X_BT, bool position_only,
+             std::vector<Eigen::VectorXd>& out) const override {
+    std::vector<Eigen::VectorXd> sub;
+    for (const Slice& s : slices_) {
+      sub.clear();
+      s.inner->Solve(X_BT, position_only, sub);
+      for (const Eigen::VectorXd& q6 : sub) {
+        Eigen::VectorXd q(q6.size() + 1);
+        q << q6.head(joint_), WrapToPi(s.value), q6.tail(q6.size() - joint_);
+        out.push_back(std::move(q));
+      }
+    }
+  }
+
+ private:
+  int joint_;
+  std::string name_;
+  double step_;
+  std::vector<Slice> slices_;
+};
+
+// The chain with joint `index` fixed at `value`.
+absl::StatusOr<SerialChain> LockJoint(const SerialChain& chain, int index, double value) {
+  std::vector<ChainJoint> joints = chain.joints();
+  const ChainJoint locked = joints[index];
+  Eigen::Isometry3d X_JL = Eigen::Isometry3d::Identity();
+  if (locked.type == JointType::kPrismatic) {
+    X_JL.translation() = value * locked.axis_J;
+  } else {
+    X_JL.linear() = Eigen::AngleAxisd(value, locked.axis_J).toRotationMatrix();
+  }
+  const Eigen::Isometry3d X_PL = locked.X_PJ * X_JL;
+  joints.erase(joints.begin() + index);
+  Eigen::Isometry3d X_LT = chain.X_LT();
+  if (index < static_cast<int>(joints.size())) {
+    joints[index].X_PJ = X_PL * joints[index].X_PJ;
+  } else {
+    X_LT = X_PL * X_LT;
+  }
+  return SerialChain::Create(std::move(joints), X_LT);
+}
+
+absl::StatusOr<std::unique_ptr<IkSolver>> MakeSixDofSolver(const SerialChain& chain,
+                                                           const IkChoice& choice) {
+  switch (choice.family) {
+    case IkFamily::kOpw: {
+      if (choice.opw) {
+        auto status = CheckOpwMatchesChain(*choice.opw, chain);
+        if (!status.ok()) return status;
+        return std::make_unique<OpwSolver>(*choice.opw);
+      }
+      auto arm = FitOpwArm(chain);
+      if (!arm.ok()) return arm.status();
+      return std::make_unique<OpwSolver>(*std::move(arm));
+    }
+    case IkFamily::kUr: {
+      if (choice.ur) {
+        auto status = CheckUrMatchesChain(*choice.ur, chain);
+        if (!status.ok()) return status;
+        return std::make_unique<UrSolver>(*choice.ur);
+      }
+      auto arm = FitUrArm(chain);
+      if (!arm.ok()) return arm.status();
+      return std::make_unique<UrSolver>(*std::move(arm));
+    }
+    case IkFamily::kNumeric:
+      return std::make_unique<NumericSolver>(chain, choice.numeric);
+    case IkFamily::kAuto:
+      break;
+  }
+  if (chain.dof() == 6) {
+    if (auto opw = FitOpwArm(chain); opw.ok()) return std::make_unique<OpwSolver>(*opw);
+    if (auto ur = FitUrArm(chain); ur.ok()) return std::make_unique<UrSolver>(*ur);
+  }
+  return std::make_unique<NumericSolver>(chain, choice.numeric);
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<IkSolver>> MakeIkSolver(const SerialChain& chain,
+                                                       const IkChoice& choice) {
+  const auto prefixed = [](const absl::Status& s) {
+    return absl::Status(s.code(), absl::StrCat("ik: ", s.message()));
+  };
+  if (chain.dof() <= 6 || choice.family == IkFamily::kNumeric) {
+    auto solver = MakeSixDofSolver(chain, choice);
+    if (!solver.ok()) return prefixed(solver.status());
+    return solver;
+  }
+  if (chain.dof() > 7) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "ik: ", chain.dof(), " joints: only one free joint is supported; use the numeric solver"));
+  }
+  int index = chain.dof() - 1;
+  if (!choice.free_joint.empty()) {
+    index = -1;
+    for (int i = 0; i < chain.dof(); ++i) {
+      if (chain.joints()[i].name == choice.free_joint) index = i;
+    }
+    if (index < 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("ik.free_joint: '", choice.free_joint, "' is not a joint of the chain"));
+    }
+  }
+  if (!(choice.free_joint_step >= 1e-3) || !std::isfinite(choice.free_joint_step)) {
+    return absl::InvalidArgumentError("ik.free_joint_step: must be at least 0.001 rad");
+  }
+  const ChainJoint& free = chain.joints()[index];
+  double lo = free.lower;
+  double hi = free.upper;
+  if (free.type == JointType::kContinuous) {
+    lo = -M_PI;
+    hi = M_PI - choice.free_joint_step;
+  }
+  const int count = static_cast<int>(std::floor((hi - lo) / choice.free_joint_step)) + 1;
+  if (count > 10000) {
+    return absl::InvalidArgumentError("ik.free_joint_step: more than 10000 values of the free joint");
+  }
+  // Centre the values inside the limits.
+  const double start = lo + 0.5 * ((hi - lo) - (count - 1) * choice.free_joint_step);
+  std::vector<FreeJointSolver::Slice> slices;
+  for (int k = 0; k < count; ++k) {
+    const double value = start + k * choice.free_joint_step;
+    auto sub = LockJoint(chain, index, value);
+    if (!sub.ok()) return prefixed(sub.status());
+    auto inner = MakeSixDofSolver(*sub, choice);
+    if (!inner.ok()) return prefixed(inner.status());
+    slices.push_back({value, *std::move(inner)});
+  }
+  return std::make_unique<FreeJointSolver>(index, free.name, choice.free_joint_step,
+                                           std::move(slices));
+}
+
+}  // namespace taskseq::kinematics

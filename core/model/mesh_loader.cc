@@ -1,0 +1,68 @@
+#include "core/model/mesh_loader.h"
+
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include "absl/strings/str_cat.h"
+
+namespace taskseq::model {
+
+namespace {
+
+// Appends the meshes of `node`, whose frame is X in the file frame, and of its children.
+void Collect(const aiScene& scene, const aiNode& node, const aiMatrix4x4& X,
+             const Eigen::Vector3d& scale, collision::TriangleMesh& out) {
+  for (unsigned m = 0; m < node.mNumMeshes; ++m) {
+    const aiMesh& mesh = *scene.mMeshes[node.mMeshes[m]];
+    const int base = static_cast<int>(out.vertices.size());
+    for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
+      const aiVector3D p = X * mesh.mVertices[v];
+      out.vertices.emplace_back(p.x * scale.x(), p.y * scale.y(), p.z * scale.z());
+    }
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const aiFace& face = mesh.mFaces[f];
+      if (face.mNumIndices != 3) continue;  // Points and lines carry no volume.
+      out.triangles.push_back({base + static_cast<int>(face.mIndices[0]),
+                               base + static_cast<int>(face.mIndices[1]),
+                               base + static_cast<int>(face.mIndices[2])});
+    }
+  }
+  for (unsigned c = 0; c < node.mNumChildren; ++c) {
+    const aiNode& child = *node.mChildren[c];
+    Collect(scene, child, X * child.mTransformation, scale, out);
+  }
+}
+
+}  // namespace
+
+absl::StatusOr<std::shared_ptr<const collision::TriangleMesh>> ParseMesh(
+    const MeshFile& file, const Eigen::Vector3d& scale) {
+  if (!scale.allFinite() || (scale.array() == 0).any()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("mesh '", file.key, "': scale must be finite and non-zero"));
+  }
+  Assimp::Importer importer;
+  const aiScene* scene = importer.ReadFileFromMemory(
+      file.bytes.data(), file.bytes.size(),
+      aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType,
+      file.extension.c_str());
+  if (scene == nullptr || scene->mRootNode == nullptr) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("mesh '", file.key, "': cannot read: ", importer.GetErrorString()));
+  }
+  auto mesh = std::make_shared<collision::TriangleMesh>();
+  Collect(*scene, *scene->mRootNode, aiMatrix4x4(), scale, *mesh);  // Root transform skipped.
+  if (mesh->triangles.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat("mesh '", file.key, "': no triangles"));
+  }
+  for (const auto& v : mesh->vertices) {
+    if (!v.allFinite()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("mesh '", file.key, "': non-finite vertex coordinates"));
+    }
+  }
+  return mesh;
+}
+
+}  // namespace taskseq::model

@@ -1,0 +1,360 @@
+#include "core/model/urdf_model.h"
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+#include <console_bridge/console.h>
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "core/model/mesh_loader.h"
+#include "core/model/srdf.h"
+
+namespace taskseq::model {
+
+namespace {
+
+using kinematics::ChainJoint;
+using kinematics::JointType;
+
+// urdfdom reports why a parse failed only through console_bridge; this keeps the errors.
+class ErrorCollector final : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char* /*filename*/,
+           int /*line*/) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) errors.push_back(text);
+  }
+  std::vector<std::string> errors;
+};
+
+absl::StatusOr<urdf::ModelInterfaceSharedPtr> ParseUrdf(const std::string& xml) {
+  static std::mutex mutex;  // console_bridge's handler is process-wide.
+  const std::lock_guard<std::mutex> lock(mutex);
+  ErrorCollector collector;
+  console_bridge::useOutputHandler(&collector);
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDF(xml);
+  } catch (const std::exception& e) {
+    collector.errors.emplace_back(e.what());
+  }
+  console_bridge::restorePreviousOutputHandler();
+  if (model == nullptr) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "urdf: malformed: ",
+        collector.errors.empty() ? "the parser rejected it" : absl::StrJoin(collector.errors, "; ")));
+  }
+  return model;
+}
+
+bool Finite(const urdf::Vector3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+absl::StatusOr<Eigen::Isometry3d> ToIsometry(const urdf::Pose& pose, const std::string& field) {
+  const auto& r = pose.rotation;
+  const Eigen::Quaterniond q(r.w, r.x, r.y, r.z);
+  if (!Finite(pose.position) || !q.coeffs().allFinite() || q.norm() < 0.5) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ": origin is not a finite pose"));
+  }
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = q.normalized().toRotationMatrix();
+  X.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  return X;
+}
+
+// The transform across a joint at `value` (0 for fixed joints).
+Eigen::Isometry3d JointMotion(const urdf::Joint& j, double value) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  const Eigen::Vector3d axis(j.axis.x, j.axis.y, j.axis.z);
+  if (j.type == urdf::Joint::PRISMATIC) {
+    X.translation() = value * axis.normalized();
+  } else if (j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::CONTINUOUS) {
+    X.linear() = Eigen::AngleAxisd(value, axis.normalized()).toRotationMatrix();
+  }
+  return X;
+}
+
+bool Movable(const urdf::Joint& j) { return j.type != urdf::Joint::FIXED; }
+
+std::string JointField(const urdf::Joint& j) { return absl::StrCat("joint '", j.name, "'"); }
+
+absl::StatusOr<collision::Shape> ToShape(const urdf::Geometry& g, const std::string& field,
+                                         const MeshSource& meshes,
+                                         std::map<std::string, std::shared_ptr<const collision::TriangleMesh>>& cache,
+                                         RobotModel& model) {
+  switch (g.type) {
+    case urdf::Geometry::BOX: {
+      const auto& b = static_cast<const urdf::Box&>(g);
+      if (!Finite(b.dim) || b.dim.x <= 0 || b.dim.y <= 0 || b.dim.z <= 0) {
+        return absl::InvalidArgumentError(absl::StrCat(field, ": box size must be > 0"));
+      }
+      return collision::Shape::Box({b.dim.x, b.dim.y, b.dim.z});
+    }
+    case urdf::Geometry::SPHERE: {
+      const auto& s = static_cast<const urdf::Sphere&>(g);
+      if (!(s.radius > 0) || !std::isfinite(s.radius)) {
+        return absl::InvalidArgumentError(absl::StrCat(field, ": sphere radius must be > 0"));
+      }
+      return collision::Shape::Sphere(s.radius);
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& c = static_cast<const urdf::Cylinder&>(g);
+      if (!(c.radius > 0) || !(c.length > 0) || !std::isfinite(c.radius) ||
+          !std::isfinite(c.length)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(field, ": cylinder radius and length must be > 0"));
+      }
+      return collision::Shape::Cylinder(c.radius, c.length);
+    }
+    case urdf::Geometry::MESH: {
+      const auto& m = static_cast<const urdf::Mesh&>(g);
+      const Eigen::Vector3d scale(m.scale.x, m.scale.y, m.scale.z);
+      auto file = meshes.Read(m.filename);
+      if (!file.ok()) {
+        return absl::Status(file.status().code(), absl::StrCat(field, ": ", file.status().message()));
+      }
+      const std::string key = absl::StrCat(file->key, "@", scale.x(), ",", scale.y(), ",", scale.z());
+      auto it = cache.find(key);
+      if (it == cache.end()) {
+        auto mesh = ParseMesh(*file, scale);
+        if (!mesh.ok()) {
+          return absl::InvalidArgumentError(absl::StrCat(field, ": ", mesh.status().message()));
+        }
+        it = cache.emplace(key, *std::move(mesh)).first;
+        ++model.num_meshes;
+      }
+      model.num_triangles += static_cast<int>(it->second->triangles.size());
+      return collision::Shape::Mesh(it->second);
+    }
+  }
+  return absl::InvalidArgumentError(absl::StrCat(field, ": unknown geometry type"));
+}
+
+}  // namespace
+
+absl::StatusOr<RobotModel> LoadUrdf(const std::string& urdf_xml, const MeshSource& meshes,
+                                    const UrdfOptions& options) {
+  auto parsed = ParseUrdf(urdf_xml);
+  if (!parsed.ok()) return parsed.status();
+  const urdf::ModelInterface& urdf = **parsed;
+  const urdf::LinkConstSharedPtr root = urdf.getRoot();
+  if (root == nullptr) return absl::InvalidArgumentError("urdf: no root link");
+
+  const std::string base_name = options.base_link.empty() ? root->name : options.base_link;
+  std::string tip_name = options.tip_link;
+  if (tip_name.empty()) {
+    if (urdf.getLink("tool0") == nullptr) {
+      return absl::InvalidArgumentError("tip_link: not given, and the URDF has no link 'tool0'");
+    }
+    tip_name = "tool0";
+  }
+  const urdf::LinkConstSharedPtr base = urdf.getLink(base_name);
+  if (base == nullptr) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("base_link: '", base_name, "' is not a link of robot '", urdf.getName(), "'"));
+  }
+  const urdf::LinkConstSharedPtr tip = urdf.getLink(tip_name);
+  if (tip == nullptr) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("tip_link: '", tip_name, "' is not a link of robot '", urdf.getName(), "'"));
+  }
+
+  // The joints from the base down to the tip.
+  std::vector<urdf::JointConstSharedPtr> path;
+  for (urdf::LinkConstSharedPtr l = tip; l != base; l = l->getParent()) {
+    if (l->parent_joint == nullptr) {
+      return absl::InvalidArgumentError(absl::StrCat("tip_link: '", tip_name,
+                                                     "' is not below base_link '", base_name, "'"));
+    }
+    path.push_back(l->parent_joint);
+  }
+  std::reverse(path.begin(), path.end());
+
+  // X_WB through the joints above the base, which must be fixed.
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  for (urdf::LinkConstSharedPtr l = base; l->parent_joint != nullptr; l = l->getParent()) {
+    const urdf::Joint& j = *l->parent_joint;
+    if (Movable(j)) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "base_link: ", JointField(j), " above the base moves; choose a base below it"));
+    }
+    auto X = ToIsometry(j.parent_to_joint_origin_transform, JointField(j));
+    if (!X.ok()) return X.status();
+    X_WB = *X * X_WB;
+  }
+
+  // The chain: fixed joints fold into the next movable joint's origin, or the tool frame.
+  std::vector<ChainJoint> joints;
+  std::vector<std::string> link_names = {base_name};
+  std::map<std::string, int> chain_index = {{base_name, 0}};
+  Eigen::Isometry3d X_pending = Eigen::Isometry3d::Identity();  // Last chain link -> here.
+  for (const auto& jp : path) {
+    const urdf::Joint& j = *jp;
+    auto X_PJ = ToIsometry(j.parent_to_joint_origin_transform, JointField(j));
+    if (!X_PJ.ok()) return X_PJ.status();
+    if (!Movable(j)) {
+      X_pending = X_pending * *X_PJ;
+      continue;
+    }
+    ChainJoint c;
+    c.name = j.name;
+    c.X_PJ = X_pending * *X_PJ;
+    c.axis_J = Eigen::Vector3d(j.axis.x, j.axis.y, j.axis.z);
+    if (!Finite(j.axis) || c.axis_J.norm() < 1e-9) {
+      return absl::InvalidArgumentError(absl::StrCat(JointField(j), ": axis must be non-zero"));
+    }
+    switch (j.type) {
+      case urdf::Joint::REVOLUTE:
+        c.type = JointType::kRevolute;
+        break;
+      case urdf::Joint::CONTINUOUS:
+        c.type = JointType::kContinuous;
+        break;
+      case urdf::Joint::PRISMATIC:
+        c.type = JointType::kPrismatic;
+        break;
+      default:
+        return absl::InvalidArgumentError(
+            absl::StrCat(JointField(j), ": floating and planar joints cannot be on the chain"));
+    }
+    if (c.type != JointType::kContinuous) {
+      if (j.limits == nullptr) {
+        return absl::InvalidArgumentError(absl::StrCat(JointField(j), ": <limit> is missing"));
+      }
+      c.lower = j.limits->lower;
+      c.upper = j.limits->upper;
+      if (!std::isfinite(c.lower) || !std::isfinite(c.upper) || c.lower > c.upper) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            JointField(j), ": limits [", c.lower, ", ", c.upper, "] are not an interval"));
+      }
+    } else {
+      c.lower = -M_PI;
+      c.upper = M_PI;
+    }
+    joints.push_back(std::move(c));
+    chain_index[j.child_link_name] = static_cast<int>(link_names.size());
+    link_names.push_back(j.child_link_name);
+    X_pending = Eigen::Isometry3d::Identity();
+  }
+  if (joints.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat("tip_link: no movable joint between '",
+                                                   base_name, "' and '", tip_name, "'"));
+  }
+  auto chain = kinematics::SerialChain::Create(std::move(joints), X_pending);
+  if (!chain.ok()) return absl::InvalidArgumentError(absl::StrCat("urdf: ", chain.status().message()));
+
+  RobotModel model{urdf.getName(), *std::move(chain), X_WB, link_names, {}, {}, {}, 0, 0};
+
+  // Every link rides on the first chain link above it (or on the base, for links elsewhere
+  // in the tree: the root, fixtures, other branches).
+  std::map<std::string, std::pair<int, Eigen::Isometry3d>> anchor;  // link -> (index, X_LA)
+  std::set<std::string> held;
+  const Eigen::Isometry3d X_BW = X_WB.inverse();
+  for (const auto& [name, link] : urdf.links_) {
+    Eigen::Isometry3d X_up = Eigen::Isometry3d::Identity();  // Ancestor -> this link.
+    urdf::LinkConstSharedPtr l = link;
+    int index = -1;
+    while (true) {
+      auto it = chain_index.find(l->name);
+      if (it != chain_index.end()) {
+        index = it->second;
+        break;
+      }
+      if (l->parent_joint == nullptr) break;  // The root, not below the base.
+      const urdf::Joint& j = *l->parent_joint;
+      auto X_PJ = ToIsometry(j.parent_to_joint_origin_transform, JointField(j));
+      if (!X_PJ.ok()) return X_PJ.status();
+      double value = 0.0;
+      if (Movable(j)) {
+        if (j.limits != nullptr && j.type != urdf::Joint::CONTINUOUS) {
+          value = std::clamp(0.0, j.limits->lower, j.limits->upper);
+        }
+        held.insert(j.name);
+      }
+      X_up = *X_PJ * JointMotion(j, value) * X_up;
+      l = l->getParent();
+    }
+    if (index < 0) {
+      // X_up is root -> link; express it in the base.
+      anchor[name] = {0, X_BW * X_up};
+    } else {
+      anchor[name] = {index, X_up};
+    }
+  }
+  for (const std::string& j : held) {
+    model.warnings.push_back(absl::StrCat("joint '", j, "' is off the chain: held at 0"));
+  }
+
+  std::map<std::string, std::shared_ptr<const collision::TriangleMesh>> mesh_cache;
+  std::map<std::string, int> geometry_count;
+  for (const auto& [name, link] : urdf.links_) {
+    for (size_t c = 0; c < link->collision_array.size(); ++c) {
+      const auto& collision = link->collision_array[c];
+      const std::string field = absl::StrCat("link '", name, "': collision[", c, "]");
+      if (collision == nullptr || collision->geometry == nullptr) {
+        return absl::InvalidArgumentError(absl::StrCat(field, ": no geometry"));
+      }
+      auto X_LG = ToIsometry(collision->origin, field);
+      if (!X_LG.ok()) return X_LG.status();
+      auto shape = ToShape(*collision->geometry, field, meshes, mesh_cache, model);
+      if (!shape.ok()) return shape.status();
+      const auto& [index, X_AL] = anchor.at(name);
+      model.geometry.push_back({index, *std::move(shape), X_AL * *X_LG});
+      ++geometry_count[name];
+    }
+  }
+
+  if (!options.srdf_xml.empty()) {
+    auto pairs = ParseSrdfDisabledPairs(options.srdf_xml);
+    if (!pairs.ok()) return pairs.status();
+    std::set<std::pair<std::string, std::string>> disabled;
+    for (const auto& [a, b] : *pairs) {
+      if (urdf.getLink(a) == nullptr || urdf.getLink(b) == nullptr) {
+        model.warnings.push_back(absl::StrCat("srdf: disable_collisions ", a, " / ", b,
+                                              ": not a link of this URDF; ignored"));
+        continue;
+      }
+      disabled.insert({a, b});
+      disabled.insert({b, a});
+    }
+    // A chain-link pair is skipped only if the SRDF disables every pair of links with
+    // geometry that ride on them: merging links must never hide a collision.
+    std::map<std::pair<int, int>, std::pair<int, int>> counts;  // (i, j) -> (pairs, disabled)
+    for (const auto& [a, na] : geometry_count) {
+      for (const auto& [b, nb] : geometry_count) {
+        const int ia = anchor.at(a).first;
+        const int ib = anchor.at(b).first;
+        if (ia >= ib) continue;
+        auto& [total, off] = counts[{ia, ib}];
+        ++total;
+        if (disabled.count({a, b}) > 0) ++off;
+      }
+    }
+    for (const auto& [pair, tally] : counts) {
+      if (tally.first == tally.second) model.disabled_pairs.push_back(pair);
+    }
+  }
+  return model;
+}
+
+absl::StatusOr<RobotModel> LoadUrdfFile(const std::filesystem::path& urdf_path,
+                                        const UrdfOptions& options) {
+  std::ifstream in(urdf_path);
+  if (!in) {
+    return absl::NotFoundError(absl::StrCat("urdf: cannot open '", urdf_path.string(), "'"));
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  const DirectoryMeshSource meshes(urdf_path.parent_path().empty() ? "."
+                                                                   : urdf_path.parent_path());
+  return LoadUrdf(text.str(), meshes, options);
+}
+
+}  // namespace taskseq::model

@@ -1,0 +1,54 @@
+#pragma once
+
+/// @file
+/// A robot model from URDF: the serial chain from a base link to a tip link, the collision
+/// geometry of every link (primitives and meshes) fixed to the chain link that carries it,
+/// and the self-collision pairs an SRDF disables. Frames: W the URDF's root link, B the
+/// base link, L a chain link, T the tip link.
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include "absl/status/statusor.h"
+
+#include "core/collision/shape.h"
+#include "core/kinematics/serial_chain.h"
+#include "core/model/mesh_source.h"
+
+namespace taskseq::model {
+
+/// What to take from the URDF.
+struct UrdfOptions {
+  std::string base_link;  ///< Empty: the root link.
+  std::string tip_link;   ///< Empty: "tool0" when the URDF has one.
+  std::string srdf_xml;   ///< Empty: no SRDF.
+};
+
+/// The loaded model. Links off the chain ride on the chain link above them; movable joints
+/// off the chain (fingers) are held at 0, or the nearest limit, with a warning.
+struct RobotModel {
+  std::string name;
+  kinematics::SerialChain chain;
+  Eigen::Isometry3d X_WB;              ///< The base in the root frame (fixed joints only).
+  std::vector<std::string> link_names;  ///< Chain links: [0] the base, [i] after joint i.
+  std::vector<collision::LinkGeometry> geometry;
+  std::vector<std::pair<int, int>> disabled_pairs;  ///< Chain-link index pairs.
+  std::vector<std::string> warnings;
+  int num_meshes = 0;     ///< Distinct mesh files read.
+  int num_triangles = 0;  ///< Over all mesh geometry.
+};
+
+/// Parses `urdf_xml`, reading meshes through `meshes`. InvalidArgument names the element
+/// ("link 'forearm': collision[0]: mesh 'package://m/x.stl': no such file ...",
+/// "tip_link 'flange' is not below base_link 'base'"); NotFound for a missing mesh.
+absl::StatusOr<RobotModel> LoadUrdf(const std::string& urdf_xml, const MeshSource& meshes,
+                                    const UrdfOptions& options);
+
+/// Reads the URDF file and its meshes from the file's folder (the model root).
+absl::StatusOr<RobotModel> LoadUrdfFile(const std::filesystem::path& urdf_path,
+                                        const UrdfOptions& options);
+
+}  // namespace taskseq::model
