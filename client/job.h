@@ -4,8 +4,10 @@
 /// Job files and results: the proto SolveJob (JSON mapping) to a core Problem, and a
 /// result to RESULT.json. The one place the client translates between proto and core.
 
+#include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "core/sequencing/pipeline.h"
@@ -24,6 +26,7 @@ struct LoadedJob {
   const sequencing::PlanarCell* planar = nullptr;  ///< Set for planar robots.
   sequencing::Problem problem;
   sequencing::SequencingOptions options;
+  std::vector<std::string> notes;  ///< What was loaded, and warnings (held joints, ...).
 };
 
 /// Parses a job in the protobuf JSON mapping. InvalidArgument, saying where, for malformed
@@ -35,7 +38,8 @@ absl::StatusOr<v1::SolveJob> ReadJobFile(const std::string& path);
 
 /// Builds the problem. Errors name the field: "tasks[3].pose.rotation: quaternion norm
 /// is 0", "joint_limits: 3 given, the arm has 2 joints". ResourceExhausted beyond kMaxTasks.
-absl::StatusOr<LoadedJob> LoadJob(const v1::SolveJob& job);
+/// Relative file paths in the job (URDF, SRDF, scene) resolve against `job_dir`.
+absl::StatusOr<LoadedJob> LoadJob(const v1::SolveJob& job, const std::filesystem::path& job_dir = {});
 
 /// RESULT.json: top-level numeric "cost", "stops", "legs" (each with "path", a list of
 /// joint vectors), "unreachable", "timings" and "stats".

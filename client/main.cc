@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "client/gtsp_command.h"
+#include "client/model_command.h"
 #include "client/solve_command.h"
 #include "core/taskseq_core.h"
 
@@ -20,6 +21,7 @@ int Run(int argc, char** argv) {
     std::printf("taskseq %s\n", std::string(taskseq::Version()).c_str());
   });
   taskseq::client::AddGtspCommand(app, exit_code);
+  taskseq::client::AddModelCommand(app, exit_code);
   taskseq::client::AddSolveCommand(app, exit_code);
   try {
     app.parse(argc, argv);

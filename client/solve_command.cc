@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -36,9 +37,10 @@ int RunSolve(const SolveArgs& args) {
   if (args.method == "robotsp") proto->mutable_options()->set_method(v1::METHOD_ROBOTSP);
   if (args.method == "taskseq") proto->mutable_options()->set_method(v1::METHOD_TASKSEQ);
   if (args.seed != 0) proto->mutable_options()->set_seed(args.seed);
-  auto job = LoadJob(*proto);
+  auto job = LoadJob(*proto, std::filesystem::path(args.job).parent_path());
   if (!job.ok()) return Fail(2, absl::StrCat(args.job, ": ", job.status().message()));
 
+  for (const std::string& note : job->notes) std::fprintf(stderr, "taskseq: %s\n", note.c_str());
   ProgressBar bar(isatty(STDERR_FILENO) != 0);
   auto result = sequencing::Solve(job->problem, job->options, {}, bar.Sink());
   bar.Finish();

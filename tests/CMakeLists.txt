@@ -51,5 +51,5 @@ add_test(NAME cli.solve_planar COMMAND taskseq solve ${PROJECT_SOURCE_DIR}/examp
 set_tests_properties(cli.solve_planar PROPERTIES PASS_REGULAR_EXPRESSION "21 of 30 tasks reached, 9 unreachable")
 
 taskseq_add_test(model_test
-  SOURCES model/urdf_model_test.cc model/moveit_scene_test.cc
+  SOURCES model/urdf_model_test.cc model/moveit_scene_test.cc model/motionbenchmaker_test.cc
   DEPS taskseq_model GTest::gmock)

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <map>
+#include <mutex>
 #include <exception>
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
@@ -20,6 +22,50 @@ namespace taskseq::collision {
 namespace {
 
 using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
+
+// The BVH of a mesh, built once per mesh object and shared by every world that uses it:
+// building dominates world creation for large meshes.
+absl::StatusOr<Geometry> MeshBvh(const std::shared_ptr<const TriangleMesh>& shared,
+                                 const std::string& field) {
+  static std::mutex mutex;
+  static std::map<const TriangleMesh*,
+                  std::pair<std::weak_ptr<const TriangleMesh>, std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>>>>
+      cache;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    auto it = cache.find(shared.get());
+    if (it != cache.end() && it->second.first.lock() == shared) return Geometry(it->second.second);
+  }
+  const auto& mesh = *shared;
+  std::vector<fcl::Triangle> triangles;
+  triangles.reserve(mesh.triangles.size());
+  const auto n = static_cast<int>(mesh.vertices.size());
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    for (int k = 0; k < 3; ++k) {
+      if (tri[k] < 0 || tri[k] >= n) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ": triangle ", t, " names vertex ", tri[k], " of ", n));
+      }
+    }
+    triangles.emplace_back(tri[0], tri[1], tri[2]);
+  }
+  for (const auto& v : mesh.vertices) {
+    if (!v.allFinite())
+      return absl::InvalidArgumentError(absl::StrCat(field, ": mesh vertex is not finite"));
+  }
+  auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  model->beginModel(static_cast<int>(triangles.size()), n);
+  model->addSubModel(mesh.vertices, triangles);
+  model->endModel();
+  model->computeLocalAABB();
+  const std::lock_guard<std::mutex> lock(mutex);
+  for (auto it = cache.begin(); it != cache.end();) {
+    it = it->second.first.expired() ? cache.erase(it) : std::next(it);
+  }
+  cache[shared.get()] = {shared, model};
+  return Geometry(model);
+}
 
 absl::StatusOr<Geometry> ToFcl(const Shape& shape, const std::string& field) {
   const auto positive = [&](double x, const char* what) -> absl::Status {
@@ -47,30 +93,7 @@ absl::StatusOr<Geometry> ToFcl(const Shape& shape, const std::string& field) {
       if (!shape.mesh || shape.mesh->triangles.empty()) {
         return absl::InvalidArgumentError(absl::StrCat(field, ": mesh has no triangles"));
       }
-      const auto& mesh = *shape.mesh;
-      std::vector<fcl::Triangle> triangles;
-      triangles.reserve(mesh.triangles.size());
-      const auto n = static_cast<int>(mesh.vertices.size());
-      for (size_t t = 0; t < mesh.triangles.size(); ++t) {
-        const auto& tri = mesh.triangles[t];
-        for (int k = 0; k < 3; ++k) {
-          if (tri[k] < 0 || tri[k] >= n) {
-            return absl::InvalidArgumentError(
-                absl::StrCat(field, ": triangle ", t, " names vertex ", tri[k], " of ", n));
-          }
-        }
-        triangles.emplace_back(tri[0], tri[1], tri[2]);
-      }
-      for (const auto& v : mesh.vertices) {
-        if (!v.allFinite())
-          return absl::InvalidArgumentError(absl::StrCat(field, ": mesh vertex is not finite"));
-      }
-      auto model = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
-      model->beginModel(static_cast<int>(triangles.size()), n);
-      model->addSubModel(mesh.vertices, triangles);
-      model->endModel();
-      model->computeLocalAABB();
-      return model;
+      return MeshBvh(shape.mesh, field);
     }
   }
   return absl::InvalidArgumentError(absl::StrCat(field, ": unknown shape kind"));

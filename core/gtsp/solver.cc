@@ -55,21 +55,28 @@ class CostView {
     penalty_ = std::max(1.0, instance.max_finite_cost()) * (m + 1.0) * 4.0;
     if (instance.storage() == CostStorage::kDense) {
       dense_.resize(n * n);
-      dense_t_.resize(n * n);
       for (size_t u = 0; u < n; ++u) {
         for (size_t v = 0; v < n; ++v) {
           const double c = instance.Cost(static_cast<int>(u), static_cast<int>(v));
           dense_[u * n + v] = std::isfinite(c) ? c : penalty_;
-          dense_t_[v * n + u] = dense_[u * n + v];
+        }
+      }
+      // A symmetric matrix is its own transpose.
+      if (!instance.symmetric()) {
+        dense_t_.resize(n * n);
+        for (size_t u = 0; u < n; ++u) {
+          for (size_t v = 0; v < n; ++v) dense_t_[v * n + u] = dense_[u * n + v];
         }
       }
       to_set_.assign(m * n, kInf);
       from_set_.assign(m * n, kInf);
       for (size_t s = 0; s < m; ++s) {
         for (int w : instance.cluster(static_cast<int>(s))) {
+          const double* row = dense_.data() + static_cast<size_t>(w) * n;
+          const double* col = Col(w);  // Row-wise reads either way.
           for (size_t u = 0; u < n; ++u) {
-            to_set_[s * n + u] = std::min(to_set_[s * n + u], dense_[u * n + w]);
-            from_set_[s * n + u] = std::min(from_set_[s * n + u], dense_[w * n + u]);
+            to_set_[s * n + u] = std::min(to_set_[s * n + u], col[u]);
+            from_set_[s * n + u] = std::min(from_set_[s * n + u], row[u]);
           }
         }
       }
@@ -96,7 +103,9 @@ class CostView {
   // Dense only: row v (costs v -> *), column v (costs * -> v), and for cluster s the
   // cheapest cost from every vertex into s and from s to every vertex.
   const double* Row(int v) const { return dense_.data() + Offset(v); }
-  const double* Col(int v) const { return dense_t_.data() + Offset(v); }
+  const double* Col(int v) const {
+    return (dense_t_.empty() ? dense_.data() : dense_t_.data()) + Offset(v);
+  }
   const double* ToSet(int s) const { return to_set_.data() + Offset(s); }
   const double* FromSet(int s) const { return from_set_.data() + Offset(s); }
 
@@ -132,7 +141,8 @@ class CostView {
       scratch.clear();
       const auto add = [&](int v) {
         if (instance_.cluster_of(v) == instance_.cluster_of(u)) return;
-        scratch.emplace_back(std::min((*this)(u, v), (*this)(v, u)), v);
+        scratch.emplace_back(
+            instance_.symmetric() ? (*this)(u, v) : std::min((*this)(u, v), (*this)(v, u)), v);
       };
       if (sparse()) {
         for (auto [it, end] = Out(u); it != end; ++it) add(*it);
@@ -437,6 +447,73 @@ class Search {
 
   // Exact best vertex per cluster for the current cluster order: a shortest path through
   // the layers, from every vertex of the smallest cluster. Returns true if it improved.
+  // Windowed re-optimisation: the vertices at the positions within kWindow of each focus
+  // vertex, for their clusters and order, between fixed neighbours. Where clusters are large
+  // the whole-tour pass costs |cluster|^2 per position; this touches only what a repair moved.
+  bool ReoptimiseAround(const std::vector<int>& focus) {
+    constexpr int kWindow = 2;
+    const int m = static_cast<int>(seq_.size());
+    const int len = 2 * kWindow + 1;
+    if (m < len + 2) return ReoptimiseVertices();
+    bool improved = false;
+    for (int f : focus) {
+      if (!InTour(f)) continue;
+      const int first = ((pos_[f] - kWindow) % m + m) % m;
+      const int a = seq_[(first + m - 1) % m];
+      const int b = seq_[(first + len) % m];
+      double current = 0.0;
+      int prev = a;
+      for (int k = 0; k < len; ++k) {
+        current += c_(prev, seq_[(first + k) % m]);
+        prev = seq_[(first + k) % m];
+      }
+      current += c_(prev, b);
+      const auto layer = [&](int k) -> const std::vector<int>& {
+        return inst_.cluster(inst_.cluster_of(seq_[(first + k) % m]));
+      };
+      layer_cost_.resize(len);
+      layer_parent_.resize(len);
+      for (int k = 0; k < len; ++k) {
+        const auto& here = layer(k);
+        layer_cost_[k].assign(here.size(), kInf);
+        layer_parent_[k].assign(here.size(), -1);
+        for (size_t j = 0; j < here.size(); ++j) {
+          if (k == 0) {
+            layer_cost_[0][j] = c_(a, here[j]);
+            continue;
+          }
+          const auto& before = layer(k - 1);
+          for (size_t i = 0; i < before.size(); ++i) {
+            const double cost = layer_cost_[k - 1][i] + c_(before[i], here[j]);
+            if (cost < layer_cost_[k][j]) {
+              layer_cost_[k][j] = cost;
+              layer_parent_[k][j] = static_cast<int>(i);
+            }
+          }
+        }
+      }
+      const auto& last = layer(len - 1);
+      double best = kInf;
+      int at = -1;
+      for (size_t j = 0; j < last.size(); ++j) {
+        const double cost = layer_cost_[len - 1][j] + c_(last[j], b);
+        if (cost < best) {
+          best = cost;
+          at = static_cast<int>(j);
+        }
+      }
+      if (at < 0 || best >= current - 1e-9 * std::abs(current)) continue;
+      best_seq_ = seq_;
+      for (int k = len - 1; k >= 0; --k) {
+        best_seq_[(first + k) % m] = layer(k)[at];
+        at = layer_parent_[k][at];
+      }
+      SetTour(best_seq_);
+      improved = true;
+    }
+    return improved;
+  }
+
   bool ReoptimiseVertices() {
     const int m = static_cast<int>(seq_.size());
     if (m < 2) return false;
@@ -609,8 +686,10 @@ class Search {
   // Local search around `focus` (the whole tour if empty): 2-opt, move-to-best-position
   // and exact vertex re-optimisation, repeated while they improve (at most `rounds`).
   void LocalSearch(const std::vector<int>& focus, int rounds, Rng& rng) {
+    // Mean cluster sizes above 8 get the windowed pass between repairs.
+    const bool windowed = !focus.empty() && inst_.num_vertices() > 8 * inst_.num_clusters();
     for (int round = 0; round < rounds; ++round) {
-      bool improved = ReoptimiseVertices();
+      bool improved = windowed ? ReoptimiseAround(focus) : ReoptimiseVertices();
       improved |= TwoOpt();
       improved |= OrOpt();
       improved |= MoveToBestPosition(focus, rng);
@@ -904,8 +983,9 @@ absl::StatusOr<GtspTour> SolveGtsp(const GtspInstance& instance, const GtspOptio
     return absl::InvalidArgumentError(
         absl::StrCat("gtsp.time_limit_s: must be >= 0, got ", options.time_limit_s));
   }
-  if (options.max_iterations < 0 || options.num_threads < 0) {
-    return absl::InvalidArgumentError("gtsp: max_iterations and num_threads must be >= 0");
+  if (options.max_iterations < 0 || options.num_threads < 0 || options.cold_trials < 0) {
+    return absl::InvalidArgumentError(
+        "gtsp: max_iterations, num_threads and cold_trials must be >= 0");
   }
   const auto start = Clock::now();
   const Termination budget = Termination::After(options.time_limit_s);
@@ -920,7 +1000,8 @@ absl::StatusOr<GtspTour> SolveGtsp(const GtspInstance& instance, const GtspOptio
     out = *std::move(exact);
     out.stats.trials = 0;
   } else {
-    const Effort effort = EffortOf(options.mode);
+    Effort effort = EffortOf(options.mode);
+    if (options.cold_trials > 0) effort.cold_trials = options.cold_trials;
     Shared shared;
     shared.options = &options;
     shared.progress = &progress;

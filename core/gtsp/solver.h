@@ -37,6 +37,9 @@ struct GtspOptions {
   double time_limit_s = std::numeric_limits<double>::infinity();
   /// Cap on destroy-and-repair iterations over all trials; 0 for none beyond the mode's.
   long max_iterations = 0;
+  /// Cold trials, replacing the mode's count when > 0. A warm start seeds trial 0, so 1
+  /// gives a pure local re-solve around it.
+  int cold_trials = 0;
   /// When >= 0, the returned tour starts in this cluster (e.g. the home configuration).
   int start_cluster = -1;
   /// A tour to start from, e.g. the previous solution after a small change: vertices of

@@ -95,8 +95,12 @@ absl::StatusOr<EdgeCosts> EstimateEdgeCosts(const Roadmap& roadmap,
           absl::StrCat("edge costs: pair (", a, ", ", b, ") is not two distinct configurations"));
     }
   }
+  // Only the configurations the pairs name are checked and attached: lazy callers pass
+  // thousands of configurations and a handful of pairs.
+  std::vector<char> used(num_configs, 0);
+  for (const auto& [a, b] : pairs) used[a] = used[b] = 1;
   for (int i = 0; i < num_configs; ++i) {
-    if (!motion.checker().IsFree(configs[i])) {
+    if (used[i] && !motion.checker().IsFree(configs[i])) {
       return absl::InvalidArgumentError(
           absl::StrCat("edge costs: configuration ", i, " is in collision"));
     }
@@ -108,6 +112,7 @@ absl::StatusOr<EdgeCosts> EstimateEdgeCosts(const Roadmap& roadmap,
   std::vector<Attachment> attach(num_configs);
   const double attach_radius = options.attach_radius_factor * roadmap.connection_radius();
   for (int i = 0; i < num_configs; ++i) {
+    if (!used[i]) continue;
     attach[i].nodes = roadmap.Near(configs[i], attach_radius, options.attach_neighbours);
     attach[i].state = std::make_unique<std::atomic<uint8_t>[]>(attach[i].nodes.size());
     for (size_t k = 0; k < attach[i].nodes.size(); ++k) attach[i].state[k].store(0);

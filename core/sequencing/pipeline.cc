@@ -316,6 +316,10 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
   std::map<std::pair<int, int>, roadmap::CostEstimate> estimates;  // keyed (min, max)
   std::map<std::pair<int, int>, Refined> refined;  // keyed (min, max), path from min to max
   std::unique_ptr<roadmap::Roadmap> map;
+  // Lazy edge costs: pairs whose estimate is still the joint distance, unchecked.
+  const bool lazy = !robotsp && (options.edge_cost_mode == EdgeCostMode::kLazy ||
+                                 (options.edge_cost_mode == EdgeCostMode::kAuto && space.dof() > 3));
+  std::set<std::pair<int, int>> unchecked;
 
   const auto build_roadmap = [&]() -> absl::Status {
     clock.Next("roadmap");
@@ -333,13 +337,16 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     ec.num_threads = options.num_threads;
     auto costs = roadmap::EstimateEdgeCosts(*map, motion, c.qs, pairs, ec, stop, progress);
     if (!costs.ok()) return costs.status();
-    for (size_t p = 0; p < pairs.size(); ++p) estimates[pairs[p]] = std::move(costs->estimates[p]);
+    for (size_t p = 0; p < pairs.size(); ++p) {
+      estimates[pairs[p]] = std::move(costs->estimates[p]);
+      unchecked.erase(pairs[p]);
+    }
     result.stats.configuration_pairs += static_cast<long>(pairs.size());
     return CheckStop(stop, "edge costs");
   };
 
   gtsp::GtspOptions gtsp_options;
-  gtsp_options.mode = options.gtsp_mode;
+  gtsp_options.mode = options.gtsp_mode.value_or(lazy ? gtsp::GtspMode::kFast : gtsp::GtspMode::kDefault);
   gtsp_options.seed = options.seed;
   gtsp_options.time_limit_s = options.gtsp_time_limit_s;
   gtsp_options.num_threads = options.num_threads;
@@ -349,12 +356,30 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
   };
   const auto solve_gtsp = [&](const std::vector<gtsp::GtspEdge>& edge_list,
                               const std::vector<int>& warm) -> absl::StatusOr<gtsp::GtspTour> {
-    auto instance = gtsp::GtspInstance::FromEdges(cluster_vertices, edge_list, /*symmetric=*/true);
+    // Up to 4096 configurations a dense matrix (at most 128 MiB) is faster to search.
+    const size_t n = c.qs.size();
+    auto instance = [&]() {
+      if (n > 4096) return gtsp::GtspInstance::FromEdges(cluster_vertices, edge_list, true);
+      std::vector<double> dense(n * n, gtsp::kNoEdge);
+      for (size_t v = 0; v < n; ++v) dense[v * n + v] = 0.0;
+      for (const gtsp::GtspEdge& e : edge_list) {
+        dense[static_cast<size_t>(e.from) * n + e.to] = e.cost;
+        dense[static_cast<size_t>(e.to) * n + e.from] = e.cost;
+      }
+      return gtsp::GtspInstance::FromMatrix(cluster_vertices, std::move(dense));
+    }();
     if (!instance.ok()) return instance.status();
     gtsp::GtspOptions o = gtsp_options;
     o.warm_start = warm;
     // A warm re-solve after a few refined edges needs less search than the first.
-    if (!warm.empty()) o.mode = gtsp::GtspMode::kFast;
+    if (!warm.empty()) {
+      o.mode = gtsp::GtspMode::kFast;
+      // Lazy re-solves repeat and change little: one trial from the warm tour, briefly.
+      if (lazy) {
+        o.max_iterations = 40L * clusters;
+        o.cold_trials = 1;
+      }
+    }
     return gtsp::SolveGtsp(*instance, o, stop, gtsp_progress);
   };
   // The GTSP's edges: refined costs where a leg has been refined (lazy confirmation),
@@ -402,7 +427,17 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
       }
       std::sort(new_pairs.begin(), new_pairs.end());
       new_pairs.erase(std::unique(new_pairs.begin(), new_pairs.end()), new_pairs.end());
-      TASKSEQ_RETURN_IF_ERROR(estimate(new_pairs));
+      if (lazy) {
+        for (const auto& key : new_pairs) {
+          roadmap::CostEstimate bound;
+          bound.cost = space.Distance(c.qs[key.first], c.qs[key.second]);
+          estimates[key] = std::move(bound);
+          unchecked.insert(key);
+        }
+        result.stats.configuration_pairs += static_cast<long>(new_pairs.size());
+      } else {
+        TASKSEQ_RETURN_IF_ERROR(estimate(new_pairs));
+      }
       clock.Next("gtsp");
       gtsp_tour = solve_gtsp(edge_list(), {});
       if (gtsp_tour.ok() || gtsp_tour.status().code() != absl::StatusCode::kNotFound ||
@@ -477,12 +512,39 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     }
     return absl::OkStatus();
   };
-  TASKSEQ_RETURN_IF_ERROR(refine_tour(tour));
   const auto tour_cost = [&](const std::vector<int>& t) {
     double total = 0.0;
     for (const auto& key : LegKeys(t)) total += refined.at(key).cost;
     return total;
   };
+  if (lazy) {
+    // Check the tour's unchecked legs and re-solve with what was learned, until the GTSP's
+    // tour uses checked legs only: every other pair's cost is a lower bound, so no unchecked
+    // leg can make that tour cheaper. Refinement and confirmation follow as for eager costs.
+    for (int round = 0;; ++round) {
+      std::vector<std::pair<int, int>> legs;
+      for (const auto& key : LegKeys(tour)) {
+        if (unchecked.count(key)) legs.push_back(key);
+      }
+      if (legs.empty()) break;
+      if (round == options.lazy_rounds) {
+        return absl::DeadlineExceededError(absl::StrCat(
+            "lazy edge costs: the tour still had unchecked legs after ", round,
+            " re-solves (lazy_rounds)"));
+      }
+      std::sort(legs.begin(), legs.end());
+      legs.erase(std::unique(legs.begin(), legs.end()), legs.end());
+      TASKSEQ_RETURN_IF_ERROR(estimate(legs));
+      clock.Next("gtsp");
+      auto next = solve_gtsp(edge_list(), tour);
+      if (!next.ok()) return next.status();
+      report("gtsp", round + 1, options.lazy_rounds, next->cost,
+             absl::StrCat(legs.size(), " legs checked"));
+      tour = next->vertices;
+      result.stats.estimated_tour_cost = next->cost;
+    }
+  }
+  TASKSEQ_RETURN_IF_ERROR(refine_tour(tour));
   if (!robotsp) {
     for (int round = 0; round < options.confirmation_rounds; ++round) {
       clock.Next("confirm");

@@ -58,6 +58,15 @@ enum class Method {
   kRoboTsp,  ///< Task-space TSP, then one configuration per task (Suarez-Ruiz et al. 2018).
 };
 
+/// When edge costs are estimated.
+enum class EdgeCostMode {
+  kAuto,   ///< Eager for arms with up to 3 joints, lazy beyond.
+  kEager,  ///< Every correlated configuration pair before the GTSP (the seed paper).
+  kLazy,   ///< Pairs start at their joint distance (a lower bound); only the legs a tour
+           ///< uses are collision-checked, and the GTSP re-solves until its tour's legs are
+           ///< all checked. For 6-7 joints, where correlated pairs number in the 100,000s.
+};
+
 /// How to solve.
 struct SequencingOptions {
   Method method = Method::kTaskseq;
@@ -68,10 +77,15 @@ struct SequencingOptions {
   double resolution = collision::MotionChecker::kDefaultResolution;
   /// Resolution [rad] at which every returned leg is validated.
   double validation_resolution = 0.002;
-  gtsp::GtspMode gtsp_mode = gtsp::GtspMode::kDefault;
+  /// Unset: kDefault with eager edge costs, kFast with lazy ones (whose GTSP solves run on
+  /// provisional costs and repeat).
+  std::optional<gtsp::GtspMode> gtsp_mode;
   double gtsp_time_limit_s = 30.0;
   /// Lazy confirmation: GTSP re-solves with refined costs, until the tour is stable.
   int confirmation_rounds = 6;
+  EdgeCostMode edge_cost_mode = EdgeCostMode::kAuto;
+  /// Lazy edge costs: most GTSP re-solves before the best checked tour is taken.
+  int lazy_rounds = 40;
   refine::ShortcutOptions shortcut;
   refine::StompOptions stomp;
   bool smooth = true;  ///< Run STOMP after shortcutting.

@@ -1,0 +1,115 @@
+#!/usr/bin/env python3
+"""Writes the robot example jobs (ur5_table.json, kr5_panel.json, panda_table.json).
+
+Each is a taskseq.v1.SolveJob in JSON: a URDF robot from examples/robots, box obstacles for
+the cell, and a grid of task poses on a work surface with the tool axis normal to it and
+free to turn about that axis. Run from anywhere: python3 examples/generate_robot_jobs.py
+"""
+import json
+import math
+import os
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+DOWN = {"x": 1.0, "y": 0.0, "z": 0.0, "w": 0.0}  # tool z axis along world -z
+S = math.sqrt(0.5)
+
+
+def box(name, centre, size):
+    return {"name": name, "box": {"size": dict(zip("xyz", size))},
+            "pose": {"position": dict(zip("xyz", centre))}}
+
+
+def grid(xs, ys, z, keep=lambda x, y: True):
+    return [(x, y, z) for x in xs for y in ys if keep(x, y)]
+
+
+def linspace(a, b, n):
+    return [a + (b - a) * i / (n - 1) for i in range(n)]
+
+
+def tasks(points, orientation, step, prefix):
+    return [{"id": f"{prefix}{i:03d}",
+             "pose": {"position": dict(zip("xyz", p)), "orientation": orientation},
+             "free_axis_step": step} for i, p in enumerate(points)]
+
+
+def ur5_table(n_x=11, n_y=10, name="ur5_table", robots="robots"):
+    # A UR5 on a 0.91 m pedestal drills a table in front of it. The TCP sits 0.2 m out of
+    # tool0, past the force sensor and gripper; targets are approach poses 5 cm above the holes.
+    top = 0.78
+    fixtures = [(0.50, -0.15), (0.62, 0.22)]
+    clear = lambda x, y: all(math.hypot(x - fx, y - fy) > 0.09 for fx, fy in fixtures)
+    points = grid(linspace(0.36, 0.72, n_x), linspace(-0.42, 0.42, n_y), top + 0.05, clear)
+    return {
+        "name": name,
+        "robot": {"urdf": {"path": f"{robots}/ur5/ur5.urdf",
+                           "srdf_path": f"{robots}/ur5/ur5.srdf",
+                           "base_link": "base_link", "tip_link": "tool0",
+                           "tcp": {"position": {"z": 0.20}}}},
+        "obstacles": [
+            box("pedestal", (0, 0, 0.45), (0.2, 0.2, 0.9)),
+            box("table", (0.55, 0, top - 0.025), (0.5, 1.1, 0.05)),
+            box("fixture_a", (fixtures[0][0], fixtures[0][1], top + 0.06), (0.08, 0.08, 0.12)),
+            box("fixture_b", (fixtures[1][0], fixtures[1][1], top + 0.06), (0.08, 0.08, 0.12)),
+            box("back_panel", (0.95, 0, top + 0.3), (0.02, 1.2, 0.6)),
+        ],
+        "tasks": tasks(points, DOWN, math.pi / 4, "hole"),
+        "home": [0.0, -1.57, 1.57, -1.57, -1.57, 0.0],
+    }
+
+
+def kr5_panel():
+    # A KR5 sixx R650 drills a vertical panel in front of it. Its URDF (from DART) is y-up:
+    # root_pose turns it z-up with the base at the origin. The TCP is a 0.1 m drill along
+    # the flange axis (the palm's x axis).
+    points = [(0.47, y, z) for z in linspace(0.20, 0.55, 6) for y in linspace(-0.22, 0.22, 7)]
+    into_panel = {"x": 0.0, "y": S, "z": 0.0, "w": S}  # tool z axis along world +x
+    return {
+        "name": "kr5_panel",
+        "robot": {"urdf": {"path": "robots/kr5/kr5.urdf", "base_link": "base_link",
+                           "tip_link": "palm",
+                           "root_pose": {"position": {"z": 0.5},
+                                         "orientation": {"x": S, "y": 0, "z": 0, "w": S}},
+                           "tcp": {"position": {"x": 0.10},
+                                   "orientation": {"x": 0, "y": S, "z": 0, "w": S}}}},
+        "obstacles": [
+            box("floor", (0, 0, -0.03), (2.0, 2.0, 0.05)),
+            box("panel", (0.49, 0, 0.4), (0.02, 0.7, 0.7)),
+        ],
+        "tasks": tasks(points, into_panel, math.pi / 2, "hole"),
+    }
+
+
+def panda_table():
+    # A Panda picks from a table it stands on; the free joint is panda_joint7.
+    points = grid(linspace(0.35, 0.65, 6), linspace(-0.3, 0.3, 5), 0.06,
+                  lambda x, y: not (0.45 < x < 0.55 and abs(y) < 0.08))
+    return {
+        "name": "panda_table",
+        "robot": {"urdf": {"path": "robots/panda/panda.urdf",
+                           "srdf_path": "robots/panda/panda.srdf",
+                           "tip_link": "panda_grasptarget",
+                           "ik": {"free_joint": "panda_joint7", "free_joint_step": 0.5,
+                                  "numeric_starts": 8}}},
+        "obstacles": [
+            box("table", (0.4, 0, -0.027), (1.2, 1.2, 0.05)),
+            box("bin_divider", (0.5, 0, 0.05), (0.06, 0.12, 0.1)),
+        ],
+        "tasks": tasks(points, DOWN, math.pi / 2, "pick"),
+    }
+
+
+def write(job, file):
+    with open(os.path.join(HERE, file), "w") as out:
+        json.dump(job, out, indent=1)
+        out.write("\n")
+
+
+if __name__ == "__main__":
+    write(ur5_table(), "ur5_table.json")
+    write(kr5_panel(), "kr5_panel.json")
+    write(panda_table(), "panda_table.json")
+    # The benchmark's job sizes.
+    for n_x, n_y, tag in [(6, 5, 25), (8, 7, 50), (11, 10, 100), (16, 14, 200)]:
+        write(ur5_table(n_x, n_y, f"ur5_table_{tag}", "../../examples/robots"),
+              f"../bench/data/ur5_table_{tag}.json")

@@ -1,0 +1,105 @@
+// MotionBenchMaker's UR5 problems (shared/data/robots/ur5/problems.tar.bz2): real MoveIt
+// scenes whose requests' start and goal states were generated collision-free. Our checker,
+// with the UR5's meshes and SRDF, must agree.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "core/collision/fcl_world.h"
+#include "core/model/moveit_scene.h"
+#include "core/model/urdf_model.h"
+
+namespace taskseq::model {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string ReadText(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(MotionBenchMakerTest, Ur5StartAndGoalStatesAreCollisionFree) {
+  const fs::path archive = fs::path(TASKSEQ_SHARED_DIR) / "data/robots/ur5/problems.tar.bz2";
+  if (!fs::exists(archive)) GTEST_SKIP() << archive << " is not here";
+  const fs::path dir = fs::temp_directory_path() / "taskseq_mbm_ur5";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string command = "tar xjf '" + archive.string() + "' -C '" + dir.string() + "'";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+
+  const fs::path robot = fs::path(TASKSEQ_SOURCE_DIR) / "examples/robots/ur5";
+  UrdfOptions options{"base_link", "tool0", ReadText(robot / "ur5.srdf")};
+  auto model = LoadUrdfFile(robot / "ur5.urdf", options);
+  ASSERT_TRUE(model.ok()) << model.status();
+  collision::FclWorldOptions world_options;
+  world_options.disabled_pairs = model->disabled_pairs;
+
+  std::map<std::string, std::pair<int, int>> valid;  // scenario -> (valid states, states)
+  std::vector<std::string> invalid;
+  for (const auto& scenario : fs::directory_iterator(dir / "problems")) {
+    const std::string name = scenario.path().filename().string();
+    for (int i = 1; i <= 100; ++i) {
+      char id[8];
+      std::snprintf(id, sizeof(id), "%04d", i);
+      const fs::path scene_path = scenario.path() / ("scene" + std::string(id) + ".yaml");
+      const fs::path request_path = scenario.path() / ("request" + std::string(id) + ".yaml");
+      if (!fs::exists(scene_path)) continue;
+      auto obstacles = ParseMoveItScene(ReadText(scene_path));
+      ASSERT_TRUE(obstacles.ok()) << scene_path << ": " << obstacles.status();
+      auto request = ParseMoveItRequest(ReadText(request_path));
+      ASSERT_TRUE(request.ok()) << request_path << ": " << request.status();
+      auto world = collision::FclWorld::Create(model->chain, model->X_WB, model->geometry,
+                                               *obstacles, world_options);
+      ASSERT_TRUE(world.ok()) << world.status();
+      for (const auto* state : {&request->start, &request->goal}) {
+        Eigen::VectorXd q(model->chain.dof());
+        for (int j = 0; j < q.size(); ++j) {
+          auto it = state->find(model->chain.joints()[j].name);
+          ASSERT_NE(it, state->end()) << request_path;
+          q[j] = it->second;
+        }
+        const bool free = (*world)->IsFree(q);
+        // Control: the same state with a ball at the forearm's middle collides.
+        std::vector<Eigen::Isometry3d> X_BL;
+        model->chain.CalcLinkPoses(q, X_BL);
+        std::vector<collision::Obstacle> with_ball = *obstacles;
+        with_ball.push_back({"ball", collision::Shape::Sphere(0.05), Eigen::Isometry3d::Identity()});
+        with_ball.back().X_WG.translation() =
+            model->X_WB * (0.5 * (X_BL[3].translation() + X_BL[4].translation()));
+        auto control = collision::FclWorld::Create(model->chain, model->X_WB, model->geometry,
+                                                   with_ball, world_options);
+        ASSERT_TRUE(control.ok());
+        EXPECT_FALSE((*control)->IsFree(q)) << request_path;
+        auto& [ok, total] = valid[name];
+        ok += free;
+        ++total;
+        if (!free) {
+          invalid.push_back(name + "/" + id + (state == &request->start ? " start" : " goal"));
+        }
+      }
+    }
+  }
+  fs::remove_all(dir);
+  int ok_all = 0;
+  int total_all = 0;
+  for (const auto& [name, counts] : valid) {
+    std::printf("%-24s %3d of %3d states free\n", name.c_str(), counts.first, counts.second);
+    ok_all += counts.first;
+    total_all += counts.second;
+  }
+  std::printf("%-24s %3d of %3d states free\n", "all", ok_all, total_all);
+  for (const std::string& s : invalid) std::printf("  in collision: %s\n", s.c_str());
+  EXPECT_EQ(valid.size(), 7u);
+  EXPECT_EQ(total_all, 1400);
+  EXPECT_EQ(ok_all, total_all);
+}
+
+}  // namespace
+}  // namespace taskseq::model
