@@ -23,3 +23,6 @@ target_compile_definitions(collision_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT
 
 taskseq_add_bench(planar_bench taskseq_client)
 target_compile_definitions(planar_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+taskseq_add_bench(robot_bench taskseq_client)
+target_compile_definitions(robot_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

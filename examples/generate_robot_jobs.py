@@ -62,7 +62,7 @@ def kr5_panel():
     # A KR5 sixx R650 drills a vertical panel in front of it. Its URDF (from DART) is y-up:
     # root_pose turns it z-up with the base at the origin. The TCP is a 0.1 m drill along
     # the flange axis (the palm's x axis).
-    points = [(0.47, y, z) for z in linspace(0.20, 0.55, 6) for y in linspace(-0.22, 0.22, 7)]
+    points = [(0.52, y, z) for z in linspace(0.20, 0.55, 6) for y in linspace(-0.22, 0.22, 7)]
     into_panel = {"x": 0.0, "y": S, "z": 0.0, "w": S}  # tool z axis along world +x
     return {
         "name": "kr5_panel",
@@ -74,7 +74,7 @@ def kr5_panel():
                                    "orientation": {"x": 0, "y": S, "z": 0, "w": S}}}},
         "obstacles": [
             box("floor", (0, 0, -0.03), (2.0, 2.0, 0.05)),
-            box("panel", (0.49, 0, 0.4), (0.02, 0.7, 0.7)),
+            box("panel", (0.54, 0, 0.4), (0.02, 0.7, 0.7)),
         ],
         "tasks": tasks(points, into_panel, math.pi / 2, "hole"),
     }

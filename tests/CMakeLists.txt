@@ -30,8 +30,8 @@ taskseq_add_test(roadmap_test
   DEPS taskseq_roadmap)
 
 taskseq_add_test(client_test
-  SOURCES client/job_test.cc
-  DEPS taskseq_client)
+  SOURCES client/job_test.cc client/robot_job_test.cc
+  DEPS taskseq_client GTest::gmock)
 
 # The CLI itself: exit codes and one-line messages.
 add_test(NAME cli.solve_reports_a_bad_job

@@ -58,14 +58,27 @@ int DecomposeZyz(const Eigen::Matrix3d& R, EulerZyz out[2]) {
   return 1;
 }
 
+// Written out: the closed-form solvers call these in their inner loops.
 Eigen::Matrix3d RotZ(double angle) {
-  return Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const double c = std::cos(angle);
+  const double s = std::sin(angle);
+  Eigen::Matrix3d R;
+  R << c, -s, 0, s, c, 0, 0, 0, 1;
+  return R;
 }
 Eigen::Matrix3d RotY(double angle) {
-  return Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const double c = std::cos(angle);
+  const double s = std::sin(angle);
+  Eigen::Matrix3d R;
+  R << c, 0, s, 0, 1, 0, -s, 0, c;
+  return R;
 }
 Eigen::Matrix3d RotX(double angle) {
-  return Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const double c = std::cos(angle);
+  const double s = std::sin(angle);
+  Eigen::Matrix3d R;
+  R << 1, 0, 0, 0, c, -s, 0, s, c;
+  return R;
 }
 
 absl::Status CheckFkAgreement(const SerialChain& chain,

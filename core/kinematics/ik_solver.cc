@@ -17,8 +17,9 @@ class OpwSolver final : public IkSolver {
   std::string description() const override { return "OPW closed form"; }
   void Solve(const Eigen::Isometry3d& X_BT, bool /*position_only*/,
              std::vector<Eigen::VectorXd>& out) const override {
-    Ik6Solutions solutions;
+    thread_local Ik6Solutions solutions;  // Reused: no allocation per call but the output.
     SolveOpwIk(arm_, X_BT, solutions);
+    out.reserve(out.size() + solutions.size());
     for (const Vector6d& q : solutions) out.emplace_back(q);
   }
 
@@ -32,8 +33,9 @@ class UrSolver final : public IkSolver {
   std::string description() const override { return "UR closed form"; }
   void Solve(const Eigen::Isometry3d& X_BT, bool /*position_only*/,
              std::vector<Eigen::VectorXd>& out) const override {
-    Ik6Solutions solutions;
+    thread_local Ik6Solutions solutions;  // Reused: no allocation per call but the output.
     SolveUrIk(arm_, X_BT, solutions);
+    out.reserve(out.size() + solutions.size());
     for (const Vector6d& q : solutions) out.emplace_back(q);
   }
 

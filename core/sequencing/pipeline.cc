@@ -154,6 +154,7 @@ absl::StatusOr<Refined> RefineLeg(const std::vector<Eigen::VectorXd>& rough,
                                   const collision::MotionChecker& fine,
                                   const SequencingOptions& options, uint64_t seed,
                                   const common::Termination& stop) {
+  if (rough.empty()) return absl::InternalError("refinement: a leg has no path to refine");
   refine::ShortcutOptions shortcut = options.shortcut;
   shortcut.seed = seed;
   std::vector<Eigen::VectorXd> path;
@@ -492,6 +493,20 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     result.stats.estimated_tour_cost = estimated;
   }
 
+  // Lazy costs: checks the unchecked legs of `t`; true when all of its legs are passable.
+  const auto check_legs = [&](const std::vector<int>& t) -> absl::StatusOr<bool> {
+    std::vector<std::pair<int, int>> legs;
+    for (const auto& key : LegKeys(t)) {
+      if (unchecked.count(key)) legs.push_back(key);
+    }
+    std::sort(legs.begin(), legs.end());
+    legs.erase(std::unique(legs.begin(), legs.end()), legs.end());
+    if (!legs.empty()) TASKSEQ_RETURN_IF_ERROR(estimate(legs));
+    const std::vector<std::pair<int, int>> keys = LegKeys(t);
+    return std::all_of(keys.begin(), keys.end(),
+                       [&](const auto& key) { return std::isfinite(estimates.at(key).cost); });
+  };
+
   // Step 4: refinement, and (ours) lazy confirmation.
   const auto refine_tour = [&](const std::vector<int>& t) -> absl::Status {
     clock.Next("refine");
@@ -522,24 +537,26 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     // tour uses checked legs only: every other pair's cost is a lower bound, so no unchecked
     // leg can make that tour cheaper. Refinement and confirmation follow as for eager costs.
     for (int round = 0;; ++round) {
-      std::vector<std::pair<int, int>> legs;
-      for (const auto& key : LegKeys(tour)) {
-        if (unchecked.count(key)) legs.push_back(key);
-      }
-      if (legs.empty()) break;
+      const auto estimated = [&]() {
+        double total = 0.0;
+        for (const auto& key : LegKeys(tour)) total += estimates.at(key).cost;
+        return total;
+      };
+      const long before = static_cast<long>(unchecked.size());
+      const double bound = estimated();
+      TASKSEQ_ASSIGN_OR_RETURN(const bool passable, check_legs(tour));
+      // Checking did not raise the tour's cost: it is the GTSP's answer on exact costs.
+      if (passable && estimated() <= bound + 1e-9 * std::max(1.0, bound)) break;
       if (round == options.lazy_rounds) {
         return absl::DeadlineExceededError(absl::StrCat(
-            "lazy edge costs: the tour still had unchecked legs after ", round,
+            "lazy edge costs: the tour still had blocked or unchecked legs after ", round,
             " re-solves (lazy_rounds)"));
       }
-      std::sort(legs.begin(), legs.end());
-      legs.erase(std::unique(legs.begin(), legs.end()), legs.end());
-      TASKSEQ_RETURN_IF_ERROR(estimate(legs));
       clock.Next("gtsp");
       auto next = solve_gtsp(edge_list(), tour);
       if (!next.ok()) return next.status();
       report("gtsp", round + 1, options.lazy_rounds, next->cost,
-             absl::StrCat(legs.size(), " legs checked"));
+             absl::StrCat(before - static_cast<long>(unchecked.size()), " legs checked"));
       tour = next->vertices;
       result.stats.estimated_tour_cost = next->cost;
     }
@@ -554,6 +571,10 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
       ++result.stats.confirmation_rounds;
       report("confirm", round + 1, options.confirmation_rounds, tour_cost(tour), "");
       if (next->vertices == tour) break;
+      // Lazy costs: a leg new to the tour is checked first; a blocked one sends the GTSP
+      // round again with that knowledge.
+      TASKSEQ_ASSIGN_OR_RETURN(const bool passable, check_legs(next->vertices));
+      if (!passable) continue;
       TASKSEQ_RETURN_IF_ERROR(refine_tour(next->vertices));
       if (tour_cost(next->vertices) < tour_cost(tour) - 1e-12) {
         tour = next->vertices;
