@@ -10,8 +10,8 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <sstream>
 #include <numbers>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -96,12 +96,14 @@ std::unique_ptr<collision::FclWorld> Ur5World(const std::string& urdf,
 }
 
 void CollisionTable(int reps) {
-  std::printf("\n== Collision checks per second, UR5 in the table cell without its pedestal "
-              "(1 thread) ==\n");
+  std::printf(
+      "\n== Collision checks per second, UR5 in the table cell without its pedestal "
+      "(1 thread) ==\n");
   std::printf("%-34s %10s %12s %8s\n", "model", "free", "checks/s", "ratio");
   double mesh_rate = 0.0;
   for (const char* urdf : {"ur5.urdf", "ur5_spherized.urdf"}) {
-    model::RobotModel model{"", kinematics::SerialChain::Planar({1}, -1, 1), {}, {}, {}, {}, {}, 0, 0};
+    model::RobotModel model{"", kinematics::SerialChain::Planar({1}, -1, 1), {}, {}, {}, {}, {}, 0,
+                            0};
     auto world = Ur5World(urdf, model);
     const auto qs = RandomConfigs(model.chain.joint_space(), 20000, 5);
     std::vector<double> rates;
@@ -114,10 +116,10 @@ void CollisionTable(int reps) {
     }
     const double rate = Median(rates);
     if (mesh_rate == 0.0) mesh_rate = rate;
-    std::printf("%-34s %9.1f%% %12.0f %7.2fx\n",
-                (std::string(urdf) + " (" + std::to_string(model.num_triangles) + " triangles)")
-                    .c_str(),
-                100.0 * free / qs.size(), rate, rate / mesh_rate);
+    std::printf(
+        "%-34s %9.1f%% %12.0f %7.2fx\n",
+        (std::string(urdf) + " (" + std::to_string(model.num_triangles) + " triangles)").c_str(),
+        100.0 * free / qs.size(), rate, rate / mesh_rate);
   }
 }
 
@@ -143,13 +145,16 @@ void IkTable(int reps) {
       {"KR5, numeric (24 starts)", "kr5", "kr5.urdf", {"base_link", "palm", ""}, numeric},
       {"UR5, UR closed form", "ur5", "ur5.urdf", {"base_link", "tool0", ""}, {}},
       {"UR5, numeric (24 starts)", "ur5", "ur5.urdf", {"base_link", "tool0", ""}, numeric},
-      {"Panda, joint 7 every 0.5 rad + numeric", "panda", "panda.urdf",
-       {"", "panda_grasptarget", ""}, panda},
+      {"Panda, joint 7 every 0.5 rad + numeric",
+       "panda",
+       "panda.urdf",
+       {"", "panda_grasptarget", ""},
+       panda},
   };
   double closed_rate = 0.0;
   for (const IkCase& c : cases) {
-    auto model = OrDie(model::LoadUrdfFile(kSource / "examples/robots" / c.robot / c.urdf, c.options),
-                       c.label);
+    auto model = OrDie(
+        model::LoadUrdfFile(kSource / "examples/robots" / c.robot / c.urdf, c.options), c.label);
     auto ik = OrDie(kinematics::MakeIkSolver(model.chain, c.choice), c.label);
     const bool is_numeric = std::strstr(c.label, "numeric") != nullptr;
     const int n = is_numeric ? (std::strstr(c.label, "Panda") ? 50 : 500) : 200000;
@@ -216,7 +221,8 @@ JobRun SolveJob(const fs::path& file, v1::Method method, bool validate) {
 }
 
 void JobTable(const std::vector<int>& sizes, int reps) {
-  std::printf("\n== UR5 table job (meshes, SRDF, free tool axis every pi/4): taskseq vs RoboTSP ==\n");
+  std::printf(
+      "\n== UR5 table job (meshes, SRDF, free tool axis every pi/4): taskseq vs RoboTSP ==\n");
   std::printf("%6s | %9s %8s %7s | %9s %8s %7s | %10s %10s | %s\n", "tasks", "ours rad", "time s",
               "reached", "rtsp rad", "time s", "reached", "cost ratio", "time ratio",
               "legs invalid at 1 mrad (ours, rtsp)");
@@ -243,8 +249,10 @@ void JobTable(const std::vector<int>& sizes, int reps) {
                 Median(base_t), base.reached, base.tasks, ours.cost / base.cost,
                 Median(ours_t) / Median(base_t), ours.invalid_legs, base.invalid_legs);
   }
-  std::printf("(times: medians over %d runs; costs are deterministic for the seed; cost ratio = "
-              "ours / RoboTSP)\n", reps);
+  std::printf(
+      "(times: medians over %d runs; costs are deterministic for the seed; cost ratio = "
+      "ours / RoboTSP)\n",
+      reps);
 }
 
 }  // namespace

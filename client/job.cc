@@ -1,7 +1,7 @@
 #include "client/job.h"
 
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -10,11 +10,11 @@
 #include <nlohmann/json.hpp>
 
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "core/common/status_macros.h"
 #include "core/model/moveit_scene.h"
 #include "core/model/urdf_model.h"
 #include "core/sequencing/chain_cell.h"
-#include "absl/strings/str_cat.h"
 
 namespace taskseq::client {
 
@@ -239,11 +239,10 @@ absl::Status LoadUrdfCell(const v1::SolveJob& job, const std::filesystem::path& 
                                            std::move(obstacles), world_options);
   if (!world.ok()) return world.status();
   out.notes = model->warnings;
-  out.notes.push_back(absl::StrCat("robot '", model->name, "': ", model->chain.dof(),
-                                   " joints, IK: ", (*ik)->description(), ", ",
-                                   (*world)->num_link_geometries(), " link geometries (",
-                                   model->num_triangles, " mesh triangles), ",
-                                   (*world)->num_obstacles(), " obstacles"));
+  out.notes.push_back(absl::StrCat(
+      "robot '", model->name, "': ", model->chain.dof(), " joints, IK: ", (*ik)->description(),
+      ", ", (*world)->num_link_geometries(), " link geometries (", model->num_triangles,
+      " mesh triangles), ", (*world)->num_obstacles(), " obstacles"));
   auto cell = sequencing::ChainCell::Create(model->chain, X_WB, *std::move(ik), *std::move(world),
                                             std::move(space));
   if (!cell.ok()) return cell.status();
@@ -351,8 +350,8 @@ absl::StatusOr<LoadedJob> LoadJob(const v1::SolveJob& job, const std::filesystem
       return absl::InvalidArgumentError(
           absl::StrCat("tasks[", i, "].free_axis_step: must be 0 or at least 0.001 rad"));
     }
-    out.problem.tasks.push_back({t.id().empty() ? absl::StrCat(i) : t.id(), *pose,
-                                 t.position_only(), t.free_axis_step()});
+    out.problem.tasks.push_back(
+        {t.id().empty() ? absl::StrCat(i) : t.id(), *pose, t.position_only(), t.free_axis_step()});
   }
   if (job.home_size() > 0) {
     Eigen::VectorXd home(job.home_size());

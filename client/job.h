@@ -39,7 +39,8 @@ absl::StatusOr<v1::SolveJob> ReadJobFile(const std::string& path);
 /// Builds the problem. Errors name the field: "tasks[3].pose.rotation: quaternion norm
 /// is 0", "joint_limits: 3 given, the arm has 2 joints". ResourceExhausted beyond kMaxTasks.
 /// Relative file paths in the job (URDF, SRDF, scene) resolve against `job_dir`.
-absl::StatusOr<LoadedJob> LoadJob(const v1::SolveJob& job, const std::filesystem::path& job_dir = {});
+absl::StatusOr<LoadedJob> LoadJob(const v1::SolveJob& job,
+                                  const std::filesystem::path& job_dir = {});
 
 /// RESULT.json: top-level numeric "cost", "stops", "legs" (each with "path", a list of
 /// joint vectors), "unreachable", "timings" and "stats".

@@ -39,9 +39,8 @@ int RunModel(const ModelArgs& args) {
                  std::string(model.status().message()).c_str());
     return 2;
   }
-  std::printf("robot '%s': %d joints from '%s' to '%s'\n", model->name.c_str(),
-              model->chain.dof(), model->link_names.front().c_str(),
-              args.tip.empty() ? "tool0" : args.tip.c_str());
+  std::printf("robot '%s': %d joints from '%s' to '%s'\n", model->name.c_str(), model->chain.dof(),
+              model->link_names.front().c_str(), args.tip.empty() ? "tool0" : args.tip.c_str());
   const std::vector<kinematics::JointAxis> axes = kinematics::JointAxesAtZero(model->chain);
   for (int i = 0; i < model->chain.dof(); ++i) {
     const auto& j = model->chain.joints()[i];
@@ -51,18 +50,19 @@ int RunModel(const ModelArgs& args) {
                 model->link_names[i + 1].c_str());
   }
   auto ik = kinematics::MakeIkSolver(model->chain, {});
-  std::printf("IK: %s\n", ik.ok() ? (*ik)->description().c_str()
-                                  : std::string(ik.status().message()).c_str());
+  std::printf("IK: %s\n",
+              ik.ok() ? (*ik)->description().c_str() : std::string(ik.status().message()).c_str());
   std::printf("collision: %zu geometries, %d mesh files, %d triangles, %zu disabled link pairs\n",
               model->geometry.size(), model->num_meshes, model->num_triangles,
               model->disabled_pairs.size());
   const Eigen::Isometry3d X_WT =
       model->X_WB * model->chain.CalcToolPose(Eigen::VectorXd::Zero(model->chain.dof()));
   const Eigen::Quaterniond q(X_WT.linear());
-  std::printf("tool at q = 0, in the root frame: position (%.4f, %.4f, %.4f), "
-              "quaternion xyzw (%.4f, %.4f, %.4f, %.4f), z axis (%.3f, %.3f, %.3f)\n",
-              X_WT.translation().x(), X_WT.translation().y(), X_WT.translation().z(), q.x(),
-              q.y(), q.z(), q.w(), X_WT.linear()(0, 2), X_WT.linear()(1, 2), X_WT.linear()(2, 2));
+  std::printf(
+      "tool at q = 0, in the root frame: position (%.4f, %.4f, %.4f), "
+      "quaternion xyzw (%.4f, %.4f, %.4f, %.4f), z axis (%.3f, %.3f, %.3f)\n",
+      X_WT.translation().x(), X_WT.translation().y(), X_WT.translation().z(), q.x(), q.y(), q.z(),
+      q.w(), X_WT.linear()(0, 2), X_WT.linear()(1, 2), X_WT.linear()(2, 2));
   for (const std::string& w : model->warnings) std::printf("warning: %s\n", w.c_str());
   return 0;
 }

@@ -53,3 +53,12 @@ set_tests_properties(cli.solve_planar PROPERTIES PASS_REGULAR_EXPRESSION "21 of 
 taskseq_add_test(model_test
   SOURCES model/urdf_model_test.cc model/moveit_scene_test.cc model/motionbenchmaker_test.cc
   DEPS taskseq_model GTest::gmock)
+add_test(NAME cli.model_ur5
+         COMMAND taskseq model ${PROJECT_SOURCE_DIR}/examples/robots/ur5/ur5.urdf --base base_link)
+set_tests_properties(cli.model_ur5 PROPERTIES PASS_REGULAR_EXPRESSION "IK: UR closed form")
+add_test(NAME cli.model_reports_a_bad_tip
+         COMMAND sh -c "$<TARGET_FILE:taskseq> model ${PROJECT_SOURCE_DIR}/examples/robots/kr5/kr5.urdf --tip flange 2>&1; test $? -eq 2")
+set_tests_properties(cli.model_reports_a_bad_tip PROPERTIES
+                     PASS_REGULAR_EXPRESSION "tip_link: 'flange' is not a link")
+add_test(NAME cli.solve_kr5 COMMAND taskseq solve ${PROJECT_SOURCE_DIR}/examples/kr5_panel.json)
+set_tests_properties(cli.solve_kr5 PROPERTIES PASS_REGULAR_EXPRESSION "42 of 42 tasks reached")

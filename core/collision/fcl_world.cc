@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <exception>
 #include <map>
 #include <mutex>
-#include <exception>
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/bvh/BVH_model.h>
@@ -28,8 +28,8 @@ using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
 absl::StatusOr<Geometry> MeshBvh(const std::shared_ptr<const TriangleMesh>& shared,
                                  const std::string& field) {
   static std::mutex mutex;
-  static std::map<const TriangleMesh*,
-                  std::pair<std::weak_ptr<const TriangleMesh>, std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>>>>
+  static std::map<const TriangleMesh*, std::pair<std::weak_ptr<const TriangleMesh>,
+                                                 std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>>>>
       cache;
   {
     const std::lock_guard<std::mutex> lock(mutex);
@@ -44,8 +44,8 @@ absl::StatusOr<Geometry> MeshBvh(const std::shared_ptr<const TriangleMesh>& shar
     const auto& tri = mesh.triangles[t];
     for (int k = 0; k < 3; ++k) {
       if (tri[k] < 0 || tri[k] >= n) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(field, ": triangle ", t, " names vertex ", tri[k], " of ", n));
+        return absl::InvalidArgumentError(
+            absl::StrCat(field, ": triangle ", t, " names vertex ", tri[k], " of ", n));
       }
     }
     triangles.emplace_back(tri[0], tri[1], tri[2]);

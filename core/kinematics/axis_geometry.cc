@@ -58,6 +58,54 @@ int DecomposeZyz(const Eigen::Matrix3d& R, EulerZyz out[2]) {
   return 1;
 }
 
+double SafeAcos(double c) {
+  if (c > 1.0 && c < 1.0 + 1e-10) return 0.0;
+  if (c < -1.0 && c > -1.0 - 1e-10) return std::numbers::pi;
+  return std::acos(c);
+}
+
+double SafeAsin(double s) {
+  if (s > 1.0 && s < 1.0 + 1e-10) return std::numbers::pi / 2;
+  if (s < -1.0 && s > -1.0 - 1e-10) return -std::numbers::pi / 2;
+  return std::asin(s);
+}
+
+Eigen::Matrix<double, 6, 1> ToModelJoints(const std::array<double, 6>& offsets,
+                                          const std::array<double, 6>& signs,
+                                          const Eigen::Matrix<double, 6, 1>& q) {
+  Eigen::Matrix<double, 6, 1> t;
+  for (int i = 0; i < 6; ++i) t[i] = signs[i] * q[i] - offsets[i];
+  return t;
+}
+
+Eigen::Matrix<double, 6, 1> FromModelJoints(const std::array<double, 6>& offsets,
+                                            const std::array<double, 6>& signs,
+                                            const Eigen::Matrix<double, 6, 1>& t) {
+  Eigen::Matrix<double, 6, 1> q;
+  for (int i = 0; i < 6; ++i) q[i] = WrapToPi((t[i] + offsets[i]) * signs[i]);
+  return q;
+}
+
+bool AxisRelations::Parallel(int i, int j) const {
+  return axes_[i].direction_B.cross(axes_[j].direction_B).norm() < tolerance_;
+}
+
+bool AxisRelations::Perpendicular(int i, int j) const {
+  return std::abs(axes_[i].direction_B.dot(axes_[j].direction_B)) < tolerance_;
+}
+
+absl::Status CheckSixRotaryJoints(const SerialChain& chain) {
+  if (chain.dof() != 6) {
+    return absl::InvalidArgumentError(absl::StrCat(chain.dof(), " joints, not 6"));
+  }
+  for (const ChainJoint& j : chain.joints()) {
+    if (j.type == JointType::kPrismatic) {
+      return absl::InvalidArgumentError(absl::StrCat(j.name, " is prismatic"));
+    }
+  }
+  return absl::OkStatus();
+}
+
 // Written out: the closed-form solvers call these in their inner loops.
 Eigen::Matrix3d RotZ(double angle) {
   const double c = std::cos(angle);
@@ -101,10 +149,9 @@ absl::Status CheckFkAgreement(const SerialChain& chain,
     }
   }
   if (worst <= tolerance) return absl::OkStatus();
-  return absl::InvalidArgumentError(
-      absl::StrCat(model, " and the chain disagree by ", worst, " (tolerance ", tolerance,
-                   ") at q = [", absl::StrJoin(q_worst.data(), q_worst.data() + q_worst.size(), ", "),
-                   "]"));
+  return absl::InvalidArgumentError(absl::StrCat(
+      model, " and the chain disagree by ", worst, " (tolerance ", tolerance, ") at q = [",
+      absl::StrJoin(q_worst.data(), q_worst.data() + q_worst.size(), ", "), "]"));
 }
 
 }  // namespace taskseq::kinematics

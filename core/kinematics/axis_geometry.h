@@ -4,6 +4,7 @@
 /// Geometry the analytic IK models are fitted with: a chain's joint axes at q = 0, lines'
 /// closest points, ZYZ Euler angles, and the FK agreement check of a model with its chain.
 
+#include <array>
 #include <functional>
 #include <string>
 #include <vector>
@@ -43,6 +44,37 @@ int DecomposeZyz(const Eigen::Matrix3d& R, EulerZyz out[2]);
 Eigen::Matrix3d RotZ(double angle);
 Eigen::Matrix3d RotY(double angle);
 Eigen::Matrix3d RotX(double angle);
+
+/// acos and asin of values a little outside [-1, 1] through rounding (by up to 1e-10) give
+/// the boundary angle; farther outside, NaN.
+double SafeAcos(double c);
+double SafeAsin(double s);
+
+/// The joint map of a closed-form model: model angle = sign * chain angle - offset.
+Eigen::Matrix<double, 6, 1> ToModelJoints(const std::array<double, 6>& offsets,
+                                          const std::array<double, 6>& signs,
+                                          const Eigen::Matrix<double, 6, 1>& q);
+/// Its inverse, wrapped to [-pi, pi).
+Eigen::Matrix<double, 6, 1> FromModelJoints(const std::array<double, 6>& offsets,
+                                            const std::array<double, 6>& signs,
+                                            const Eigen::Matrix<double, 6, 1>& t);
+
+/// Unit-direction relations of a chain's axes at q = 0, within `tolerance` [rad].
+class AxisRelations {
+ public:
+  AxisRelations(std::vector<JointAxis> axes, double tolerance)
+      : axes_(std::move(axes)), tolerance_(tolerance) {}
+  bool Parallel(int i, int j) const;
+  bool Perpendicular(int i, int j) const;
+  const JointAxis& operator[](int i) const { return axes_[i]; }
+
+ private:
+  std::vector<JointAxis> axes_;
+  double tolerance_;
+};
+
+/// OK for a chain of 6 revolute or continuous joints; else InvalidArgument "<why>".
+absl::Status CheckSixRotaryJoints(const SerialChain& chain);
 
 /// OK if fk(q) equals the chain's X_BT on `samples` seeded random configurations inside
 /// [-pi, pi] (position [m] and rotation angle [rad] within `tolerance`); else

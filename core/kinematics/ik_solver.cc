@@ -1,6 +1,7 @@
 #include "core/kinematics/ik_solver.h"
 
 #include <cmath>
+#include <numbers>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -11,42 +12,36 @@ namespace {
 
 using Vector6d = Eigen::Matrix<double, 6, 1>;
 
-class OpwSolver final : public IkSolver {
+// A closed form: `solve(arm, X_BT, out)` fills up to 8 six-vectors.
+template <typename Arm, void (*solve)(const Arm&, const Eigen::Isometry3d&, Ik6Solutions&)>
+class ClosedFormSolver final : public IkSolver {
  public:
-  explicit OpwSolver(OpwArm arm) : arm_(std::move(arm)) {}
-  std::string description() const override { return "OPW closed form"; }
+  ClosedFormSolver(Arm arm, std::string name) : arm_(std::move(arm)), name_(std::move(name)) {}
+  std::string description() const override { return name_; }
   void Solve(const Eigen::Isometry3d& X_BT, bool /*position_only*/,
              std::vector<Eigen::VectorXd>& out) const override {
     thread_local Ik6Solutions solutions;  // Reused: no allocation per call but the output.
-    SolveOpwIk(arm_, X_BT, solutions);
+    solve(arm_, X_BT, solutions);
     out.reserve(out.size() + solutions.size());
     for (const Vector6d& q : solutions) out.emplace_back(q);
   }
 
  private:
-  OpwArm arm_;
+  Arm arm_;
+  std::string name_;
 };
 
-class UrSolver final : public IkSolver {
- public:
-  explicit UrSolver(UrArm arm) : arm_(std::move(arm)) {}
-  std::string description() const override { return "UR closed form"; }
-  void Solve(const Eigen::Isometry3d& X_BT, bool /*position_only*/,
-             std::vector<Eigen::VectorXd>& out) const override {
-    thread_local Ik6Solutions solutions;  // Reused: no allocation per call but the output.
-    SolveUrIk(arm_, X_BT, solutions);
-    out.reserve(out.size() + solutions.size());
-    for (const Vector6d& q : solutions) out.emplace_back(q);
-  }
+std::unique_ptr<IkSolver> MakeOpwSolver(OpwArm arm) {
+  return std::make_unique<ClosedFormSolver<OpwArm, SolveOpwIk>>(std::move(arm), "OPW closed form");
+}
 
- private:
-  UrArm arm_;
-};
+std::unique_ptr<IkSolver> MakeUrSolver(UrArm arm) {
+  return std::make_unique<ClosedFormSolver<UrArm, SolveUrIk>>(std::move(arm), "UR closed form");
+}
 
 class NumericSolver final : public IkSolver {
  public:
-  NumericSolver(const SerialChain& chain, const NumericIkOptions& options)
-      : ik_(chain, options) {}
+  NumericSolver(const SerialChain& chain, const NumericIkOptions& options) : ik_(chain, options) {}
   std::string description() const override {
     return absl::StrCat("numeric (damped least squares, ", ik_.options().starts, " starts)");
   }
@@ -121,21 +116,21 @@ absl::StatusOr<std::unique_ptr<IkSolver>> MakeSixDofSolver(const SerialChain& ch
       if (choice.opw) {
         auto status = CheckOpwMatchesChain(*choice.opw, chain);
         if (!status.ok()) return status;
-        return std::make_unique<OpwSolver>(*choice.opw);
+        return MakeOpwSolver(*choice.opw);
       }
       auto arm = FitOpwArm(chain);
       if (!arm.ok()) return arm.status();
-      return std::make_unique<OpwSolver>(*std::move(arm));
+      return MakeOpwSolver(*std::move(arm));
     }
     case IkFamily::kUr: {
       if (choice.ur) {
         auto status = CheckUrMatchesChain(*choice.ur, chain);
         if (!status.ok()) return status;
-        return std::make_unique<UrSolver>(*choice.ur);
+        return MakeUrSolver(*choice.ur);
       }
       auto arm = FitUrArm(chain);
       if (!arm.ok()) return arm.status();
-      return std::make_unique<UrSolver>(*std::move(arm));
+      return MakeUrSolver(*std::move(arm));
     }
     case IkFamily::kNumeric:
       return std::make_unique<NumericSolver>(chain, choice.numeric);
@@ -143,8 +138,8 @@ absl::StatusOr<std::unique_ptr<IkSolver>> MakeSixDofSolver(const SerialChain& ch
       break;
   }
   if (chain.dof() == 6) {
-    if (auto opw = FitOpwArm(chain); opw.ok()) return std::make_unique<OpwSolver>(*opw);
-    if (auto ur = FitUrArm(chain); ur.ok()) return std::make_unique<UrSolver>(*ur);
+    if (auto opw = FitOpwArm(chain); opw.ok()) return MakeOpwSolver(*opw);
+    if (auto ur = FitUrArm(chain); ur.ok()) return MakeUrSolver(*ur);
   }
   return std::make_unique<NumericSolver>(chain, choice.numeric);
 }
@@ -183,12 +178,13 @@ absl::StatusOr<std::unique_ptr<IkSolver>> MakeIkSolver(const SerialChain& chain,
   double lo = free.lower;
   double hi = free.upper;
   if (free.type == JointType::kContinuous) {
-    lo = -M_PI;
-    hi = M_PI - choice.free_joint_step;
+    lo = -std::numbers::pi;
+    hi = std::numbers::pi - choice.free_joint_step;
   }
   const int count = static_cast<int>(std::floor((hi - lo) / choice.free_joint_step)) + 1;
   if (count > 10000) {
-    return absl::InvalidArgumentError("ik.free_joint_step: more than 10000 values of the free joint");
+    return absl::InvalidArgumentError(
+        "ik.free_joint_step: more than 10000 values of the free joint");
   }
   // Centre the values inside the limits.
   const double start = lo + 0.5 * ((hi - lo) - (count - 1) * choice.free_joint_step);

@@ -96,7 +96,7 @@ bool NumericIk::Descend(const Eigen::Isometry3d& X_BT, bool position_only,
       }
     }
     if (!improved) return false;  // A local minimum that is not a solution.
-    error(q, e);  // Refreshes X_BL at q for the next Jacobian.
+    error(q, e);                  // Refreshes X_BL at q for the next Jacobian.
   }
   return e.head<3>().norm() < options_.tolerance &&
          (position_only || e.tail<3>().norm() < options_.tolerance);

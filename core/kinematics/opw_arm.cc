@@ -30,23 +30,10 @@ Eigen::Isometry3d OpwFlange(const OpwParameters& p, const Vector6d& t) {
   return X;
 }
 
-Vector6d ToModel(const OpwArm& arm, const Vector6d& q) {
-  Vector6d t;
-  for (int i = 0; i < 6; ++i) t[i] = arm.signs[i] * q[i] - arm.offsets[i];
-  return t;
-}
-
-// acos of a cosine a little outside [-1, 1] through rounding; NaN when truly outside.
-double SafeAcos(double c) {
-  if (c > 1.0 && c < 1.0 + 1e-10) return 0.0;
-  if (c < -1.0 && c > -1.0 - 1e-10) return std::numbers::pi;
-  return std::acos(c);
-}
-
 }  // namespace
 
 Eigen::Isometry3d CalcOpwToolPose(const OpwArm& arm, const Vector6d& q) {
-  return arm.X_BO * OpwFlange(arm.params, ToModel(arm, q)) * arm.X_ET;
+  return arm.X_BO * OpwFlange(arm.params, ToModelJoints(arm.offsets, arm.signs, q)) * arm.X_ET;
 }
 
 void SolveOpwIk(const OpwArm& arm, const Eigen::Isometry3d& X_BT, Ik6Solutions& out) {
@@ -76,9 +63,7 @@ void SolveOpwIk(const OpwArm& arm, const Eigen::Isometry3d& X_BT, Ik6Solutions& 
       const int n = DecomposeZyz(M, wrist);
       for (int w = 0; w < n; ++w) {
         const Vector6d t(t1, t2, t3, wrist[w].alpha, wrist[w].beta, wrist[w].gamma);
-        Vector6d q;
-        for (int i = 0; i < 6; ++i) q[i] = WrapToPi((t[i] + arm.offsets[i]) * arm.signs[i]);
-        out.push_back(q);
+        out.push_back(FromModelJoints(arm.offsets, arm.signs, t));
       }
       if (beta0 == 0.0) break;  // Elbow stretched: both branches coincide.
     }
@@ -88,9 +73,8 @@ void SolveOpwIk(const OpwArm& arm, const Eigen::Isometry3d& X_BT, Ik6Solutions& 
 
 absl::Status CheckOpwMatchesChain(const OpwArm& arm, const SerialChain& chain, double tolerance,
                                   int samples) {
-  if (chain.dof() != 6) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("OPW model: the chain has ", chain.dof(), " joints, not 6"));
+  if (absl::Status s = CheckSixRotaryJoints(chain); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("OPW model: ", s.message()));
   }
   return CheckFkAgreement(
       chain, [&](const Eigen::VectorXd& q) { return CalcOpwToolPose(arm, Vector6d(q)); },
@@ -101,16 +85,13 @@ absl::StatusOr<OpwArm> FitOpwArm(const SerialChain& chain, double tolerance) {
   const auto fail = [](const std::string& why) {
     return absl::InvalidArgumentError(absl::StrCat("not an OPW arm: ", why));
   };
-  if (chain.dof() != 6) return fail(absl::StrCat(chain.dof(), " joints, not 6"));
-  for (const ChainJoint& j : chain.joints()) {
-    if (j.type == JointType::kPrismatic) return fail(absl::StrCat(j.name, " is prismatic"));
+  if (absl::Status s = CheckSixRotaryJoints(chain); !s.ok()) {
+    return fail(std::string(s.message()));
   }
-  const std::vector<JointAxis> ax = JointAxesAtZero(chain);
+  const AxisRelations ax(JointAxesAtZero(chain), kStructureTolerance);
   const auto& u = [&](int i) -> const Eigen::Vector3d& { return ax[i].direction_B; };
-  const auto parallel = [&](int i, int j) { return u(i).cross(u(j)).norm() < kStructureTolerance; };
-  const auto perpendicular = [&](int i, int j) {
-    return std::abs(u(i).dot(u(j))) < kStructureTolerance;
-  };
+  const auto parallel = [&](int i, int j) { return ax.Parallel(i, j); };
+  const auto perpendicular = [&](int i, int j) { return ax.Perpendicular(i, j); };
   if (!perpendicular(0, 1)) return fail("axes 1 and 2 are not perpendicular");
   if (!parallel(1, 2)) return fail("axes 2 and 3 are not parallel");
   if (!perpendicular(1, 3)) return fail("axis 4 is not perpendicular to axes 2 and 3");

@@ -7,6 +7,7 @@
 /// closed form, and the fit of that model to a SerialChain. Lengths [m], angles [rad].
 
 #include <array>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include "absl/status/statusor.h"

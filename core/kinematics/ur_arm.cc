@@ -30,24 +30,6 @@ Eigen::Isometry3d UrFlange(const UrParameters& p, const Vector6d& t) {
          DhLink(t[5], p.d6, 0, 0);
 }
 
-Vector6d ToModel(const UrArm& arm, const Vector6d& q) {
-  Vector6d t;
-  for (int i = 0; i < 6; ++i) t[i] = arm.signs[i] * q[i] - arm.offsets[i];
-  return t;
-}
-
-double SafeAcos(double c) {
-  if (c > 1.0 && c < 1.0 + 1e-10) return 0.0;
-  if (c < -1.0 && c > -1.0 - 1e-10) return std::numbers::pi;
-  return std::acos(c);
-}
-
-double SafeAsin(double s) {
-  if (s > 1.0 && s < 1.0 + 1e-10) return kHalfPi;
-  if (s < -1.0 && s > -1.0 - 1e-10) return -kHalfPi;
-  return std::asin(s);
-}
-
 // Pick the sign of a DH length so the joint offset stays within [-pi/2, pi/2].
 void SplitLength(double length, double angle, double& a, double& theta) {
   a = length;
@@ -62,7 +44,7 @@ void SplitLength(double length, double angle, double& a, double& theta) {
 }  // namespace
 
 Eigen::Isometry3d CalcUrToolPose(const UrArm& arm, const Vector6d& q) {
-  return arm.X_BO * UrFlange(arm.params, ToModel(arm, q)) * arm.X_ET;
+  return arm.X_BO * UrFlange(arm.params, ToModelJoints(arm.offsets, arm.signs, q)) * arm.X_ET;
 }
 
 void SolveUrIk(const UrArm& arm, const Eigen::Isometry3d& X_BT, Ik6Solutions& out) {
@@ -97,9 +79,7 @@ void SolveUrIk(const UrArm& arm, const Eigen::Isometry3d& X_BT, Ik6Solutions& ou
         const double t2 =
             std::atan2(v, u) - std::atan2(p.a3 * std::sin(t3), p.a2 + p.a3 * std::cos(t3));
         const Vector6d t(t1, t2, t3, t234 - t2 - t3, t5, t6);
-        Vector6d q;
-        for (int i = 0; i < 6; ++i) q[i] = WrapToPi((t[i] + arm.offsets[i]) * arm.signs[i]);
-        out.push_back(q);
+        out.push_back(FromModelJoints(arm.offsets, arm.signs, t));
         if (t3_0 == 0.0) break;
       }
     }
@@ -109,29 +89,25 @@ void SolveUrIk(const UrArm& arm, const Eigen::Isometry3d& X_BT, Ik6Solutions& ou
 
 absl::Status CheckUrMatchesChain(const UrArm& arm, const SerialChain& chain, double tolerance,
                                  int samples) {
-  if (chain.dof() != 6) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("UR model: the chain has ", chain.dof(), " joints, not 6"));
+  if (absl::Status s = CheckSixRotaryJoints(chain); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("UR model: ", s.message()));
   }
   return CheckFkAgreement(
-      chain, [&](const Eigen::VectorXd& q) { return CalcUrToolPose(arm, Vector6d(q)); },
-      "UR model", tolerance, samples);
+      chain, [&](const Eigen::VectorXd& q) { return CalcUrToolPose(arm, Vector6d(q)); }, "UR model",
+      tolerance, samples);
 }
 
 absl::StatusOr<UrArm> FitUrArm(const SerialChain& chain, double tolerance) {
   const auto fail = [](const std::string& why) {
     return absl::InvalidArgumentError(absl::StrCat("not a UR arm: ", why));
   };
-  if (chain.dof() != 6) return fail(absl::StrCat(chain.dof(), " joints, not 6"));
-  for (const ChainJoint& j : chain.joints()) {
-    if (j.type == JointType::kPrismatic) return fail(absl::StrCat(j.name, " is prismatic"));
+  if (absl::Status s = CheckSixRotaryJoints(chain); !s.ok()) {
+    return fail(std::string(s.message()));
   }
-  const std::vector<JointAxis> ax = JointAxesAtZero(chain);
+  const AxisRelations ax(JointAxesAtZero(chain), kStructureTolerance);
   const auto& u = [&](int i) -> const Eigen::Vector3d& { return ax[i].direction_B; };
-  const auto parallel = [&](int i, int j) { return u(i).cross(u(j)).norm() < kStructureTolerance; };
-  const auto perpendicular = [&](int i, int j) {
-    return std::abs(u(i).dot(u(j))) < kStructureTolerance;
-  };
+  const auto parallel = [&](int i, int j) { return ax.Parallel(i, j); };
+  const auto perpendicular = [&](int i, int j) { return ax.Perpendicular(i, j); };
   if (!perpendicular(0, 1)) return fail("axes 1 and 2 are not perpendicular");
   if (!parallel(1, 2) || !parallel(1, 3)) return fail("axes 2, 3 and 4 are not parallel");
   if (!perpendicular(3, 4) || !perpendicular(4, 5)) {
@@ -163,8 +139,7 @@ absl::StatusOr<UrArm> FitUrArm(const SerialChain& chain, double tolerance) {
   const Eigen::Vector3d v34 = ax[3].point_B - ax[2].point_B;
   double t2 = 0.0;
   double t3 = 0.0;
-  SplitLength(std::hypot(v23.dot(x1), v23.dot(y1)), std::atan2(v23.dot(y1), v23.dot(x1)), p.a2,
-              t2);
+  SplitLength(std::hypot(v23.dot(x1), v23.dot(y1)), std::atan2(v23.dot(y1), v23.dot(x1)), p.a2, t2);
   double t23 = 0.0;
   SplitLength(std::hypot(v34.dot(x1), v34.dot(y1)), std::atan2(v34.dot(y1), v34.dot(x1)), p.a3,
               t23);

@@ -1,8 +1,8 @@
 #include "core/model/mesh_loader.h"
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <assimp/Importer.hpp>
 
 #include "absl/strings/str_cat.h"
 

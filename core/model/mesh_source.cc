@@ -5,8 +5,8 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
-#include "absl/strings/strip.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/strip.h"
 
 namespace taskseq::model {
 
@@ -66,7 +66,7 @@ absl::StatusOr<std::vector<std::string>> CandidateModelPaths(absl::string_view u
   return out;
 }
 
-DirectoryMeshSource::DirectoryMeshSource(fs::path root) {
+DirectoryMeshSource::DirectoryMeshSource(const fs::path& root) {
   std::error_code ec;
   root_ = fs::weakly_canonical(root, ec);
   if (ec) root_ = root.lexically_normal();
@@ -91,14 +91,13 @@ absl::StatusOr<MeshFile> DirectoryMeshSource::Read(absl::string_view uri) const 
     bytes << in.rdbuf();
     return MeshFile{relative, ExtensionOf(relative), bytes.str()};
   }
-  return absl::NotFoundError(
-      absl::StrCat("mesh '", uri, "': no such file under ", root_.string()));
+  return absl::NotFoundError(absl::StrCat("mesh '", uri, "': no such file under ", root_.string()));
 }
 
-InMemoryMeshSource::InMemoryMeshSource(std::map<std::string, std::string> files) {
-  for (auto& [key, bytes] : files) {
+InMemoryMeshSource::InMemoryMeshSource(const std::map<std::string, std::string>& files) {
+  for (const auto& [key, bytes] : files) {
     auto normal = NormaliseRelative(key, key);
-    files_[normal.ok() ? *normal : key] = std::move(bytes);
+    files_[normal.ok() ? *normal : key] = bytes;
   }
 }
 

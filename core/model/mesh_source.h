@@ -38,7 +38,7 @@ absl::StatusOr<std::vector<std::string>> CandidateModelPaths(absl::string_view u
 /// Mesh files under a root directory (by default the URDF's folder).
 class DirectoryMeshSource final : public MeshSource {
  public:
-  explicit DirectoryMeshSource(std::filesystem::path root);
+  explicit DirectoryMeshSource(const std::filesystem::path& root);
   absl::StatusOr<MeshFile> Read(absl::string_view uri) const override;
 
  private:
@@ -48,7 +48,7 @@ class DirectoryMeshSource final : public MeshSource {
 /// Mesh files uploaded with a model, keyed by their model-relative path.
 class InMemoryMeshSource final : public MeshSource {
  public:
-  explicit InMemoryMeshSource(std::map<std::string, std::string> files);
+  explicit InMemoryMeshSource(const std::map<std::string, std::string>& files);
   absl::StatusOr<MeshFile> Read(absl::string_view uri) const override;
 
  private:

@@ -56,12 +56,15 @@ absl::StatusOr<collision::Shape> ReadPrimitive(const YAML::Node& node, const std
   std::string type;
   const YAML::Node t = node["type"];
   if (!t) return absl::InvalidArgumentError(absl::StrCat(field, ".type: missing"));
-  if (t.as<std::string>() == "1" || t.as<std::string>() == "box") type = "box";
-  else if (t.as<std::string>() == "2" || t.as<std::string>() == "sphere") type = "sphere";
-  else if (t.as<std::string>() == "3" || t.as<std::string>() == "cylinder") type = "cylinder";
+  if (t.as<std::string>() == "1" || t.as<std::string>() == "box")
+    type = "box";
+  else if (t.as<std::string>() == "2" || t.as<std::string>() == "sphere")
+    type = "sphere";
+  else if (t.as<std::string>() == "3" || t.as<std::string>() == "cylinder")
+    type = "cylinder";
   else {
-    return absl::InvalidArgumentError(absl::StrCat(field, ".type: '", t.as<std::string>(),
-                                                   "' is not box, sphere or cylinder"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ".type: '", t.as<std::string>(), "' is not box, sphere or cylinder"));
   }
   const YAML::Node d = node["dimensions"];
   const std::string dfield = field + ".dimensions";
@@ -100,7 +103,8 @@ absl::StatusOr<std::vector<collision::Obstacle>> ParseScene(const YAML::Node& ro
       X_WO = *X;
     }
     if (o["meshes"] && o["meshes"].size() > 0) {
-      return absl::InvalidArgumentError(absl::StrCat(field, ".meshes: mesh objects are not supported"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(field, ".meshes: mesh objects are not supported"));
     }
     const YAML::Node prims = o["primitives"];
     const YAML::Node poses = o["primitive_poses"];
@@ -114,7 +118,8 @@ absl::StatusOr<std::vector<collision::Obstacle>> ParseScene(const YAML::Node& ro
       if (!shape.ok()) return shape.status();
       auto X = ReadPose(poses[k], absl::StrCat(field, ".primitive_poses[", k, "]"));
       if (!X.ok()) return X.status();
-      out.push_back({prims.size() == 1 ? id : absl::StrCat(id, "/", k), *std::move(shape), X_WO * *X});
+      out.push_back(
+          {prims.size() == 1 ? id : absl::StrCat(id, "/", k), *std::move(shape), X_WO * *X});
     }
   }
   return out;
@@ -123,9 +128,11 @@ absl::StatusOr<std::vector<collision::Obstacle>> ParseScene(const YAML::Node& ro
 absl::Status ReadJointValues(const YAML::Node& names, const YAML::Node& values,
                              const std::string& field, std::map<std::string, double>& out) {
   if (!names || !values || names.size() != values.size()) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": names and positions differ in length"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ": names and positions differ in length"));
   }
-  for (size_t i = 0; i < names.size(); ++i) out[names[i].as<std::string>()] = values[i].as<double>();
+  for (size_t i = 0; i < names.size(); ++i)
+    out[names[i].as<std::string>()] = values[i].as<double>();
   return absl::OkStatus();
 }
 

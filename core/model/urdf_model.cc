@@ -4,6 +4,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <numbers>
 #include <set>
 #include <sstream>
 
@@ -47,8 +48,8 @@ absl::StatusOr<urdf::ModelInterfaceSharedPtr> ParseUrdf(const std::string& xml) 
   console_bridge::restorePreviousOutputHandler();
   if (model == nullptr) {
     return absl::InvalidArgumentError(absl::StrCat(
-        "urdf: malformed: ",
-        collector.errors.empty() ? "the parser rejected it" : absl::StrJoin(collector.errors, "; ")));
+        "urdf: malformed: ", collector.errors.empty() ? "the parser rejected it"
+                                                      : absl::StrJoin(collector.errors, "; ")));
   }
   return model;
 }
@@ -85,10 +86,10 @@ bool Movable(const urdf::Joint& j) { return j.type != urdf::Joint::FIXED; }
 
 std::string JointField(const urdf::Joint& j) { return absl::StrCat("joint '", j.name, "'"); }
 
-absl::StatusOr<collision::Shape> ToShape(const urdf::Geometry& g, const std::string& field,
-                                         const MeshSource& meshes,
-                                         std::map<std::string, std::shared_ptr<const collision::TriangleMesh>>& cache,
-                                         RobotModel& model) {
+absl::StatusOr<collision::Shape> ToShape(
+    const urdf::Geometry& g, const std::string& field, const MeshSource& meshes,
+    std::map<std::string, std::shared_ptr<const collision::TriangleMesh>>& cache,
+    RobotModel& model) {
   switch (g.type) {
     case urdf::Geometry::BOX: {
       const auto& b = static_cast<const urdf::Box&>(g);
@@ -118,9 +119,11 @@ absl::StatusOr<collision::Shape> ToShape(const urdf::Geometry& g, const std::str
       const Eigen::Vector3d scale(m.scale.x, m.scale.y, m.scale.z);
       auto file = meshes.Read(m.filename);
       if (!file.ok()) {
-        return absl::Status(file.status().code(), absl::StrCat(field, ": ", file.status().message()));
+        return absl::Status(file.status().code(),
+                            absl::StrCat(field, ": ", file.status().message()));
       }
-      const std::string key = absl::StrCat(file->key, "@", scale.x(), ",", scale.y(), ",", scale.z());
+      const std::string key =
+          absl::StrCat(file->key, "@", scale.x(), ",", scale.y(), ",", scale.z());
       auto it = cache.find(key);
       if (it == cache.end()) {
         auto mesh = ParseMesh(*file, scale);
@@ -170,8 +173,8 @@ absl::StatusOr<RobotModel> LoadUrdf(const std::string& urdf_xml, const MeshSourc
   std::vector<urdf::JointConstSharedPtr> path;
   for (urdf::LinkConstSharedPtr l = tip; l != base; l = l->getParent()) {
     if (l->parent_joint == nullptr) {
-      return absl::InvalidArgumentError(absl::StrCat("tip_link: '", tip_name,
-                                                     "' is not below base_link '", base_name, "'"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("tip_link: '", tip_name, "' is not below base_link '", base_name, "'"));
     }
     path.push_back(l->parent_joint);
   }
@@ -231,12 +234,12 @@ absl::StatusOr<RobotModel> LoadUrdf(const std::string& urdf_xml, const MeshSourc
       c.lower = j.limits->lower;
       c.upper = j.limits->upper;
       if (!std::isfinite(c.lower) || !std::isfinite(c.upper) || c.lower > c.upper) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            JointField(j), ": limits [", c.lower, ", ", c.upper, "] are not an interval"));
+        return absl::InvalidArgumentError(absl::StrCat(JointField(j), ": limits [", c.lower, ", ",
+                                                       c.upper, "] are not an interval"));
       }
     } else {
-      c.lower = -M_PI;
-      c.upper = M_PI;
+      c.lower = -std::numbers::pi;
+      c.upper = std::numbers::pi;
     }
     joints.push_back(std::move(c));
     chain_index[j.child_link_name] = static_cast<int>(link_names.size());
@@ -244,11 +247,12 @@ absl::StatusOr<RobotModel> LoadUrdf(const std::string& urdf_xml, const MeshSourc
     X_pending = Eigen::Isometry3d::Identity();
   }
   if (joints.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat("tip_link: no movable joint between '",
-                                                   base_name, "' and '", tip_name, "'"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("tip_link: no movable joint between '", base_name, "' and '", tip_name, "'"));
   }
   auto chain = kinematics::SerialChain::Create(std::move(joints), X_pending);
-  if (!chain.ok()) return absl::InvalidArgumentError(absl::StrCat("urdf: ", chain.status().message()));
+  if (!chain.ok())
+    return absl::InvalidArgumentError(absl::StrCat("urdf: ", chain.status().message()));
 
   RobotModel model{urdf.getName(), *std::move(chain), X_WB, link_names, {}, {}, {}, 0, 0};
 
@@ -352,8 +356,7 @@ absl::StatusOr<RobotModel> LoadUrdfFile(const std::filesystem::path& urdf_path,
   }
   std::stringstream text;
   text << in.rdbuf();
-  const DirectoryMeshSource meshes(urdf_path.parent_path().empty() ? "."
-                                                                   : urdf_path.parent_path());
+  const DirectoryMeshSource meshes(urdf_path.parent_path().empty() ? "." : urdf_path.parent_path());
   return LoadUrdf(text.str(), meshes, options);
 }
 

@@ -32,7 +32,7 @@ struct UrdfOptions {
 struct RobotModel {
   std::string name;
   kinematics::SerialChain chain;
-  Eigen::Isometry3d X_WB;              ///< The base in the root frame (fixed joints only).
+  Eigen::Isometry3d X_WB;               ///< The base in the root frame (fixed joints only).
   std::vector<std::string> link_names;  ///< Chain links: [0] the base, [i] after joint i.
   std::vector<collision::LinkGeometry> geometry;
   std::vector<std::pair<int, int>> disabled_pairs;  ///< Chain-link index pairs.

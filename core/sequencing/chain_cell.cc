@@ -18,8 +18,8 @@ absl::StatusOr<std::unique_ptr<ChainCell>> ChainCell::Create(
   if (!X_WB.matrix().allFinite()) return absl::InvalidArgumentError("cell: X_WB is not finite");
   kinematics::JointSpace js = space ? *std::move(space) : chain.joint_space();
   if (js.dof() != chain.dof()) {
-    return absl::InvalidArgumentError(absl::StrCat("joint_limits: ", js.dof(),
-                                                   " given, the arm has ", chain.dof(), " joints"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("joint_limits: ", js.dof(), " given, the arm has ", chain.dof(), " joints"));
   }
   return std::unique_ptr<ChainCell>(
       new ChainCell(std::move(chain), X_WB, std::move(ik), std::move(world), std::move(js)));

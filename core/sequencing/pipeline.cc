@@ -318,8 +318,9 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
   std::map<std::pair<int, int>, Refined> refined;  // keyed (min, max), path from min to max
   std::unique_ptr<roadmap::Roadmap> map;
   // Lazy edge costs: pairs whose estimate is still the joint distance, unchecked.
-  const bool lazy = !robotsp && (options.edge_cost_mode == EdgeCostMode::kLazy ||
-                                 (options.edge_cost_mode == EdgeCostMode::kAuto && space.dof() > 3));
+  const bool lazy =
+      !robotsp && (options.edge_cost_mode == EdgeCostMode::kLazy ||
+                   (options.edge_cost_mode == EdgeCostMode::kAuto && space.dof() > 3));
   std::set<std::pair<int, int>> unchecked;
 
   const auto build_roadmap = [&]() -> absl::Status {
@@ -347,7 +348,8 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
   };
 
   gtsp::GtspOptions gtsp_options;
-  gtsp_options.mode = options.gtsp_mode.value_or(lazy ? gtsp::GtspMode::kFast : gtsp::GtspMode::kDefault);
+  gtsp_options.mode =
+      options.gtsp_mode.value_or(lazy ? gtsp::GtspMode::kFast : gtsp::GtspMode::kDefault);
   gtsp_options.seed = options.seed;
   gtsp_options.time_limit_s = options.gtsp_time_limit_s;
   gtsp_options.num_threads = options.num_threads;
@@ -355,8 +357,11 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
   const auto gtsp_progress = [&](const common::ProgressEvent& e) {
     report("gtsp", e.done, e.total, e.best_cost, "");
   };
+  // A re-solve (warm from the current tour, after a few costs changed) is brief; the first
+  // solve searches fully, from `warm` when given.
   const auto solve_gtsp = [&](const std::vector<gtsp::GtspEdge>& edge_list,
-                              const std::vector<int>& warm) -> absl::StatusOr<gtsp::GtspTour> {
+                              const std::vector<int>& warm,
+                              bool resolve = true) -> absl::StatusOr<gtsp::GtspTour> {
     // Up to 4096 configurations a dense matrix (at most 128 MiB) is faster to search.
     const size_t n = c.qs.size();
     auto instance = [&]() {
@@ -372,8 +377,7 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     if (!instance.ok()) return instance.status();
     gtsp::GtspOptions o = gtsp_options;
     o.warm_start = warm;
-    // A warm re-solve after a few refined edges needs less search than the first.
-    if (!warm.empty()) {
+    if (resolve && !warm.empty()) {
       o.mode = gtsp::GtspMode::kFast;
       // Lazy re-solves repeat and change little: one trial from the warm tour, briefly.
       if (lazy) {
@@ -395,6 +399,30 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     return list;
   };
 
+  // RoboTSP's tour: a TSP over task positions (home by its tool position), then the best
+  // configuration per task in that order, by joint-space distance.
+  const auto task_space_tour = [&]() -> absl::StatusOr<std::vector<int>> {
+    std::vector<Eigen::Vector3d> points;
+    for (int t : c.reachable) points.push_back(problem.tasks[t].X_WK.translation());
+    if (c.home >= 0) points.push_back(cell.CalcToolPose(*problem.q_home).translation());
+    const int m = static_cast<int>(points.size());
+    std::vector<std::vector<int>> singletons(m);
+    std::vector<double> d(static_cast<size_t>(m) * m);
+    for (int i = 0; i < m; ++i) {
+      singletons[i] = {i};
+      for (int j = 0; j < m; ++j)
+        d[static_cast<size_t>(i) * m + j] = (points[i] - points[j]).norm();
+    }
+    TASKSEQ_ASSIGN_OR_RETURN(auto tsp_instance, gtsp::GtspInstance::FromMatrix(singletons, d));
+    gtsp::GtspOptions o = gtsp_options;
+    o.start_cluster = c.home >= 0 ? m - 1 : -1;
+    TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspTour order,
+                             gtsp::SolveGtsp(tsp_instance, o, stop, gtsp_progress));
+    std::vector<std::vector<int>> layers;
+    for (int cluster : order.vertices) layers.push_back(cluster_vertices[cluster]);
+    return BestConfigurationsForOrder(layers, c.qs, space);
+  };
+
   if (!robotsp) {
     // Step 1: task correlation (home is correlated with every task).
     std::vector<CorrelationTask> ctasks;
@@ -403,6 +431,8 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     CorrelationOptions correlation = options.correlation;
     TASKSEQ_RETURN_IF_ERROR(build_roadmap());
     absl::StatusOr<gtsp::GtspTour> gtsp_tour = absl::NotFoundError("not solved");
+    // RoboTSP's tour seeds the search, so ours starts where the classical method ends.
+    TASKSEQ_ASSIGN_OR_RETURN(const std::vector<int> task_tour, task_space_tour());
     // If the correlated graph admits no tour, widen the neighbourhood and try again.
     while (true) {
       clock.Next("correlation");
@@ -440,7 +470,7 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
         TASKSEQ_RETURN_IF_ERROR(estimate(new_pairs));
       }
       clock.Next("gtsp");
-      gtsp_tour = solve_gtsp(edge_list(), {});
+      gtsp_tour = solve_gtsp(edge_list(), task_tour, /*resolve=*/false);
       if (gtsp_tour.ok() || gtsp_tour.status().code() != absl::StatusCode::kNotFound ||
           correlation.k >= static_cast<int>(ctasks.size()) - 1) {
         break;
@@ -455,25 +485,7 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     // RoboTSP: a TSP over task positions (home by its tool position), then the best
     // configuration per task in that order, by joint-space distance.
     clock.Next("gtsp");
-    std::vector<Eigen::Vector3d> points;
-    for (int t : c.reachable) points.push_back(problem.tasks[t].X_WK.translation());
-    if (c.home >= 0) points.push_back(cell.CalcToolPose(*problem.q_home).translation());
-    const int m = static_cast<int>(points.size());
-    std::vector<std::vector<int>> singletons(m);
-    std::vector<double> d(static_cast<size_t>(m) * m);
-    for (int i = 0; i < m; ++i) {
-      singletons[i] = {i};
-      for (int j = 0; j < m; ++j)
-        d[static_cast<size_t>(i) * m + j] = (points[i] - points[j]).norm();
-    }
-    TASKSEQ_ASSIGN_OR_RETURN(auto tsp_instance, gtsp::GtspInstance::FromMatrix(singletons, d));
-    gtsp::GtspOptions o = gtsp_options;
-    o.start_cluster = c.home >= 0 ? m - 1 : -1;
-    TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspTour order,
-                             gtsp::SolveGtsp(tsp_instance, o, stop, gtsp_progress));
-    std::vector<std::vector<int>> layers;
-    for (int cluster : order.vertices) layers.push_back(cluster_vertices[cluster]);
-    tour = BestConfigurationsForOrder(layers, c.qs, space);
+    TASKSEQ_ASSIGN_OR_RETURN(tour, task_space_tour());
     TASKSEQ_RETURN_IF_ERROR(build_roadmap());
     std::vector<std::pair<int, int>> legs = LegKeys(tour);
     std::sort(legs.begin(), legs.end());
@@ -548,9 +560,9 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
       // Checking did not raise the tour's cost: it is the GTSP's answer on exact costs.
       if (passable && estimated() <= bound + 1e-9 * std::max(1.0, bound)) break;
       if (round == options.lazy_rounds) {
-        return absl::DeadlineExceededError(absl::StrCat(
-            "lazy edge costs: the tour still had blocked or unchecked legs after ", round,
-            " re-solves (lazy_rounds)"));
+        return absl::DeadlineExceededError(
+            absl::StrCat("lazy edge costs: the tour still had blocked or unchecked legs after ",
+                         round, " re-solves (lazy_rounds)"));
       }
       clock.Next("gtsp");
       auto next = solve_gtsp(edge_list(), tour);

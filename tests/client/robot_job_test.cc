@@ -106,7 +106,7 @@ TEST(RobotJobTest, UnreachableTasksAreReportedNotFatal) {
 }
 
 TEST(RobotJobTest, BadRobotJobsNameTheField) {
-  const auto error = [](v1::SolveJob proto) {
+  const auto error = [](const v1::SolveJob& proto) {
     auto job = LoadJob(proto, kExamples);
     return job.ok() ? std::string() : std::string(job.status().message());
   };

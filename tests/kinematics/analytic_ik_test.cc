@@ -118,13 +118,12 @@ TEST(OpwArmTest, OutOfReachHasNoSolution) {
 // The OPW geometry as a chain in its own frames, with a tilted base, flipped axes and
 // joint offsets, as a URDF may describe it.
 SerialChain OpwAsChain(const OpwParameters& p, bool scramble) {
-  const Eigen::Vector3d points[6] = {
-      {0, 0, 0},
-      {p.a1, 0, p.c1},
-      {p.a1, 0, p.c1 + p.c2},
-      {p.a1 + p.a2, p.b, p.c1 + p.c2},
-      {p.a1 + p.a2, p.b, p.c1 + p.c2 + p.c3},
-      {p.a1 + p.a2, p.b, p.c1 + p.c2 + p.c3}};
+  const Eigen::Vector3d points[6] = {{0, 0, 0},
+                                     {p.a1, 0, p.c1},
+                                     {p.a1, 0, p.c1 + p.c2},
+                                     {p.a1 + p.a2, p.b, p.c1 + p.c2},
+                                     {p.a1 + p.a2, p.b, p.c1 + p.c2 + p.c3},
+                                     {p.a1 + p.a2, p.b, p.c1 + p.c2 + p.c3}};
   const Eigen::Vector3d axes[6] = {Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(),
                                    Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(),
                                    Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()};
@@ -141,16 +140,17 @@ SerialChain OpwAsChain(const OpwParameters& p, bool scramble) {
     j.upper = kPi;
     Eigen::Isometry3d X_WJ = X_base;
     X_WJ.translation() = X_base * points[i];
-    if (scramble) X_WJ.linear() = X_base.linear() * Eigen::AngleAxisd(offset[i], axes[i]).toRotationMatrix();
+    if (scramble)
+      X_WJ.linear() = X_base.linear() * Eigen::AngleAxisd(offset[i], axes[i]).toRotationMatrix();
     j.X_PJ = X_WprevL.inverse() * X_WJ;
     j.axis_J = (scramble ? flip[i] : 1.0) * axes[i];
     X_WprevL = X_WJ;
     joints.push_back(j);
   }
   Eigen::Isometry3d X_LT = Eigen::Isometry3d::Identity();
-  X_LT.translation() = X_WprevL.inverse() *
-                       (X_base * Eigen::Vector3d(p.a1 + p.a2, p.b, p.c1 + p.c2 + p.c3 + p.c4)) -
-                       Eigen::Vector3d::Zero();
+  X_LT.translation() =
+      X_WprevL.inverse() * (X_base * Eigen::Vector3d(p.a1 + p.a2, p.b, p.c1 + p.c2 + p.c3 + p.c4)) -
+      Eigen::Vector3d::Zero();
   auto chain = SerialChain::Create(joints, X_LT);
   EXPECT_TRUE(chain.ok());
   return *chain;

@@ -70,7 +70,8 @@ TEST(MotionBenchMakerTest, Ur5StartAndGoalStatesAreCollisionFree) {
         std::vector<Eigen::Isometry3d> X_BL;
         model->chain.CalcLinkPoses(q, X_BL);
         std::vector<collision::Obstacle> with_ball = *obstacles;
-        with_ball.push_back({"ball", collision::Shape::Sphere(0.05), Eigen::Isometry3d::Identity()});
+        with_ball.push_back(
+            {"ball", collision::Shape::Sphere(0.05), Eigen::Isometry3d::Identity()});
         with_ball.back().X_WG.translation() =
             model->X_WB * (0.5 * (X_BL[3].translation() + X_BL[4].translation()));
         auto control = collision::FclWorld::Create(model->chain, model->X_WB, model->geometry,

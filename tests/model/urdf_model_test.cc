@@ -26,7 +26,8 @@ std::string ReadText(const fs::path& path) {
   return s.str();
 }
 
-RobotModel LoadOrDie(const std::string& robot, const std::string& file, UrdfOptions options) {
+RobotModel LoadOrDie(const std::string& robot, const std::string& file,
+                     const UrdfOptions& options) {
   auto model = LoadUrdfFile(kRobots / robot / file, options);
   EXPECT_TRUE(model.ok()) << model.status();
   return *std::move(model);
@@ -177,25 +178,25 @@ TEST_F(InlineModel, ErrorsNameTheElement) {
   ASSERT_FALSE(not_below.ok());
   EXPECT_THAT(not_below.status().message(), HasSubstr("'l1' is not below base_link 'tip'"));
 
-  auto missing_mesh = LoadUrdf(
-      Arm("<collision><geometry><mesh filename='package://r/meshes/tip.stl'/></geometry>"
-          "</collision>"),
-      none_, {"", "tip", ""});
+  auto missing_mesh =
+      LoadUrdf(Arm("<collision><geometry><mesh filename='package://r/meshes/tip.stl'/></geometry>"
+                   "</collision>"),
+               none_, {"", "tip", ""});
   ASSERT_FALSE(missing_mesh.ok());
   EXPECT_EQ(missing_mesh.status().code(), absl::StatusCode::kNotFound);
   EXPECT_THAT(missing_mesh.status().message(),
               HasSubstr("link 'tip': collision[0]: mesh 'package://r/meshes/tip.stl'"));
 
-  auto escape = LoadUrdf(
-      Arm("<collision><geometry><mesh filename='package://r/../../etc/passwd'/></geometry>"
-          "</collision>"),
-      none_, {"", "tip", ""});
+  auto escape =
+      LoadUrdf(Arm("<collision><geometry><mesh filename='package://r/../../etc/passwd'/></geometry>"
+                   "</collision>"),
+               none_, {"", "tip", ""});
   ASSERT_FALSE(escape.ok());
   EXPECT_THAT(escape.status().message(), HasSubstr("escapes the model root"));
 
-  auto absolute = LoadUrdf(
-      Arm("<collision><geometry><mesh filename='/etc/passwd'/></geometry></collision>"), none_,
-      {"", "tip", ""});
+  auto absolute =
+      LoadUrdf(Arm("<collision><geometry><mesh filename='/etc/passwd'/></geometry></collision>"),
+               none_, {"", "tip", ""});
   ASSERT_FALSE(absolute.ok());
   EXPECT_THAT(absolute.status().message(), HasSubstr("outside the model root"));
 
@@ -206,11 +207,35 @@ TEST_F(InlineModel, ErrorsNameTheElement) {
   ASSERT_FALSE(garbage_mesh.ok());
   EXPECT_THAT(garbage_mesh.status().message(), HasSubstr("link 'tip': collision[0]: mesh 'm.stl'"));
 
-  auto no_limit = LoadUrdf(
-      Urdf("<link name='l1'/><joint name='j1' type='revolute'><parent link='base'/>"
-           "<child link='l1'/><axis xyz='0 0 1'/></joint>"),
-      none_, {"", "l1", ""});
+  auto no_limit =
+      LoadUrdf(Urdf("<link name='l1'/><joint name='j1' type='revolute'><parent link='base'/>"
+                    "<child link='l1'/><axis xyz='0 0 1'/></joint>"),
+               none_, {"", "l1", ""});
   EXPECT_FALSE(no_limit.ok());
+}
+
+TEST_F(InlineModel, JointTypesAndFixedJointsFoldIntoTheChain) {
+  const std::string urdf = Urdf(
+      "<link name='rail'/><joint name='slide' type='prismatic'><parent link='base'/>"
+      "<child link='rail'/><axis xyz='1 0 0'/><limit lower='-0.5' upper='1.5' effort='1' "
+      "velocity='1'/></joint>"
+      "<link name='bracket'/><joint name='mount' type='fixed'><parent link='rail'/>"
+      "<child link='bracket'/><origin xyz='0 0 0.3' rpy='0 0 1.5707963267948966'/></joint>"
+      "<link name='spindle'/><joint name='spin' type='continuous'><parent link='bracket'/>"
+      "<child link='spindle'/><axis xyz='0 0 1'/></joint>"
+      "<link name='flange'/><joint name='f' type='fixed'><parent link='spindle'/>"
+      "<child link='flange'/><origin xyz='0.2 0 0'/></joint>");
+  auto model = LoadUrdf(urdf, none_, {"", "flange", ""});
+  ASSERT_TRUE(model.ok()) << model.status();
+  ASSERT_EQ(model->chain.dof(), 2);
+  EXPECT_EQ(model->chain.joints()[0].type, kinematics::JointType::kPrismatic);
+  EXPECT_EQ(model->chain.joints()[1].type, kinematics::JointType::kContinuous);
+  EXPECT_DOUBLE_EQ(model->chain.joint_space().upper()[0], 1.5);
+  // slide 0.4 m, spin 90 degrees: the flange is 0.2 m along the bracket's rotated x.
+  const Eigen::Isometry3d X = model->chain.CalcToolPose(Eigen::Vector2d(0.4, M_PI / 2));
+  EXPECT_NEAR(X.translation().x(), 0.4 - 0.2, 1e-12);
+  EXPECT_NEAR(X.translation().y(), 0.0, 1e-12);
+  EXPECT_NEAR(X.translation().z(), 0.3, 1e-12);
 }
 
 TEST_F(InlineModel, SymlinksOutOfTheRootAreRefused) {
@@ -239,10 +264,10 @@ TEST_F(InlineModel, UploadedMeshesResolveByPackagePath) {
       "vertex 0 0 1\nendloop\nendfacet\nfacet normal 1 1 1\nouter loop\nvertex 1 0 0\n"
       "vertex 0 0 1\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
   const InMemoryMeshSource upload(std::map<std::string, std::string>{{"meshes/tip.stl", stl}});
-  auto model = LoadUrdf(
-      Arm("<collision><geometry><mesh filename='package://my_robot/meshes/tip.stl' "
-          "scale='2 2 2'/></geometry></collision>"),
-      upload, {"", "tip", ""});
+  auto model =
+      LoadUrdf(Arm("<collision><geometry><mesh filename='package://my_robot/meshes/tip.stl' "
+                   "scale='2 2 2'/></geometry></collision>"),
+               upload, {"", "tip", ""});
   ASSERT_TRUE(model.ok()) << model.status();
   EXPECT_EQ(model->num_meshes, 1);
   EXPECT_EQ(model->num_triangles, 4);
