@@ -560,9 +560,10 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
       // Checking did not raise the tour's cost: it is the GTSP's answer on exact costs.
       if (passable && estimated() <= bound + 1e-9 * std::max(1.0, bound)) break;
       if (round == options.lazy_rounds) {
-        return absl::DeadlineExceededError(
-            absl::StrCat("lazy edge costs: the tour still had blocked or unchecked legs after ",
-                         round, " re-solves (lazy_rounds)"));
+        if (passable) break;  // Checked and free, if perhaps not the best: refine it.
+        return absl::NotFoundError(
+            absl::StrCat("lazy edge costs: every tour had a blocked leg after ", round,
+                         " re-solves (lazy_rounds)"));
       }
       clock.Next("gtsp");
       auto next = solve_gtsp(edge_list(), tour);
