@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "absl/strings/str_cat.h"
 #include "core/common/random.h"
 #include "core/kinematics/axis_geometry.h"
 #include "core/kinematics/joint_space.h"
@@ -135,7 +136,7 @@ SerialChain OpwAsChain(const OpwParameters& p, bool scramble) {
   Eigen::Isometry3d X_base = X_WprevL;
   for (int i = 0; i < 6; ++i) {
     ChainJoint j;
-    j.name = "j" + std::to_string(i + 1);
+    j.name = absl::StrCat("j", i + 1);
     j.lower = -kPi;
     j.upper = kPi;
     Eigen::Isometry3d X_WJ = X_base;
@@ -199,7 +200,7 @@ TEST(OpwArmTest, FitRejectsOtherArms) {
   Eigen::Isometry3d X_prev = Eigen::Isometry3d::Identity();
   for (int i = 0; i < 6; ++i) {
     ChainJoint j;
-    j.name = "j" + std::to_string(i);
+    j.name = absl::StrCat("j", i);
     j.lower = -kPi;
     j.upper = kPi;
     j.X_PJ = X_prev;

@@ -57,14 +57,18 @@ void ExpectIkRoundTrips(const kinematics::SerialChain& chain, const kinematics::
     const Eigen::Isometry3d X = chain.CalcToolPose(q);
     solutions.clear();
     ik.Solve(X, false, solutions);
-    if (min_solved == 1.0) ASSERT_FALSE(solutions.empty()) << ik.description() << ", sample " << s;
+    if (min_solved == 1.0) {
+      ASSERT_FALSE(solutions.empty()) << ik.description() << ", sample " << s;
+    }
     solved += !solutions.empty();
     double nearest = 1e9;
     for (const Eigen::VectorXd& sol : solutions) {
       EXPECT_LE(PoseError(chain.CalcToolPose(sol), X), tolerance) << "sample " << s;
       nearest = std::min(nearest, space.Distance(sol, q));
     }
-    if (expect_original) EXPECT_LE(nearest, 1e-7) << "sample " << s;
+    if (expect_original) {
+      EXPECT_LE(nearest, 1e-7) << "sample " << s;
+    }
   }
   EXPECT_GE(solved, min_solved * samples) << ik.description();
 }
