@@ -91,14 +91,7 @@ class FreeJointSolver final : public IkSolver {
 // The chain with joint `index` fixed at `value`.
 absl::StatusOr<SerialChain> LockJoint(const SerialChain& chain, int index, double value) {
   std::vector<ChainJoint> joints = chain.joints();
-  const ChainJoint locked = joints[index];
-  Eigen::Isometry3d X_JL = Eigen::Isometry3d::Identity();
-  if (locked.type == JointType::kPrismatic) {
-    X_JL.translation() = value * locked.axis_J;
-  } else {
-    X_JL.linear() = Eigen::AngleAxisd(value, locked.axis_J).toRotationMatrix();
-  }
-  const Eigen::Isometry3d X_PL = locked.X_PJ * X_JL;
+  const Eigen::Isometry3d X_PL = joints[index].X_PJ * joints[index].CalcMotion(value);
   joints.erase(joints.begin() + index);
   Eigen::Isometry3d X_LT = chain.X_LT();
   if (index < static_cast<int>(joints.size())) {

@@ -90,12 +90,10 @@ absl::StatusOr<OpwArm> FitOpwArm(const SerialChain& chain, double tolerance) {
   }
   const AxisRelations ax(JointAxesAtZero(chain), kStructureTolerance);
   const auto& u = [&](int i) -> const Eigen::Vector3d& { return ax[i].direction_B; };
-  const auto parallel = [&](int i, int j) { return ax.Parallel(i, j); };
-  const auto perpendicular = [&](int i, int j) { return ax.Perpendicular(i, j); };
-  if (!perpendicular(0, 1)) return fail("axes 1 and 2 are not perpendicular");
-  if (!parallel(1, 2)) return fail("axes 2 and 3 are not parallel");
-  if (!perpendicular(1, 3)) return fail("axis 4 is not perpendicular to axes 2 and 3");
-  if (!perpendicular(3, 4) || !perpendicular(4, 5)) {
+  if (!ax.Perpendicular(0, 1)) return fail("axes 1 and 2 are not perpendicular");
+  if (!ax.Parallel(1, 2)) return fail("axes 2 and 3 are not parallel");
+  if (!ax.Perpendicular(1, 3)) return fail("axis 4 is not perpendicular to axes 2 and 3");
+  if (!ax.Perpendicular(3, 4) || !ax.Perpendicular(4, 5)) {
     return fail("the wrist axes 4-5 and 5-6 are not perpendicular");
   }
   const ClosestPoints w45 = LineClosestPoints(ax[3], ax[4]);

@@ -7,6 +7,16 @@
 
 namespace taskseq::kinematics {
 
+Eigen::Isometry3d ChainJoint::CalcMotion(double q) const {
+  Eigen::Isometry3d X_JL = Eigen::Isometry3d::Identity();
+  if (type == JointType::kPrismatic) {
+    X_JL.translation() = q * axis_J;
+  } else {
+    X_JL.linear() = Eigen::AngleAxisd(q, axis_J).toRotationMatrix();
+  }
+  return X_JL;
+}
+
 absl::StatusOr<SerialChain> SerialChain::Create(std::vector<ChainJoint> joints,
                                                 const Eigen::Isometry3d& X_LT) {
   std::vector<JointLimit> limits;
@@ -56,13 +66,7 @@ void SerialChain::CalcLinkPoses(const Eigen::VectorXd& q,
   X_BL[0] = Eigen::Isometry3d::Identity();
   for (int i = 0; i < dof(); ++i) {
     const ChainJoint& j = joints_[i];
-    Eigen::Isometry3d X_JL = Eigen::Isometry3d::Identity();
-    if (j.type == JointType::kPrismatic) {
-      X_JL.translation() = q[i] * j.axis_J;
-    } else {
-      X_JL.linear() = Eigen::AngleAxisd(q[i], j.axis_J).toRotationMatrix();
-    }
-    X_BL[i + 1] = X_BL[i] * j.X_PJ * X_JL;
+    X_BL[i + 1] = X_BL[i] * j.X_PJ * j.CalcMotion(q[i]);
   }
 }
 

@@ -23,6 +23,9 @@ struct ChainJoint {
   Eigen::Vector3d axis_J = Eigen::Vector3d::UnitZ();       ///< Unit axis in the joint frame.
   double lower = 0.0;                                      ///< [rad] or [m].
   double upper = 0.0;                                      ///< [rad] or [m].
+
+  /// X_JL: the child link in the joint frame at joint value q.
+  Eigen::Isometry3d CalcMotion(double q) const;
 };
 
 /// A serial chain of revolute, continuous and prismatic joints. Value type; copyable.

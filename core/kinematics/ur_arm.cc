@@ -60,7 +60,7 @@ void SolveUrIk(const UrArm& arm, const Eigen::Isometry3d& X_BT, Ik6Solutions& ou
   const double lean = SafeAsin(p.d4 / r);
   for (const double t1 : {phi + lean, phi + std::numbers::pi - lean}) {
     const Eigen::Matrix3d R01 = RotZ(t1) * RotX(kHalfPi);
-    const Eigen::Vector3d o1(0, 0, p.d1);
+    const Eigen::Vector3d p5_1 = R01.transpose() * (p5 - Eigen::Vector3d(0, 0, p.d1));
     // R16 = Rz(t2 + t3 + t4) Ry(-t5) Rz(t6).
     EulerZyz wrist[2];
     const int n = DecomposeZyz(R01.transpose() * R, wrist);
@@ -69,7 +69,6 @@ void SolveUrIk(const UrArm& arm, const Eigen::Isometry3d& X_BT, Ik6Solutions& ou
       const double t5 = -wrist[w].beta;
       const double t6 = wrist[w].gamma;
       // z4 in frame 1 is (sin t234, -cos t234, 0); frame 4's origin is d5 back along it.
-      const Eigen::Vector3d p5_1 = R01.transpose() * (p5 - o1);
       const double u = p5_1.x() - p.d5 * std::sin(t234);
       const double v = p5_1.y() + p.d5 * std::cos(t234);
       const double cos_t3 = (u * u + v * v - p.a2 * p.a2 - p.a3 * p.a3) / (2.0 * p.a2 * p.a3);
@@ -106,11 +105,9 @@ absl::StatusOr<UrArm> FitUrArm(const SerialChain& chain, double tolerance) {
   }
   const AxisRelations ax(JointAxesAtZero(chain), kStructureTolerance);
   const auto& u = [&](int i) -> const Eigen::Vector3d& { return ax[i].direction_B; };
-  const auto parallel = [&](int i, int j) { return ax.Parallel(i, j); };
-  const auto perpendicular = [&](int i, int j) { return ax.Perpendicular(i, j); };
-  if (!perpendicular(0, 1)) return fail("axes 1 and 2 are not perpendicular");
-  if (!parallel(1, 2) || !parallel(1, 3)) return fail("axes 2, 3 and 4 are not parallel");
-  if (!perpendicular(3, 4) || !perpendicular(4, 5)) {
+  if (!ax.Perpendicular(0, 1)) return fail("axes 1 and 2 are not perpendicular");
+  if (!ax.Parallel(1, 2) || !ax.Parallel(1, 3)) return fail("axes 2, 3 and 4 are not parallel");
+  if (!ax.Perpendicular(3, 4) || !ax.Perpendicular(4, 5)) {
     return fail("axes 4-5 and 5-6 are not perpendicular");
   }
   const ClosestPoints c12 = LineClosestPoints(ax[0], ax[1]);
@@ -138,12 +135,11 @@ absl::StatusOr<UrArm> FitUrArm(const SerialChain& chain, double tolerance) {
   const Eigen::Vector3d v23 = ax[2].point_B - O1;
   const Eigen::Vector3d v34 = ax[3].point_B - ax[2].point_B;
   double t2 = 0.0;
-  double t3 = 0.0;
   SplitLength(std::hypot(v23.dot(x1), v23.dot(y1)), std::atan2(v23.dot(y1), v23.dot(x1)), p.a2, t2);
   double t23 = 0.0;
   SplitLength(std::hypot(v34.dot(x1), v34.dot(y1)), std::atan2(v34.dot(y1), v34.dot(x1)), p.a3,
               t23);
-  t3 = WrapToPi(t23 - t2);
+  const double t3 = WrapToPi(t23 - t2);
   if (std::abs(p.a2) < kStructureTolerance || std::abs(p.a3) < kStructureTolerance) {
     return fail("axes 2, 3 and 4 are not spread apart");
   }

@@ -117,15 +117,16 @@ absl::StatusOr<collision::Shape> ToShape(
     case urdf::Geometry::MESH: {
       const auto& m = static_cast<const urdf::Mesh&>(g);
       const Eigen::Vector3d scale(m.scale.x, m.scale.y, m.scale.z);
-      auto file = meshes.Read(m.filename);
-      if (!file.ok()) {
-        return absl::Status(file.status().code(),
-                            absl::StrCat(field, ": ", file.status().message()));
-      }
+      // Links often share a mesh (left and right fingers): read and parse it once.
       const std::string key =
-          absl::StrCat(file->key, "@", scale.x(), ",", scale.y(), ",", scale.z());
+          absl::StrCat(m.filename, "@", scale.x(), ",", scale.y(), ",", scale.z());
       auto it = cache.find(key);
       if (it == cache.end()) {
+        auto file = meshes.Read(m.filename);
+        if (!file.ok()) {
+          return absl::Status(file.status().code(),
+                              absl::StrCat(field, ": ", file.status().message()));
+        }
         auto mesh = ParseMesh(*file, scale);
         if (!mesh.ok()) {
           return absl::InvalidArgumentError(absl::StrCat(field, ": ", mesh.status().message()));

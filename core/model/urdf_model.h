@@ -37,7 +37,7 @@ struct RobotModel {
   std::vector<collision::LinkGeometry> geometry;
   std::vector<std::pair<int, int>> disabled_pairs;  ///< Chain-link index pairs.
   std::vector<std::string> warnings;
-  int num_meshes = 0;     ///< Distinct mesh files read.
+  int num_meshes = 0;     ///< Distinct mesh files (by URI and scale) read.
   int num_triangles = 0;  ///< Over all mesh geometry.
 };
 

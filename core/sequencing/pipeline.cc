@@ -217,6 +217,14 @@ std::vector<std::pair<int, int>> LegKeys(const std::vector<int>& tour) {
   return keys;
 }
 
+// The tour's legs, each once, sorted: the pairs to estimate.
+std::vector<std::pair<int, int>> UniqueLegKeys(const std::vector<int>& tour) {
+  std::vector<std::pair<int, int>> keys = LegKeys(tour);
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  return keys;
+}
+
 // The best configuration per cluster for a fixed cyclic order (layered shortest path).
 std::vector<int> BestConfigurationsForOrder(const std::vector<std::vector<int>>& layers,
                                             const std::vector<Eigen::VectorXd>& qs,
@@ -399,6 +407,13 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     return list;
   };
 
+  // A tour's cost by the current estimates.
+  const auto estimated_cost = [&](const std::vector<int>& t) {
+    double total = 0.0;
+    for (const auto& key : LegKeys(t)) total += estimates.at(key).cost;
+    return total;
+  };
+
   // RoboTSP's tour: a TSP over task positions (home by its tool position), then the best
   // configuration per task in that order, by joint-space distance.
   const auto task_space_tour = [&]() -> absl::StatusOr<std::vector<int>> {
@@ -487,11 +502,7 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     clock.Next("gtsp");
     TASKSEQ_ASSIGN_OR_RETURN(tour, task_space_tour());
     TASKSEQ_RETURN_IF_ERROR(build_roadmap());
-    std::vector<std::pair<int, int>> legs = LegKeys(tour);
-    std::sort(legs.begin(), legs.end());
-    legs.erase(std::unique(legs.begin(), legs.end()), legs.end());
-    TASKSEQ_RETURN_IF_ERROR(estimate(legs));
-    double estimated = 0.0;
+    TASKSEQ_RETURN_IF_ERROR(estimate(UniqueLegKeys(tour)));
     for (const auto& key : LegKeys(tour)) {
       const roadmap::CostEstimate& est = estimates.at(key);
       if (!std::isfinite(est.cost)) {
@@ -500,19 +511,16 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
             "tasks (",
             est.reason, ")"));
       }
-      estimated += est.cost;
     }
-    result.stats.estimated_tour_cost = estimated;
+    result.stats.estimated_tour_cost = estimated_cost(tour);
   }
 
   // Lazy costs: checks the unchecked legs of `t`; true when all of its legs are passable.
   const auto check_legs = [&](const std::vector<int>& t) -> absl::StatusOr<bool> {
     std::vector<std::pair<int, int>> legs;
-    for (const auto& key : LegKeys(t)) {
+    for (const auto& key : UniqueLegKeys(t)) {
       if (unchecked.count(key)) legs.push_back(key);
     }
-    std::sort(legs.begin(), legs.end());
-    legs.erase(std::unique(legs.begin(), legs.end()), legs.end());
     if (!legs.empty()) TASKSEQ_RETURN_IF_ERROR(estimate(legs));
     const std::vector<std::pair<int, int>> keys = LegKeys(t);
     return std::all_of(keys.begin(), keys.end(),
@@ -549,16 +557,11 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     // tour uses checked legs only: every other pair's cost is a lower bound, so no unchecked
     // leg can make that tour cheaper. Refinement and confirmation follow as for eager costs.
     for (int round = 0;; ++round) {
-      const auto estimated = [&]() {
-        double total = 0.0;
-        for (const auto& key : LegKeys(tour)) total += estimates.at(key).cost;
-        return total;
-      };
       const long before = static_cast<long>(unchecked.size());
-      const double bound = estimated();
+      const double bound = estimated_cost(tour);
       TASKSEQ_ASSIGN_OR_RETURN(const bool passable, check_legs(tour));
       // Checking did not raise the tour's cost: it is the GTSP's answer on exact costs.
-      if (passable && estimated() <= bound + 1e-9 * std::max(1.0, bound)) break;
+      if (passable && estimated_cost(tour) <= bound + 1e-9 * std::max(1.0, bound)) break;
       if (round == options.lazy_rounds) {
         if (passable) break;  // Checked and free, if perhaps not the best: refine it.
         return absl::NotFoundError(
