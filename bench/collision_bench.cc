@@ -86,7 +86,7 @@ std::unique_ptr<collision::FclWorld> ArmWorld(bool broadphase) {
 
 void Run(benchmark::State& state, const collision::FclWorld& world, int dof) {
   common::Rng rng(3);
-  std::vector<Eigen::VectorXd> qs(1024, Eigen::VectorXd(dof));
+  std::vector<Eigen::VectorXd> qs(1024, Eigen::VectorXd::Zero(dof));
   for (auto& q : qs) {
     for (int i = 0; i < dof; ++i) q[i] = rng.Uniform(-kPi, kPi);
   }
