@@ -30,6 +30,7 @@ include(cmake/taskseq_module.cmake)
 
 add_subdirectory(core)
 add_subdirectory(proto)
+add_subdirectory(server)
 add_subdirectory(client)
 
 if(TASKSEQ_BUILD_TESTS)

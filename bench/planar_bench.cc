@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "client/job.h"
+#include "server/job.h"
 
 namespace {
 
@@ -30,7 +30,7 @@ double Median(std::vector<double> v) {
 
 Row Run(const std::string& file, v1::Method method, int seeds) {
   Row row;
-  auto proto = client::ReadJobFile(std::string(TASKSEQ_SOURCE_DIR) + "/examples/" + file);
+  auto proto = server::ReadJobFile(std::string(TASKSEQ_SOURCE_DIR) + "/examples/" + file);
   if (!proto.ok()) {
     std::fprintf(stderr, "%s\n", std::string(proto.status().message()).c_str());
     std::exit(1);
@@ -38,7 +38,7 @@ Row Run(const std::string& file, v1::Method method, int seeds) {
   proto->mutable_options()->set_method(method);
   for (int s = 1; s <= seeds; ++s) {
     proto->mutable_options()->set_seed(s);
-    auto job = client::LoadJob(*proto);
+    auto job = server::LoadJob(*proto);
     const auto t0 = std::chrono::steady_clock::now();
     auto result = sequencing::Solve(job->problem, job->options);
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -17,7 +17,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_split.h"
-#include "client/job.h"
+#include "server/job.h"
 #include "core/collision/fcl_world.h"
 #include "core/collision/motion_checker.h"
 #include "core/common/random.h"
@@ -70,8 +70,8 @@ std::vector<Eigen::VectorXd> RandomConfigs(const kinematics::JointSpace& space, 
 // The UR5 table cell's obstacles, with the robot from `urdf`.
 std::unique_ptr<collision::FclWorld> Ur5World(const std::string& urdf,
                                               model::RobotModel& model_out) {
-  auto job = OrDie(client::ReadJobFile((kSource / "examples/ur5_table.json").string()), "job");
-  auto loaded = OrDie(client::LoadJob(job, kSource / "examples"), "job");
+  auto job = OrDie(server::ReadJobFile((kSource / "examples/ur5_table.json").string()), "job");
+  auto loaded = OrDie(server::LoadJob(job, kSource / "examples"), "job");
   std::ifstream srdf(kSource / "examples/robots/ur5/ur5.srdf");
   std::stringstream srdf_text;
   srdf_text << srdf.rdbuf();
@@ -196,9 +196,9 @@ struct JobRun {
 };
 
 JobRun SolveJob(const fs::path& file, v1::Method method, bool validate) {
-  auto proto = OrDie(client::ReadJobFile(file.string()), "job");
+  auto proto = OrDie(server::ReadJobFile(file.string()), "job");
   proto.mutable_options()->set_method(method);
-  auto job = OrDie(client::LoadJob(proto, file.parent_path()), "job");
+  auto job = OrDie(server::LoadJob(proto, file.parent_path()), "job");
   const auto t0 = Clock::now();
   auto result = OrDie(sequencing::Solve(job.problem, job.options), file.string().c_str());
   JobRun run;

@@ -5,15 +5,19 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
 
 #include "client/gtsp_command.h"
 #include "client/model_command.h"
+#include "client/service_commands.h"
 #include "client/solve_command.h"
 #include "core/taskseq_core.h"
 
 namespace {
 
 int Run(int argc, char** argv) {
+  // The in-process service logs each request; at a terminal only its warnings matter.
+  spdlog::set_level(spdlog::level::warn);
   CLI::App app{"taskseq: robotic task sequencing in torus C-space"};
   app.require_subcommand(1);
   int exit_code = 0;
@@ -23,6 +27,7 @@ int Run(int argc, char** argv) {
   taskseq::client::AddGtspCommand(app, exit_code);
   taskseq::client::AddModelCommand(app, exit_code);
   taskseq::client::AddSolveCommand(app, exit_code);
+  taskseq::client::AddServiceCommands(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -8,11 +8,14 @@
 #include <memory>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "client/job.h"
+#include "client/connection_flags.h"
 #include "client/progress_bar.h"
 #include "client/svg_plot.h"
+#include "server/job.h"
 
 namespace taskseq::client {
 
@@ -24,6 +27,8 @@ struct SolveArgs {
   std::string svg;
   std::string method;
   uint64_t seed = 0;
+  double timeout_s = 0;
+  ConnectionFlags connection;
 };
 
 int Fail(int code, const std::string& message) {
@@ -31,47 +36,137 @@ int Fail(int code, const std::string& message) {
   return code;
 }
 
+Eigen::VectorXd ToVector(const v1::JointVector& v) {
+  return Eigen::Map<const Eigen::VectorXd>(v.values().data(), v.values_size());
+}
+
+std::vector<double> ToList(const v1::JointVector& v) {
+  return {v.values().begin(), v.values().end()};
+}
+
+// RESULT.json: numeric "cost", "stops", "legs" (each "path" a list of joint vectors),
+// "unreachable", "timings" and "stats".
+std::string ResultJson(const v1::SolveResult& r) {
+  using nlohmann::json;
+  json j;
+  j["name"] = r.name();
+  j["method"] = r.method() == v1::METHOD_ROBOTSP ? "robotsp" : "taskseq";
+  j["cost"] = r.cost();
+  j["revision"] = r.revision();
+  j["stops"] = json::array();
+  for (const auto& s : r.stops()) j["stops"].push_back({{"task_id", s.task_id()}, {"q", ToList(s.q())}});
+  j["legs"] = json::array();
+  for (const auto& leg : r.legs()) {
+    json path = json::array();
+    for (const auto& q : leg.path()) path.push_back(ToList(q));
+    j["legs"].push_back({{"from", leg.from()},
+                         {"to", leg.to()},
+                         {"cost", leg.cost()},
+                         {"estimated_cost", leg.estimated_cost()},
+                         {"path", path}});
+  }
+  j["unreachable"] = json::array();
+  for (const auto& u : r.unreachable()) {
+    j["unreachable"].push_back({{"task_id", u.task_id()}, {"reason", u.reason()}});
+  }
+  j["timings"] = json::object();
+  for (const auto& t : r.timings()) j["timings"][t.stage()] = t.seconds();
+  const auto& s = r.stats();
+  j["stats"] = {{"tasks", s.tasks()},
+                {"reachable_tasks", s.reachable_tasks()},
+                {"configurations", s.configurations()},
+                {"correlated_task_pairs", s.correlated_task_pairs()},
+                {"configuration_pairs", s.configuration_pairs()},
+                {"roadmap_nodes", s.roadmap_nodes()},
+                {"roadmap_cached", s.roadmap_cached()},
+                {"collision_checks", s.collision_checks()},
+                {"confirmation_rounds", s.confirmation_rounds()},
+                {"estimated_tour_cost", s.estimated_tour_cost()}};
+  return j.dump(1);
+}
+
+// The parts of a result a plot draws.
+sequencing::SequencingResult FromProto(const v1::SolveResult& r) {
+  sequencing::SequencingResult out;
+  out.cost = r.cost();
+  for (const auto& s : r.stops()) out.stops.push_back({s.task_id(), -1, ToVector(s.q())});
+  for (const auto& leg : r.legs()) {
+    sequencing::Leg l;
+    l.from = leg.from();
+    l.to = leg.to();
+    l.cost = leg.cost();
+    for (const auto& q : leg.path()) l.path.push_back(ToVector(q));
+    out.legs.push_back(std::move(l));
+  }
+  for (const auto& u : r.unreachable()) out.unreachable.push_back({u.task_id(), u.reason()});
+  return out;
+}
+
 int RunSolve(const SolveArgs& args) {
-  auto proto = ReadJobFile(args.job);
+  auto proto = server::ReadJobFile(args.job);
   if (!proto.ok()) return Fail(2, std::string(proto.status().message()));
   if (args.method == "robotsp") proto->mutable_options()->set_method(v1::METHOD_ROBOTSP);
   if (args.method == "taskseq") proto->mutable_options()->set_method(v1::METHOD_TASKSEQ);
   if (args.seed != 0) proto->mutable_options()->set_seed(args.seed);
-  auto job = LoadJob(*proto, std::filesystem::path(args.job).parent_path());
-  if (!job.ok()) return Fail(2, absl::StrCat(args.job, ": ", job.status().message()));
+  const std::filesystem::path job_dir = std::filesystem::path(args.job).parent_path();
+  v1::SolveJob job = *proto;
+  // The job's files are read here, so any server (in-process or remote) gets them inline.
+  if (auto read = server::InlineJobFiles(job, job_dir); !read.ok()) {
+    return Fail(ExitCodeOf(read), absl::StrCat(args.job, ": ", read.message()));
+  }
+  auto service = Connect(args.connection);
+  if (!service.ok()) return Fail(2, std::string(service.status().message()));
 
-  for (const std::string& note : job->notes) std::fprintf(stderr, "taskseq: %s\n", note.c_str());
   ProgressBar bar(isatty(STDERR_FILENO) != 0);
-  auto result = sequencing::Solve(job->problem, job->options, {}, bar.Sink());
+  const auto on_event = [&](const v1::SolveEvent& event) {
+    if (event.has_accepted()) {
+      for (const std::string& note : event.accepted().notes()) {
+        bar.Finish();
+        std::fprintf(stderr, "taskseq: %s\n", note.c_str());
+      }
+    } else if (event.has_progress()) {
+      const v1::Progress& p = event.progress();
+      bar.Update({p.stage(), p.fraction(), 1.0,
+                  p.best_cost() > 0 ? p.best_cost() : std::numeric_limits<double>::infinity(),
+                  p.message()});
+    }
+  };
+  auto result = service->client->Solve(job, on_event, args.timeout_s);
   bar.Finish();
-  if (!result.ok()) return Fail(1, std::string(result.status().message()));
+  if (!result.ok()) {
+    return Fail(ExitCodeOf(result.status()), absl::StrCat(args.job, ": ", result.status().message()));
+  }
 
   if (!args.out.empty()) {
     std::ofstream out(args.out);
-    out << ResultToJson(*job, *result) << "\n";
+    out << ResultJson(*result) << "\n";
     if (!out) return Fail(2, "--out " + args.out + ": cannot write the file");
   }
   if (!args.svg.empty()) {
+    // Plots need the cell: the job is loaded here too (cheap for the planar arms they draw).
+    auto loaded = server::LoadJob(*proto, job_dir);
+    if (!loaded.ok()) return Fail(2, std::string(loaded.status().message()));
     std::ofstream svg(args.svg);
-    svg << PlotSvg(*job, *result);
+    svg << PlotSvg(*loaded, FromProto(*result));
     if (!svg) return Fail(2, "--svg " + args.svg + ": cannot write the file");
   }
-  const int reached = static_cast<int>(result->stops.size()) - (job->problem.q_home ? 1 : 0);
-  std::printf("%s (%s): %d of %zu tasks reached, %zu unreachable; cost %.4f rad over %zu legs\n",
-              job->name.c_str(),
-              job->options.method == sequencing::Method::kRoboTsp ? "robotsp" : "taskseq", reached,
-              job->problem.tasks.size(), result->unreachable.size(), result->cost,
-              result->legs.size());
-  for (const auto& u : result->unreachable) {
-    std::printf("  unreachable %s: %s\n", u.task_id.c_str(), u.reason.c_str());
+  const bool home = job.home_size() > 0;
+  const int reached = result->stops_size() - (home ? 1 : 0);
+  std::printf("%s (%s): %d of %d tasks reached, %d unreachable; cost %.4f rad over %d legs\n",
+              result->name().c_str(), result->method() == v1::METHOD_ROBOTSP ? "robotsp" : "taskseq",
+              reached, job.tasks_size(), result->unreachable_size(), result->cost(),
+              result->legs_size());
+  for (const auto& u : result->unreachable()) {
+    std::printf("  unreachable %s: %s\n", u.task_id().c_str(), u.reason().c_str());
   }
   double total = 0.0;
   std::string stages;
-  for (const auto& t : result->timings) {
-    total += t.seconds;
-    stages += absl::StrFormat(" %s %.3f", t.stage, t.seconds);
+  for (const auto& t : result->timings()) {
+    total += t.seconds();
+    stages += absl::StrFormat(" %s %.3f", t.stage(), t.seconds());
   }
-  std::printf("time %.3f s:%s\n", total, stages.c_str());
+  std::printf("time %.3f s:%s%s\n", total, stages.c_str(),
+              result->stats().roadmap_cached() ? " (cached roadmap)" : "");
   return 0;
 }
 
@@ -86,6 +181,9 @@ void AddSolveCommand(CLI::App& app, int& exit_code) {
   cmd->add_option("--method", args->method, "taskseq or robotsp (default: the job's)")
       ->check(CLI::IsMember({"taskseq", "robotsp"}));
   cmd->add_option("--seed", args->seed, "Random seed (default: the job's)");
+  cmd->add_option("--timeout", args->timeout_s, "Deadline of the solve [s] (0: none)")
+      ->check(CLI::NonNegativeNumber);
+  AddConnectionFlags(*cmd, args->connection);
   cmd->callback([args, &exit_code] { exit_code = RunSolve(*args); });
 }
 

@@ -30,7 +30,7 @@ std::string Dot(const Panel& p, const Eigen::Vector2d& c, double r, const char* 
                          style);
 }
 
-std::string PlanarSvg(const LoadedJob& job, const sequencing::SequencingResult& result) {
+std::string PlanarSvg(const server::LoadedJob& job, const sequencing::SequencingResult& result) {
   const auto& cell = *job.planar;
   const double reach = cell.arm().reach() * 1.1;
   const Panel task{40, 60, 520, -reach, reach};
@@ -125,7 +125,7 @@ std::string PlanarSvg(const LoadedJob& job, const sequencing::SequencingResult& 
 
 }  // namespace
 
-std::string PlotSvg(const LoadedJob& job, const sequencing::SequencingResult& result) {
+std::string PlotSvg(const server::LoadedJob& job, const sequencing::SequencingResult& result) {
   return PlanarSvg(job, result);
 }
 

@@ -7,11 +7,11 @@
 
 #include <string>
 
-#include "client/job.h"
+#include "server/job.h"
 
 namespace taskseq::client {
 
 /// The SVG document.
-std::string PlotSvg(const LoadedJob& job, const sequencing::SequencingResult& result);
+std::string PlotSvg(const server::LoadedJob& job, const sequencing::SequencingResult& result);
 
 }  // namespace taskseq::client

@@ -50,7 +50,7 @@ taskseq_add_module(gtsp
 
 taskseq_add_module(sequencing
   SOURCES sequencing/correlation.cc sequencing/planar_cell.cc sequencing/chain_cell.cc
-          sequencing/pipeline.cc
+          sequencing/pipeline.cc sequencing/leg_cache.cc
   DEPS taskseq_roadmap taskseq_refine taskseq_gtsp)
 
 add_library(taskseq_core STATIC taskseq_core.cc)

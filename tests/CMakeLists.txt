@@ -29,8 +29,13 @@ taskseq_add_test(roadmap_test
   SOURCES roadmap/rgg_test.cc
   DEPS taskseq_roadmap)
 
-taskseq_add_test(client_test
-  SOURCES client/job_test.cc client/robot_job_test.cc
+taskseq_add_test(server_test
+  SOURCES server/job_test.cc server/robot_job_test.cc
+  DEPS taskseq_service GTest::gmock)
+
+# The service on a real loopback server, through our client.
+taskseq_add_test(service_test
+  SOURCES server/planner_service_test.cc
   DEPS taskseq_client GTest::gmock)
 
 # The CLI itself: exit codes and one-line messages.

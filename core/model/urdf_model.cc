@@ -14,6 +14,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "core/common/status_macros.h"
 #include "core/model/mesh_loader.h"
 #include "core/model/srdf.h"
 
@@ -347,6 +348,24 @@ absl::StatusOr<RobotModel> LoadUrdf(const std::string& urdf_xml, const MeshSourc
     }
   }
   return model;
+}
+
+absl::StatusOr<std::vector<std::string>> CollisionMeshUris(const std::string& urdf_xml) {
+  TASKSEQ_ASSIGN_OR_RETURN(const urdf::ModelInterfaceSharedPtr model, ParseUrdf(urdf_xml));
+  std::vector<std::string> uris;
+  std::set<std::string> seen;
+  std::vector<urdf::LinkSharedPtr> links;
+  model->getLinks(links);
+  for (const urdf::LinkSharedPtr& link : links) {
+    for (const urdf::CollisionSharedPtr& c : link->collision_array) {
+      if (c == nullptr || c->geometry == nullptr || c->geometry->type != urdf::Geometry::MESH) {
+        continue;
+      }
+      const std::string& uri = static_cast<const urdf::Mesh&>(*c->geometry).filename;
+      if (seen.insert(uri).second) uris.push_back(uri);
+    }
+  }
+  return uris;
 }
 
 absl::StatusOr<RobotModel> LoadUrdfFile(const std::filesystem::path& urdf_path,

@@ -47,6 +47,10 @@ struct RobotModel {
 absl::StatusOr<RobotModel> LoadUrdf(const std::string& urdf_xml, const MeshSource& meshes,
                                     const UrdfOptions& options);
 
+/// The mesh URIs the URDF's collision geometry names, each once, in link order (what must
+/// be uploaded with it). InvalidArgument for malformed XML.
+absl::StatusOr<std::vector<std::string>> CollisionMeshUris(const std::string& urdf_xml);
+
 /// Reads the URDF file and its meshes from the file's folder (the model root).
 absl::StatusOr<RobotModel> LoadUrdfFile(const std::filesystem::path& urdf_path,
                                         const UrdfOptions& options);

@@ -1,5 +1,7 @@
 #include "core/refine/fresh_plan.h"
 
+#include <mutex>
+
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
@@ -46,6 +48,10 @@ std::optional<std::vector<Eigen::VectorXd>> PlanFresh(const Eigen::VectorXd& q_a
                                                       const collision::MotionChecker& motion,
                                                       double time_limit_s, uint64_t seed,
                                                       const common::Termination& stop) {
+  // OMPL seeds every planner and sampler from one process-wide generator: plans run one at
+  // a time, each from its own seed, so concurrent solves give the tours they give alone.
+  static std::mutex mutex;
+  const std::lock_guard<std::mutex> lock(mutex);
   ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
   ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed % 4294967291ULL) + 1);
   const kinematics::JointSpace& space = motion.space();

@@ -16,7 +16,8 @@
 namespace taskseq::refine {
 
 /// A collision-free path q_a -> q_b valid at `motion`'s resolution, or nothing if none was
-/// found within `time_limit_s` (or before `stop`). Deterministic for a seed.
+/// found within `time_limit_s` (or before `stop`). Deterministic for a seed unless the time
+/// limit binds; plans run one at a time in a process (OMPL's seeding is process-wide).
 std::optional<std::vector<Eigen::VectorXd>> PlanFresh(const Eigen::VectorXd& q_a,
                                                       const Eigen::VectorXd& q_b,
                                                       const collision::MotionChecker& motion,

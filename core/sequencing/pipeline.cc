@@ -226,6 +226,40 @@ std::vector<std::pair<int, int>> UniqueLegKeys(const std::vector<int>& tour) {
 }
 
 // The best configuration per cluster for a fixed cyclic order (layered shortest path).
+// Clusters (ids[k] names cluster k, at points[k]) in the order of an earlier tour's ids;
+// clusters it does not name are inserted, one by one in index order, where they lengthen the
+// closed task-space tour least.
+std::vector<int> WarmClusterOrder(const std::vector<std::string>& ids,
+                                  const std::vector<Eigen::Vector3d>& points,
+                                  const std::vector<std::string>& warm) {
+  std::map<std::string, int> cluster_of;
+  for (size_t k = 0; k < ids.size(); ++k) cluster_of.emplace(ids[k], static_cast<int>(k));
+  std::vector<int> order;
+  std::vector<bool> placed(ids.size(), false);
+  for (const std::string& id : warm) {
+    const auto it = cluster_of.find(id);
+    if (it == cluster_of.end() || placed[it->second]) continue;
+    placed[it->second] = true;
+    order.push_back(it->second);
+  }
+  for (size_t k = 0; k < ids.size(); ++k) {
+    if (placed[k]) continue;
+    size_t best_at = order.size();
+    double best = kInf;
+    for (size_t i = 0; i < order.size(); ++i) {
+      const Eigen::Vector3d& a = points[order[i]];
+      const Eigen::Vector3d& b = points[order[(i + 1) % order.size()]];
+      const double added = (a - points[k]).norm() + (points[k] - b).norm() - (a - b).norm();
+      if (added < best) {
+        best = added;
+        best_at = i + 1;
+      }
+    }
+    order.insert(order.begin() + static_cast<long>(best_at), static_cast<int>(k));
+  }
+  return order;
+}
+
 std::vector<int> BestConfigurationsForOrder(const std::vector<std::vector<int>>& layers,
                                             const std::vector<Eigen::VectorXd>& qs,
                                             const kinematics::JointSpace& space) {
@@ -324,7 +358,8 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
   std::vector<int> tour;
   std::map<std::pair<int, int>, roadmap::CostEstimate> estimates;  // keyed (min, max)
   std::map<std::pair<int, int>, Refined> refined;  // keyed (min, max), path from min to max
-  std::unique_ptr<roadmap::Roadmap> map;
+  std::unique_ptr<roadmap::Roadmap> own_map;
+  const roadmap::Roadmap* map = problem.roadmap;
   // Lazy edge costs: pairs whose estimate is still the joint distance, unchecked.
   const bool lazy =
       !robotsp && (options.edge_cost_mode == EdgeCostMode::kLazy ||
@@ -333,23 +368,55 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
 
   const auto build_roadmap = [&]() -> absl::Status {
     clock.Next("roadmap");
+    if (map != nullptr) {
+      result.stats.roadmap_nodes = map->num_nodes();
+      return absl::OkStatus();
+    }
     roadmap::RoadmapOptions rm = options.roadmap;
     rm.sampling.seed = common::DeriveSeed(options.seed, 1);
     auto built = roadmap::Roadmap::Build(space, cell.checker(), rm, stop, progress);
     if (!built.ok()) return built.status();
-    map = std::make_unique<roadmap::Roadmap>(*std::move(built));
+    own_map = std::make_unique<roadmap::Roadmap>(*std::move(built));
+    map = own_map.get();
     result.stats.roadmap_nodes = map->num_nodes();
     return CheckStop(stop, "roadmap");
   };
+  // Everything but the two configurations that an estimate or a refined leg depends on.
+  const std::string estimate_tag =
+      absl::StrCat("e", options.resolution, "/", options.edge_costs.attach_neighbours, "/",
+                   options.edge_costs.attach_radius_factor, "/", options.edge_costs.try_straight,
+                   "/", options.edge_costs.shortcut);
+  const std::string refine_tag = absl::StrCat(
+      "r", options.validation_resolution, "/", options.smooth, "/", options.fresh_plan_time_s,
+      "/", options.stomp.iterations, "/", options.stomp.smoothness_weight, "/",
+      options.shortcut.seed, "/", estimate_tag);
   const auto estimate = [&](const std::vector<std::pair<int, int>>& pairs) -> absl::Status {
     clock.Next("edge costs");
     roadmap::EdgeCostOptions ec = options.edge_costs;
     ec.num_threads = options.num_threads;
-    auto costs = roadmap::EstimateEdgeCosts(*map, motion, c.qs, pairs, ec, stop, progress);
+    std::vector<std::pair<int, int>> todo;
+    for (const auto& pair : pairs) {
+      auto known = problem.leg_cache == nullptr
+                       ? std::nullopt
+                       : problem.leg_cache->FindEstimate(c.qs[pair.first], c.qs[pair.second],
+                                                         estimate_tag);
+      if (!known) {
+        todo.push_back(pair);
+        continue;
+      }
+      estimates[pair] = *std::move(known);
+      unchecked.erase(pair);
+    }
+    auto costs = roadmap::EstimateEdgeCosts(*map, motion, c.qs, todo, ec, stop, progress);
     if (!costs.ok()) return costs.status();
-    for (size_t p = 0; p < pairs.size(); ++p) {
-      estimates[pairs[p]] = std::move(costs->estimates[p]);
-      unchecked.erase(pairs[p]);
+    const bool complete = !stop.ShouldStop();
+    for (size_t p = 0; p < todo.size(); ++p) {
+      if (problem.leg_cache != nullptr && complete) {
+        problem.leg_cache->PutEstimate(c.qs[todo[p].first], c.qs[todo[p].second], estimate_tag,
+                                       costs->estimates[p]);
+      }
+      estimates[todo[p]] = std::move(costs->estimates[p]);
+      unchecked.erase(todo[p]);
     }
     result.stats.configuration_pairs += static_cast<long>(pairs.size());
     return CheckStop(stop, "edge costs");
@@ -428,13 +495,23 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
       for (int j = 0; j < m; ++j)
         d[static_cast<size_t>(i) * m + j] = (points[i] - points[j]).norm();
     }
-    TASKSEQ_ASSIGN_OR_RETURN(auto tsp_instance, gtsp::GtspInstance::FromMatrix(singletons, d));
-    gtsp::GtspOptions o = gtsp_options;
-    o.start_cluster = c.home >= 0 ? m - 1 : -1;
-    TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspTour order,
-                             gtsp::SolveGtsp(tsp_instance, o, stop, gtsp_progress));
+    std::vector<int> order;
+    if (!robotsp && !problem.warm_start_order.empty()) {
+      std::vector<std::string> ids;
+      for (int t : c.reachable) ids.push_back(problem.tasks[t].id);
+      if (c.home >= 0) ids.push_back("home");
+      order = WarmClusterOrder(ids, points, problem.warm_start_order);
+    } else {
+      TASKSEQ_ASSIGN_OR_RETURN(auto tsp_instance,
+                               gtsp::GtspInstance::FromMatrix(singletons, d));
+      gtsp::GtspOptions o = gtsp_options;
+      o.start_cluster = c.home >= 0 ? m - 1 : -1;
+      TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspTour tsp,
+                               gtsp::SolveGtsp(tsp_instance, o, stop, gtsp_progress));
+      order = tsp.vertices;
+    }
     std::vector<std::vector<int>> layers;
-    for (int cluster : order.vertices) layers.push_back(cluster_vertices[cluster]);
+    for (int cluster : order) layers.push_back(cluster_vertices[cluster]);
     return BestConfigurationsForOrder(layers, c.qs, space);
   };
 
@@ -536,12 +613,19 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
       if (refined.count(key)) continue;
       TASKSEQ_RETURN_IF_ERROR(CheckStop(stop, "refine"));
       const roadmap::CostEstimate& est = estimates.at(key);
-      TASKSEQ_ASSIGN_OR_RETURN(
-          Refined r,
-          RefineLeg(est.path, fine, options,
-                    common::DeriveSeed(options.seed,
-                                       static_cast<uint64_t>(key.first) * 1000003u + key.second),
-                    stop));
+      const uint64_t seed =
+          common::DeriveSeed(options.seed, static_cast<uint64_t>(key.first) * 1000003u + key.second);
+      const std::string tag = absl::StrCat(refine_tag, "/", seed, "/", est.cost);
+      if (problem.leg_cache != nullptr) {
+        if (auto known = problem.leg_cache->FindRefined(c.qs[key.first], c.qs[key.second], tag)) {
+          refined[key] = Refined{std::move(known->path), known->cost};
+          continue;
+        }
+      }
+      TASKSEQ_ASSIGN_OR_RETURN(Refined r, RefineLeg(est.path, fine, options, seed, stop));
+      if (problem.leg_cache != nullptr && !stop.ShouldStop()) {
+        problem.leg_cache->PutRefined(c.qs[key.first], c.qs[key.second], tag, {r.path, r.cost});
+      }
       refined[key] = std::move(r);
       report("refine", static_cast<double>(i + 1), static_cast<double>(keys.size()), kInf, "");
     }

@@ -20,6 +20,7 @@
 #include "core/roadmap/edge_costs.h"
 #include "core/roadmap/rgg.h"
 #include "core/sequencing/correlation.h"
+#include "core/sequencing/leg_cache.h"
 
 namespace taskseq::sequencing {
 
@@ -102,6 +103,16 @@ struct Problem {
   const RobotCell* cell = nullptr;
   std::vector<Task> tasks;
   std::optional<Eigen::VectorXd> q_home;  ///< When set, the tour starts and ends here.
+  /// A roadmap built before for this cell (same joint space and checker), shared between
+  /// solves; null: the solve builds its own. Its edge verdicts fill in as solves use them.
+  const roadmap::Roadmap* roadmap = nullptr;
+  /// Legs learned by earlier solves in this cell (with this roadmap), read and filled in;
+  /// null: none. It changes no result, only how fast it comes.
+  LegCache* leg_cache = nullptr;
+  /// Task ids ("home" for home) in the order of an earlier tour: they seed the GTSP in place
+  /// of the task-space tour (a re-solve after tasks were added or removed). Unknown ids are
+  /// skipped; tasks missing from it are inserted where they lengthen it least.
+  std::vector<std::string> warm_start_order;
 };
 
 }  // namespace taskseq::sequencing

@@ -8,11 +8,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "client/job.h"
+#include "server/job.h"
 #include "core/collision/motion_checker.h"
 #include "core/sequencing/chain_cell.h"
 
-namespace taskseq::client {
+namespace taskseq::server {
 namespace {
 
 using ::testing::HasSubstr;
@@ -113,7 +113,7 @@ TEST(RobotJobTest, BadRobotJobsNameTheField) {
   v1::SolveJob base = ReadExample("ur5_table.json", 3);
   v1::SolveJob j = base;
   j.mutable_robot()->mutable_urdf()->set_path("robots/ur5/missing.urdf");
-  EXPECT_THAT(error(j), HasSubstr("robot.urdf: urdf: cannot open"));
+  EXPECT_THAT(error(j), HasSubstr("robot.urdf.path: cannot open"));
   j = base;
   j.mutable_robot()->mutable_urdf()->set_tip_link("flange");
   EXPECT_THAT(error(j), HasSubstr("tip_link: 'flange' is not a link"));
@@ -159,4 +159,4 @@ TEST(RobotJobTest, MoveItScenesJoinTheObstacles) {
 }
 
 }  // namespace
-}  // namespace taskseq::client
+}  // namespace taskseq::server

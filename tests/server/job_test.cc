@@ -1,8 +1,8 @@
-#include "client/job.h"
+#include "server/job.h"
 
 #include <gtest/gtest.h>
 
-namespace taskseq::client {
+namespace taskseq::server {
 namespace {
 
 const char* kJob = R"({
@@ -37,9 +37,12 @@ TEST(JobTest, AGoodJobLoads) {
   EXPECT_DOUBLE_EQ(job->cell->joint_space().upper()[1], 6.28);
   auto result = sequencing::Solve(job->problem, job->options);
   ASSERT_TRUE(result.ok()) << result.status();
-  const std::string json = ResultToJson(*job, *result);
-  EXPECT_NE(json.find("\"cost\""), std::string::npos);
-  EXPECT_NE(json.find("\"path\""), std::string::npos);
+  const v1::SolveResult out = ToProtoResult("t", job->options.method, *result);
+  EXPECT_DOUBLE_EQ(out.cost(), result->cost);
+  ASSERT_EQ(out.stops_size(), static_cast<int>(result->stops.size()));
+  ASSERT_EQ(out.legs_size(), static_cast<int>(result->legs.size()));
+  EXPECT_EQ(out.legs(0).path_size(), static_cast<int>(result->legs[0].path.size()));
+  EXPECT_EQ(out.stops(0).q().values_size(), 2);
 }
 
 TEST(JobTest, BadJobsGetErrorsNamingTheField) {
@@ -86,4 +89,4 @@ TEST(JobTest, HomeOutsideTheLimitsIsRejectedBySolve) {
 }
 
 }  // namespace
-}  // namespace taskseq::client
+}  // namespace taskseq::server

@@ -1,0 +1,66 @@
+#include "client/connection_flags.h"
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "absl/strings/str_cat.h"
+#include "core/taskseq_core.h"
+
+namespace taskseq::client {
+
+void AddConnectionFlags(CLI::App& cmd, ConnectionFlags& flags) {
+  cmd.add_option("--server", flags.server,
+                 "HOST:PORT of a taskseq-server (default: the service in this process)");
+  cmd.add_option("--token-file", flags.token_file,
+                 "Bearer token for the server (default: $TASKSEQ_TOKEN)");
+  cmd.add_option("--tls-ca", flags.tls_ca, "PEM of the CA to trust: use TLS");
+  cmd.add_option("--cache-dir", flags.cache_dir,
+                 "In-process cache folder (default ~/.cache/taskseq; 'none': memory only)");
+}
+
+absl::StatusOr<ServiceHandle> Connect(const ConnectionFlags& flags) {
+  ServiceHandle handle;
+  if (flags.server.empty()) {
+    server::ServiceOptions options;
+    options.version = std::string(Version());
+    options.cache.dir = flags.cache_dir == "none"  ? std::filesystem::path()
+                        : flags.cache_dir.empty() ? DefaultCacheDir()
+                                                  : std::filesystem::path(flags.cache_dir);
+    options.cache.memory_budget_bytes = size_t{2} << 30;
+    options.max_concurrent = 1;
+    handle.local = std::make_unique<LocalPlanner>(std::move(options));
+    handle.client = std::make_unique<PlannerClient>(handle.local->channel());
+    return handle;
+  }
+  std::string token;
+  if (!flags.token_file.empty()) {
+    std::ifstream in(flags.token_file);
+    if (!in) {
+      return absl::NotFoundError(absl::StrCat("--token-file ", flags.token_file, ": cannot read"));
+    }
+    std::getline(in, token);
+  } else if (const char* env = std::getenv("TASKSEQ_TOKEN"); env != nullptr) {
+    token = env;
+  }
+  auto channel = MakeChannel({flags.server, token, flags.tls_ca});
+  if (!channel.ok()) return channel.status();
+  handle.client = std::make_unique<PlannerClient>(*std::move(channel), token);
+  return handle;
+}
+
+int ExitCodeOf(const absl::Status& status) {
+  switch (status.code()) {
+    case absl::StatusCode::kInvalidArgument:
+    case absl::StatusCode::kNotFound:
+    case absl::StatusCode::kResourceExhausted:
+    case absl::StatusCode::kOutOfRange:
+    case absl::StatusCode::kUnauthenticated:
+    case absl::StatusCode::kPermissionDenied:
+      return 2;
+    default:
+      return 1;
+  }
+}
+
+}  // namespace taskseq::client

@@ -1,0 +1,41 @@
+#pragma once
+
+/// @file
+/// Admission of solves: at most max_running at once; up to max_queued more wait their turn;
+/// beyond that a request is refused (RESOURCE_EXHAUSTED), so the queue bounds memory.
+
+#include <condition_variable>
+#include <functional>
+#include <mutex>
+
+#include "absl/status/status.h"
+
+namespace taskseq::server {
+
+/// A counting gate with a bounded queue. Thread-safe.
+class Admission {
+ public:
+  Admission(int max_running, int max_queued);
+
+  /// Blocks until a slot is free. ResourceExhausted at once when the queue is full;
+  /// Cancelled when `cancelled()` turns true while waiting (polled every few ms).
+  absl::Status Acquire(const std::function<bool()>& cancelled);
+
+  /// Frees a slot Acquire gave.
+  void Release();
+
+  int running() const;
+  int queued() const;
+  int max_running() const { return max_running_; }
+  int max_queued() const { return max_queued_; }
+
+ private:
+  const int max_running_;
+  const int max_queued_;
+  mutable std::mutex mutex_;
+  std::condition_variable freed_;
+  int running_ = 0;
+  int queued_ = 0;
+};
+
+}  // namespace taskseq::server

@@ -1,0 +1,255 @@
+#include "server/planner_service.h"
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+#include <utility>
+
+#include <spdlog/spdlog.h>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "core/common/status_macros.h"
+#include "server/job.h"
+#include "server/solve_session.h"
+#include "server/status_mapping.h"
+
+namespace taskseq::server {
+
+namespace {
+
+// One log line per request: id, method, status, time.
+class RequestLog {
+ public:
+  RequestLog(std::string id, const char* method)
+      : id_(std::move(id)), method_(method), start_(std::chrono::steady_clock::now()) {}
+
+  grpc::Status Done(const absl::Status& status) const {
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_)
+            .count();
+    spdlog::info("{} {} {} {:.1f} ms{}{}", id_, method_, absl::StatusCodeToString(status.code()),
+                 ms, status.ok() ? "" : ": ", std::string(status.message()));
+    return ToGrpcStatus(status);
+  }
+
+ private:
+  std::string id_;
+  const char* method_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+// Trips a Termination when the call is cancelled (synchronous methods have no callback).
+class CancelWatcher {
+ public:
+  CancelWatcher(grpc::ServerContext* context, common::Termination stop)
+      : thread_([this, context, stop] {
+          while (!done_.load()) {
+            if (context->IsCancelled()) {
+              stop.Cancel();
+              return;
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+          }
+        }) {}
+  ~CancelWatcher() {
+    done_ = true;
+    thread_.join();
+  }
+  CancelWatcher(const CancelWatcher&) = delete;
+  CancelWatcher& operator=(const CancelWatcher&) = delete;
+
+ private:
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
+}  // namespace
+
+PlannerService::PlannerService(ServiceOptions options)
+    : options_(std::move(options)),
+      cache_(options_.cache),
+      admission_(options_.max_concurrent, options_.max_queue) {}
+
+PlannerService::~PlannerService() = default;
+
+std::string PlannerService::NextRequestId() {
+  return absl::StrFormat("req-%06d", next_id_.fetch_add(1));
+}
+
+absl::Status PlannerService::Authorize(const grpc::ServerContextBase& context) const {
+  if (options_.auth_token.empty()) return absl::OkStatus();
+  const auto& metadata = context.client_metadata();
+  const auto it = metadata.find("authorization");
+  if (it == metadata.end()) {
+    return absl::UnauthenticatedError("authorization: a bearer token is required");
+  }
+  if (std::string(it->second.data(), it->second.size()) != "Bearer " + options_.auth_token) {
+    return absl::UnauthenticatedError("authorization: the bearer token is wrong");
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<PreparedJob> PlannerService::PrepareJob(v1::SolveJob job) {
+  PreparedJob out;
+  const bool names_robot = job.robot().model_case() != v1::Robot::MODEL_NOT_SET;
+  if (job.robot().has_urdf() || !job.scene_path().empty()) {
+    if (options_.model_root.empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(job.robot().has_urdf() ? "robot.urdf.path" : "scene_path",
+                       ": this server reads no files (it has no model root); send the "
+                       "robot as robot.upload or robot.robot_id"));
+    }
+    TASKSEQ_RETURN_IF_ERROR(InlineJobFiles(job, options_.model_root, /*confine=*/true));
+  }
+  if (!job.workspace_id().empty()) {
+    if (names_robot || job.obstacles_size() > 0 || job.joint_limits_size() > 0) {
+      return absl::InvalidArgumentError(
+          "workspace_id: the workspace gives robot, obstacles and joint limits; give them "
+          "there, not in the job");
+    }
+    TASKSEQ_ASSIGN_OR_RETURN(out.workspace, cache_.FindWorkspace(job.workspace_id()));
+  } else {
+    TASKSEQ_ASSIGN_OR_RETURN(out.workspace, cache_.OpenWorkspace(WorkspaceSpecOf(job)));
+  }
+  TASKSEQ_ASSIGN_OR_RETURN(out.options, ToOptions(job.options()));
+  // Checks tasks and home now, so that a bad job is refused before it queues.
+  TASKSEQ_RETURN_IF_ERROR(ToProblem(job, out.workspace->cell()).status());
+  const std::string& robot_id = out.workspace->spec().robot().robot_id();
+  if (!robot_id.empty()) {
+    TASKSEQ_ASSIGN_OR_RETURN(auto robot, cache_.GetRobot(robot_id));
+    out.notes = robot->model.warnings;
+    out.notes.push_back(robot->description);
+  }
+  out.job = std::move(job);
+  return out;
+}
+
+grpc::Status PlannerService::UploadRobot(grpc::ServerContext* context,
+                                         const v1::RobotUpload* request,
+                                         v1::UploadRobotResponse* response) {
+  const RequestLog log(NextRequestId(), "UploadRobot");
+  if (auto auth = Authorize(*context); !auth.ok()) return log.Done(auth);
+  auto id = cache_.PutRobot(*request);
+  if (!id.ok()) return log.Done(id.status());
+  auto robot = cache_.GetRobot(*id);
+  if (!robot.ok()) return log.Done(robot.status());
+  response->set_robot_id(*id);
+  response->set_description((*robot)->description);
+  for (const std::string& w : (*robot)->model.warnings) response->add_warnings(w);
+  return log.Done(absl::OkStatus());
+}
+
+grpc::Status PlannerService::CreateWorkspace(grpc::ServerContext* context,
+                                             const v1::CreateWorkspaceRequest* request,
+                                             grpc::ServerWriter<v1::WorkspaceEvent>* writer) {
+  const RequestLog log(NextRequestId(), "CreateWorkspace");
+  if (auto auth = Authorize(*context); !auth.ok()) return log.Done(auth);
+  v1::CreateWorkspaceRequest spec = *request;
+  if (spec.robot().has_urdf()) {
+    if (options_.model_root.empty()) {
+      return log.Done(absl::InvalidArgumentError(
+          "robot.urdf.path: this server reads no files (it has no model root); send the robot "
+          "as robot.upload or robot.robot_id"));
+    }
+    auto upload = ReadRobotFiles(spec.robot().urdf(), options_.model_root, /*confine=*/true);
+    if (!upload.ok()) return log.Done(upload.status());
+    *spec.mutable_robot()->mutable_upload() = *std::move(upload);
+  }
+  auto workspace = cache_.OpenWorkspace(spec);
+  if (!workspace.ok()) return log.Done(workspace.status());
+  const common::Termination stop;
+  const CancelWatcher watcher(context, stop);
+  std::mutex write_mutex;
+  auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+  const common::ProgressSink progress = [&](const common::ProgressEvent& e) {
+    const std::lock_guard<std::mutex> lock(write_mutex);
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last < std::chrono::milliseconds(50)) return;
+    last = now;
+    v1::WorkspaceEvent event;
+    event.mutable_progress()->set_stage(e.stage);
+    event.mutable_progress()->set_fraction(e.total > 0 ? e.done / e.total : 0.0);
+    event.mutable_progress()->set_message(e.message);
+    writer->Write(event);
+  };
+  const absl::Status built = cache_.EnsureRoadmap(**workspace, stop, progress);
+  if (!built.ok()) return log.Done(built);
+  v1::WorkspaceEvent event;
+  *event.mutable_workspace() = (*workspace)->Describe();
+  {
+    const std::lock_guard<std::mutex> lock(write_mutex);
+    writer->Write(event);
+  }
+  return log.Done(absl::OkStatus());
+}
+
+grpc::Status PlannerService::GetWorkspace(grpc::ServerContext* context,
+                                          const v1::GetWorkspaceRequest* request,
+                                          v1::Workspace* response) {
+  const RequestLog log(NextRequestId(), "GetWorkspace");
+  if (auto auth = Authorize(*context); !auth.ok()) return log.Done(auth);
+  auto workspace = cache_.FindWorkspace(request->workspace_id());
+  if (!workspace.ok()) return log.Done(workspace.status());
+  // A workspace back from disk may not have its roadmap read yet: read it now.
+  const absl::Status loaded = cache_.EnsureRoadmap(**workspace, {}, {});
+  if (!loaded.ok()) return log.Done(loaded);
+  *response = (*workspace)->Describe();
+  return log.Done(absl::OkStatus());
+}
+
+grpc::Status PlannerService::ListWorkspaces(grpc::ServerContext* context,
+                                            const v1::ListWorkspacesRequest* /*request*/,
+                                            v1::ListWorkspacesResponse* response) {
+  const RequestLog log(NextRequestId(), "ListWorkspaces");
+  if (auto auth = Authorize(*context); !auth.ok()) return log.Done(auth);
+  for (v1::Workspace& w : cache_.ListWorkspaces()) *response->add_workspaces() = std::move(w);
+  return log.Done(absl::OkStatus());
+}
+
+grpc::Status PlannerService::DeleteWorkspace(grpc::ServerContext* context,
+                                             const v1::DeleteWorkspaceRequest* request,
+                                             v1::DeleteWorkspaceResponse* /*response*/) {
+  const RequestLog log(NextRequestId(), "DeleteWorkspace");
+  if (auto auth = Authorize(*context); !auth.ok()) return log.Done(auth);
+  return log.Done(cache_.DeleteWorkspace(request->workspace_id()));
+}
+
+grpc::Status PlannerService::GetServerInfo(grpc::ServerContext* context,
+                                           const v1::GetServerInfoRequest* /*request*/,
+                                           v1::ServerInfo* response) {
+  if (auto auth = Authorize(*context); !auth.ok()) return ToGrpcStatus(auth);
+  response->set_version(options_.version);
+  *response->mutable_cache() = cache_.Info();
+  response->set_running_solves(admission_.running());
+  response->set_queued_solves(admission_.queued());
+  response->set_max_concurrent(admission_.max_running());
+  response->set_max_queue(admission_.max_queued());
+  response->set_solves_completed(solves_completed_.load());
+  return grpc::Status::OK;
+}
+
+grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveEvent>* PlannerService::Solve(
+    grpc::CallbackServerContext* context) {
+  return new SolveSession(*this, context);
+}
+
+void PlannerService::SolveStarted(const void* session, const common::Termination& stop) {
+  const std::lock_guard<std::mutex> lock(sessions_mutex_);
+  sessions_.emplace_back(session, stop);
+}
+
+void PlannerService::SolveEnded(const void* session, bool completed) {
+  if (completed) ++solves_completed_;
+  const std::lock_guard<std::mutex> lock(sessions_mutex_);
+  sessions_.erase(std::remove_if(sessions_.begin(), sessions_.end(),
+                                 [&](const auto& s) { return s.first == session; }),
+                  sessions_.end());
+}
+
+void PlannerService::CancelAll() {
+  const std::lock_guard<std::mutex> lock(sessions_mutex_);
+  for (const auto& [session, stop] : sessions_) stop.Cancel();
+}
+
+}  // namespace taskseq::server

@@ -1,0 +1,102 @@
+#pragma once
+
+/// @file
+/// The Planner gRPC service: a thin transport over the core. Jobs are translated by job.h,
+/// models and roadmaps live in the ModelCache, solves are admitted by Admission and run by
+/// SolveSession; errors become statuses in status_mapping only.
+
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <grpcpp/grpcpp.h>
+#include "absl/status/statusor.h"
+
+#include "server/admission.h"
+#include "server/model_cache.h"
+#include "taskseq/v1/planner_service.grpc.pb.h"
+
+namespace taskseq::server {
+
+/// How the service runs.
+struct ServiceOptions {
+  /// URDF, SRDF and scene paths in requests resolve only inside this folder; empty: the
+  /// service reads no files (robots must be uploaded or sent inline).
+  std::filesystem::path model_root;
+  ModelCache::Options cache;
+  int max_concurrent = 2;  ///< Solves running at once.
+  int max_queue = 64;      ///< Solves waiting; more are refused (RESOURCE_EXHAUSTED).
+  std::string auth_token;  ///< Non-empty: "authorization: Bearer <token>" is required.
+  std::string version;
+};
+
+/// A solve's job, resolved: its workspace, options and what was loaded.
+struct PreparedJob {
+  std::shared_ptr<Workspace> workspace;
+  v1::SolveJob job;  ///< Files read in; robot and obstacles now live in the workspace.
+  sequencing::SequencingOptions options;
+  std::vector<std::string> notes;
+};
+
+/// The service. Solve uses gRPC's callback API (its stream stays readable while the solve
+/// runs, for updates and cancellation); the other methods are synchronous.
+class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Planner::Service> {
+ public:
+  explicit PlannerService(ServiceOptions options);
+  ~PlannerService() override;
+
+  grpc::Status UploadRobot(grpc::ServerContext* context, const v1::RobotUpload* request,
+                           v1::UploadRobotResponse* response) override;
+  grpc::Status CreateWorkspace(grpc::ServerContext* context,
+                               const v1::CreateWorkspaceRequest* request,
+                               grpc::ServerWriter<v1::WorkspaceEvent>* writer) override;
+  grpc::Status GetWorkspace(grpc::ServerContext* context, const v1::GetWorkspaceRequest* request,
+                            v1::Workspace* response) override;
+  grpc::Status ListWorkspaces(grpc::ServerContext* context,
+                              const v1::ListWorkspacesRequest* request,
+                              v1::ListWorkspacesResponse* response) override;
+  grpc::Status DeleteWorkspace(grpc::ServerContext* context,
+                               const v1::DeleteWorkspaceRequest* request,
+                               v1::DeleteWorkspaceResponse* response) override;
+  grpc::Status GetServerInfo(grpc::ServerContext* context,
+                             const v1::GetServerInfoRequest* request,
+                             v1::ServerInfo* response) override;
+  grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveEvent>* Solve(
+      grpc::CallbackServerContext* context) override;
+
+  /// Unauthenticated unless the token is set and the call carries it.
+  absl::Status Authorize(const grpc::ServerContextBase& context) const;
+
+  /// Resolves a job's robot, obstacles and workspace (reading files only inside the model
+  /// root) and checks its tasks and options.
+  absl::StatusOr<PreparedJob> PrepareJob(v1::SolveJob job);
+
+  /// A fresh id for a request's log line and a solve's job id.
+  std::string NextRequestId();
+
+  /// Cancels every running and queued solve (shutdown).
+  void CancelAll();
+
+  /// Writes what the caches learned since (roadmap edge verdicts) to the cache directory.
+  void Persist() { cache_.Persist(); }
+
+  ModelCache& cache() { return cache_; }
+  Admission& admission() { return admission_; }
+  /// Called by a session when it ends.
+  void SolveEnded(const void* session, bool completed);
+  /// Called by a session when it starts.
+  void SolveStarted(const void* session, const common::Termination& stop);
+
+ private:
+  const ServiceOptions options_;
+  ModelCache cache_;
+  Admission admission_;
+  std::atomic<long> next_id_{1};
+  std::atomic<long> solves_completed_{0};
+  std::mutex sessions_mutex_;
+  std::vector<std::pair<const void*, common::Termination>> sessions_;
+};
+
+}  // namespace taskseq::server

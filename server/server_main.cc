@@ -1,0 +1,172 @@
+// taskseq-server: the Planner service over gRPC, with health checking and reflection.
+
+#include <signal.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <spdlog/spdlog.h>
+
+#include "core/taskseq_core.h"
+#include "server/planner_service.h"
+
+namespace {
+
+struct Flags {
+  std::string listen = "127.0.0.1:50051";
+  std::string cache_dir;
+  std::string model_root;
+  int max_concurrent = 2;
+  int max_queue = 64;
+  int threads = 0;
+  double memory_budget_mb = 4096;
+  std::string token_file;
+  std::string tls_cert;
+  std::string tls_key;
+  int max_message_mb = 64;
+  double grace_s = 10;
+  std::string log_level = "info";
+};
+
+bool ReadFile(const std::string& path, std::string& out) {
+  std::ifstream in(path);
+  if (!in) return false;
+  std::stringstream text;
+  text << in.rdbuf();
+  out = text.str();
+  return true;
+}
+
+int Serve(const Flags& flags) {
+  spdlog::set_level(spdlog::level::from_str(flags.log_level));
+  taskseq::server::ServiceOptions options;
+  options.model_root = flags.model_root;
+  options.cache.dir = flags.cache_dir;
+  options.cache.memory_budget_bytes = static_cast<size_t>(flags.memory_budget_mb * 1048576.0);
+  options.max_concurrent = flags.max_concurrent;
+  options.max_queue = flags.max_queue;
+  options.version = std::string(taskseq::Version());
+  if (!flags.token_file.empty()) {
+    if (!ReadFile(flags.token_file, options.auth_token)) {
+      std::fprintf(stderr, "taskseq-server: --token-file %s: cannot read it\n",
+                   flags.token_file.c_str());
+      return 2;
+    }
+    while (!options.auth_token.empty() && std::isspace(options.auth_token.back()) != 0) {
+      options.auth_token.pop_back();
+    }
+  } else if (const char* token = std::getenv("TASKSEQ_TOKEN"); token != nullptr) {
+    options.auth_token = token;
+  }
+  std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
+  if (!flags.tls_cert.empty() || !flags.tls_key.empty()) {
+    grpc::SslServerCredentialsOptions::PemKeyCertPair pair;
+    if (!ReadFile(flags.tls_cert, pair.cert_chain) || !ReadFile(flags.tls_key, pair.private_key)) {
+      std::fprintf(stderr, "taskseq-server: --tls-cert and --tls-key: cannot read both files\n");
+      return 2;
+    }
+    grpc::SslServerCredentialsOptions ssl;
+    ssl.pem_key_cert_pairs.push_back(pair);
+    credentials = grpc::SslServerCredentials(ssl);
+  }
+
+  // SIGTERM and SIGINT are taken by sigwait below, not by a handler.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  taskseq::server::PlannerService service(options);
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(flags.listen, credentials, &port);
+  builder.RegisterService(&service);
+  builder.SetMaxReceiveMessageSize(flags.max_message_mb << 20);
+  builder.SetMaxSendMessageSize(flags.max_message_mb << 20);
+  if (flags.threads > 0) {
+    grpc::ResourceQuota quota("taskseq");
+    quota.SetMaxThreads(flags.threads);
+    builder.SetResourceQuota(quota);
+  }
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (server == nullptr || port == 0) {
+    std::fprintf(stderr, "taskseq-server: --listen %s: cannot listen there\n",
+                 flags.listen.c_str());
+    return 2;
+  }
+  const std::string host = flags.listen.substr(0, flags.listen.rfind(':'));
+  spdlog::info("taskseq-server {} listening on {}:{} (cache {}, model root {}, {} concurrent)",
+               options.version, host, port, flags.cache_dir.empty() ? "memory" : flags.cache_dir,
+               flags.model_root.empty() ? "none" : flags.model_root, flags.max_concurrent);
+  std::fprintf(stdout, "listening on %s:%d\n", host.c_str(), port);
+  std::fflush(stdout);
+
+  int signal = 0;
+  sigwait(&signals, &signal);
+  spdlog::info("signal {}: shutting down, {} s grace for solves in flight", signal, flags.grace_s);
+  server->GetHealthCheckService()->Shutdown();
+  // In-flight calls may finish within the grace period; then gRPC cancels them, which
+  // stops their solves.
+  const auto deadline =
+      std::chrono::system_clock::now() +
+      std::chrono::milliseconds(static_cast<long>(flags.grace_s * 1000.0));
+  server->Shutdown(deadline);
+  service.CancelAll();
+  server->Wait();
+  service.Persist();
+  spdlog::info("stopped");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Flags flags;
+  CLI::App app{"taskseq-server: the taskseq planning service (gRPC)"};
+  app.add_option("--listen", flags.listen, "HOST:PORT to listen on (port 0: any free port)");
+  app.add_option("--cache-dir", flags.cache_dir, "Keep robots and roadmaps here across restarts");
+  app.add_option("--model-root", flags.model_root,
+                 "Requests may name URDF, SRDF and scene files inside this folder only");
+  app.add_option("--max-concurrent", flags.max_concurrent, "Solves running at once")
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--max-queue", flags.max_queue, "Solves waiting; more get RESOURCE_EXHAUSTED")
+      ->check(CLI::Range(0, 100000));
+  app.add_option("--threads", flags.threads, "Most gRPC threads (0: gRPC's default)")
+      ->check(CLI::Range(0, 4096));
+  app.add_option("--memory-budget-mb", flags.memory_budget_mb, "Cache memory before LRU eviction")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--token-file", flags.token_file,
+                 "Require 'authorization: Bearer <token>' (default: $TASKSEQ_TOKEN if set)");
+  app.add_option("--tls-cert", flags.tls_cert, "TLS certificate chain (PEM)");
+  app.add_option("--tls-key", flags.tls_key, "TLS private key (PEM)");
+  app.add_option("--max-message-mb", flags.max_message_mb, "Largest message in or out")
+      ->check(CLI::Range(1, 2047));
+  app.add_option("--grace-s", flags.grace_s, "On SIGTERM, seconds for solves in flight")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    return Serve(flags);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "taskseq-server: internal error: %s\n", e.what());
+    return 3;
+  }
+}

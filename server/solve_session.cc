@@ -1,0 +1,306 @@
+#include "server/solve_session.h"
+
+#include <set>
+#include <utility>
+
+#include <spdlog/spdlog.h>
+
+#include "absl/strings/str_cat.h"
+#include "core/common/status_macros.h"
+#include "server/job.h"
+#include "server/status_mapping.h"
+
+namespace taskseq::server {
+
+namespace {
+
+// Progress events are throttled to this period per stage.
+constexpr auto kProgressPeriod = std::chrono::milliseconds(50);
+
+common::Termination TerminationOf(const grpc::CallbackServerContext& context) {
+  const auto deadline = context.deadline();
+  if (deadline == std::chrono::system_clock::time_point::max()) return {};
+  const auto left = deadline - std::chrono::system_clock::now();
+  return common::Termination::AtDeadline(
+      std::chrono::steady_clock::now() +
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(left));
+}
+
+}  // namespace
+
+SolveSession::SolveSession(PlannerService& service, grpc::CallbackServerContext* context)
+    : service_(service),
+      context_(context),
+      request_id_(service.NextRequestId()),
+      start_(std::chrono::steady_clock::now()),
+      stop_(TerminationOf(*context)) {
+  service_.SolveStarted(this, stop_);
+  if (const absl::Status auth = service_.Authorize(*context); !auth.ok()) {
+    End(auth);
+    return;
+  }
+  StartRead(&request_);
+}
+
+void SolveSession::OnReadDone(bool ok) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (end_requested_) return;
+  if (!ok) {
+    half_closed_ = true;
+    changed_.notify_all();
+    if (!got_job_) {
+      EndLocked(absl::InvalidArgumentError("request: the stream ended before the job came"));
+    } else if (!working_) {
+      StartWorkLocked();
+    }
+    return;
+  }
+  const auto invalid = [&](const std::string& message) {
+    EndLocked(absl::InvalidArgumentError(message));
+  };
+  if (!got_job_ && !request_.has_job()) {
+    return invalid("request: the first message must carry the job");
+  }
+  switch (request_.request_case()) {
+    case v1::SolveRequest::kJob:
+      if (got_job_) return invalid("request.job: the job came twice");
+      got_job_ = true;
+      job_ = std::move(*request_.mutable_job());
+      break;
+    case v1::SolveRequest::kTasks:
+      if (working_) return invalid("request.tasks: the solve has started; send an update");
+      if (job_.tasks_size() + request_.tasks().tasks_size() > kMaxTasks) {
+        return EndLocked(absl::ResourceExhaustedError(
+            absl::StrCat("request.tasks: more than ", kMaxTasks, " tasks in the job")));
+      }
+      for (v1::Task& t : *request_.mutable_tasks()->mutable_tasks()) {
+        *job_.add_tasks() = std::move(t);
+      }
+      break;
+    case v1::SolveRequest::kStart:
+      if (!working_) StartWorkLocked();
+      break;
+    case v1::SolveRequest::kUpdate:
+      (working_ ? pending_ : early_).push_back(std::move(*request_.mutable_update()));
+      changed_.notify_all();
+      break;
+    case v1::SolveRequest::kCancel:
+      cancelled_ = true;
+      return EndLocked(absl::CancelledError("solve: cancelled by the client"));
+    default:
+      return invalid("request: an empty message (job, tasks, start, update or cancel)");
+  }
+  StartRead(&request_);
+}
+
+void SolveSession::StartWorkLocked() {
+  working_ = true;
+  worker_ = std::thread([this] { Work(); });
+}
+
+void SolveSession::Work() {
+  const absl::Status status = RunSolves();
+  End(status);
+}
+
+absl::Status SolveSession::RunSolves() {
+  v1::SolveJob job;
+  std::vector<v1::TaskUpdate> early;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    job = job_;
+    early.swap(early_);
+  }
+  TASKSEQ_ASSIGN_OR_RETURN(PreparedJob prepared, service_.PrepareJob(std::move(job)));
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    job_ = prepared.job;
+  }
+  if (!early.empty()) TASKSEQ_RETURN_IF_ERROR(ApplyUpdates(std::move(early)));
+
+  const absl::Status admitted = service_.admission().Acquire([&] { return stop_.ShouldStop(); });
+  if (!admitted.ok()) {
+    if (stop_.Check() == common::StopReason::kBudget) {
+      return absl::DeadlineExceededError("solve: the deadline passed while it was queued");
+    }
+    return admitted;
+  }
+  struct Release {
+    Admission& admission;
+    ~Release() { admission.Release(); }
+  } release{service_.admission()};
+
+  Workspace& workspace = *prepared.workspace;
+  {
+    v1::SolveEvent event;
+    v1::SolveAccepted* accepted = event.mutable_accepted();
+    accepted->set_job_id(request_id_);
+    accepted->set_tasks(prepared.job.tasks_size());
+    accepted->set_workspace_id(workspace.id());
+    for (const std::string& note : prepared.notes) accepted->add_notes(note);
+    Send(std::move(event), false);
+  }
+  const common::ProgressSink progress = [this](const common::ProgressEvent& e) {
+    v1::SolveEvent event;
+    v1::Progress* p = event.mutable_progress();
+    p->set_stage(e.stage);
+    p->set_fraction(e.total > 0 ? e.done / e.total : 0.0);
+    p->set_best_cost(std::isfinite(e.best_cost) ? e.best_cost : 0.0);
+    p->set_message(e.message);
+    Send(std::move(event), true);
+  };
+  bool roadmap_cached = false;
+  TASKSEQ_RETURN_IF_ERROR(
+      service_.cache().EnsureRoadmap(workspace, stop_, progress, &roadmap_cached));
+
+  std::vector<std::string> warm_order;
+  for (int revision = 1;; ++revision) {
+    v1::SolveJob current;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      current = job_;
+    }
+    TASKSEQ_ASSIGN_OR_RETURN(sequencing::Problem problem, ToProblem(current, workspace.cell()));
+    problem.roadmap = workspace.roadmap();
+    problem.leg_cache = &workspace.legs();
+    problem.warm_start_order = warm_order;
+    auto result = sequencing::Solve(problem, prepared.options, stop_, progress);
+    if (!result.ok()) return result.status();
+    v1::SolveResult out = ToProtoResult(current.name().empty() ? "job" : current.name(),
+                                        prepared.options.method, *result);
+    out.set_revision(revision);
+    out.mutable_stats()->set_roadmap_cached(roadmap_cached || revision > 1);
+    if (!out.unreachable().empty()) {
+      v1::SolveEvent warning;
+      *warning.mutable_unreachable()->mutable_tasks() = out.unreachable();
+      Send(std::move(warning), false);
+    }
+    warm_order.clear();
+    for (const auto& s : out.stops()) warm_order.push_back(s.task_id());
+    v1::SolveEvent event;
+    *event.mutable_result() = std::move(out);
+    Send(std::move(event), false);
+
+    std::vector<v1::TaskUpdate> updates;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      changed_.wait(lock, [&] { return !pending_.empty() || half_closed_ || end_requested_; });
+      if (end_requested_) return absl::CancelledError("solve: cancelled");
+      if (pending_.empty()) return absl::OkStatus();
+      updates.swap(pending_);
+    }
+    TASKSEQ_RETURN_IF_ERROR(ApplyUpdates(std::move(updates)));
+  }
+}
+
+absl::Status SolveSession::ApplyUpdates(std::vector<v1::TaskUpdate> updates) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  for (v1::TaskUpdate& update : updates) {
+    std::set<std::string> remove(update.remove().begin(), update.remove().end());
+    for (int i = 0; i < update.remove_size(); ++i) {
+      const std::string& id = update.remove(i);
+      bool known = false;
+      for (const v1::Task& t : job_.tasks()) known = known || t.id() == id;
+      if (!known) {
+        return absl::NotFoundError(absl::StrCat("update.remove[", i, "]: no task '", id, "'"));
+      }
+    }
+    auto* tasks = job_.mutable_tasks();
+    tasks->erase(std::remove_if(tasks->begin(), tasks->end(),
+                                [&](const v1::Task& t) { return remove.count(t.id()) > 0; }),
+                 tasks->end());
+    TASKSEQ_RETURN_IF_ERROR(ToTasks(update.add(), "update.add").status());
+    for (int i = 0; i < update.add_size(); ++i) {
+      if (update.add(i).id().empty()) {
+        return absl::InvalidArgumentError(absl::StrCat("update.add[", i, "].id: required"));
+      }
+      *tasks->Add() = std::move(*update.mutable_add(i));
+    }
+    if (tasks->size() > kMaxTasks) {
+      return absl::ResourceExhaustedError(
+          absl::StrCat("update.add: more than ", kMaxTasks, " tasks in the job"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+void SolveSession::Send(v1::SolveEvent event, bool droppable) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (end_requested_ || write_failed_) return;
+  if (droppable) {
+    const auto now = std::chrono::steady_clock::now();
+    const bool new_stage = event.progress().stage() != last_stage_;
+    if (!new_stage && now - last_progress_ < kProgressPeriod) return;
+    last_progress_ = now;
+    last_stage_ = event.progress().stage();
+    // A progress event still queued is stale: replace it.
+    if (!outbox_.empty() && outbox_.back().has_progress()) {
+      outbox_.back() = std::move(event);
+      return;
+    }
+  }
+  if (write_in_flight_) {
+    outbox_.push_back(std::move(event));
+    return;
+  }
+  writing_ = std::move(event);
+  write_in_flight_ = true;
+  StartWrite(&writing_);
+}
+
+void SolveSession::OnWriteDone(bool ok) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  write_in_flight_ = false;
+  if (!ok) {
+    write_failed_ = true;  // The client is gone.
+    outbox_.clear();
+    stop_.Cancel();
+  }
+  if (!outbox_.empty()) {
+    writing_ = std::move(outbox_.front());
+    outbox_.pop_front();
+    write_in_flight_ = true;
+    StartWrite(&writing_);
+    return;
+  }
+  if (end_requested_ && !finished_) {
+    finished_ = true;
+    Finish(ToGrpcStatus(end_status_));
+  }
+}
+
+void SolveSession::OnCancel() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  cancelled_ = true;
+  EndLocked(absl::CancelledError("solve: the call was cancelled"));
+}
+
+void SolveSession::End(const absl::Status& status) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  EndLocked(status);
+}
+
+void SolveSession::EndLocked(const absl::Status& status) {
+  if (end_requested_) return;
+  end_requested_ = true;
+  end_status_ = status;
+  stop_.Cancel();  // Whatever still runs for this call stops.
+  changed_.notify_all();
+  if (!write_in_flight_ && !finished_) {
+    finished_ = true;
+    Finish(ToGrpcStatus(end_status_));
+  }
+}
+
+void SolveSession::OnDone() {
+  if (worker_.joinable()) worker_.join();
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
+  spdlog::info("{} Solve {} {:.1f} ms{}{}", request_id_,
+               absl::StatusCodeToString(end_status_.code()), ms, end_status_.ok() ? "" : ": ",
+               std::string(end_status_.message()));
+  service_.SolveEnded(this, end_status_.ok());
+  delete this;
+}
+
+}  // namespace taskseq::server

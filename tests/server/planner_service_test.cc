@@ -1,0 +1,525 @@
+// The Planner service on a real loopback server, through our C++ client: solves, task
+// batches, updates mid-solve, concurrency, cancellation, the queue, restarts with a cache
+// directory, and a table of bad requests with the status each gets.
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "server/job.h"
+#include "tests/server/test_server.h"
+
+namespace taskseq::server {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::TestServer;
+namespace fs = std::filesystem;
+
+const fs::path kExamples = fs::path(TASKSEQ_SOURCE_DIR) / "examples";
+
+v1::SolveJob PlanarJob() {
+  auto job = ReadJobFile((kExamples / "planar_rr.json").string());
+  EXPECT_TRUE(job.ok()) << job.status();
+  return *job;
+}
+
+// A job that runs for seconds unless stopped: a dense roadmap.
+v1::SolveJob SlowJob() {
+  v1::SolveJob job = PlanarJob();
+  job.mutable_options()->mutable_roadmap()->set_nodes(400000);
+  return job;
+}
+
+fs::path TempDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() /
+                       ("taskseq_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::vector<std::string> StopIds(const v1::SolveResult& r) {
+  std::vector<std::string> ids;
+  for (const auto& s : r.stops()) ids.push_back(s.task_id());
+  return ids;
+}
+
+TEST(PlannerServiceTest, SolvesThePlanarJobLikeTheCoreDoes) {
+  TestServer server({});
+  auto client = server.Client();
+  int progress = 0;
+  std::string job_id;
+  auto result = client->Solve(PlanarJob(), [&](const v1::SolveEvent& e) {
+    if (e.has_progress()) ++progress;
+    if (e.has_accepted()) job_id = e.accepted().job_id();
+  });
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_FALSE(job_id.empty());
+  EXPECT_GT(progress, 3);
+  EXPECT_EQ(result->revision(), 1);
+  ASSERT_EQ(result->legs_size(), result->stops_size());
+  EXPECT_EQ(result->stops_size() + result->unreachable_size(), PlanarJob().tasks_size());
+  double sum = 0;
+  for (const auto& leg : result->legs()) {
+    ASSERT_GE(leg.path_size(), 2);
+    sum += leg.cost();
+  }
+  EXPECT_NEAR(sum, result->cost(), 1e-9);
+
+  // The same job solved by the core directly gives the same tour.
+  auto job = LoadJob(PlanarJob());
+  ASSERT_TRUE(job.ok());
+  auto direct = sequencing::Solve(job->problem, job->options);
+  ASSERT_TRUE(direct.ok());
+  EXPECT_DOUBLE_EQ(result->cost(), direct->cost);
+  ASSERT_EQ(result->stops_size(), static_cast<int>(direct->stops.size()));
+  for (int i = 0; i < result->stops_size(); ++i) {
+    EXPECT_EQ(result->stops(i).task_id(), direct->stops[i].task_id);
+  }
+
+  // Warm: the same server again (cached roadmap and legs) gives the same tour.
+  auto again = client->Solve(PlanarJob(), {});
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_TRUE(again->stats().roadmap_cached());
+  EXPECT_DOUBLE_EQ(again->cost(), result->cost());
+  EXPECT_EQ(StopIds(*again), StopIds(*result));
+}
+
+TEST(PlannerServiceTest, AJobStreamedInBatchesGivesTheSameTour) {
+  TestServer server({});
+  auto client = server.Client();
+  auto whole = client->Solve(PlanarJob(), {}, 0, 1000);
+  auto batched = client->Solve(PlanarJob(), {}, 0, 4);
+  ASSERT_TRUE(whole.ok()) << whole.status();
+  ASSERT_TRUE(batched.ok()) << batched.status();
+  EXPECT_DOUBLE_EQ(whole->cost(), batched->cost());
+  EXPECT_EQ(StopIds(*whole), StopIds(*batched));
+}
+
+TEST(PlannerServiceTest, AnUpdateMidSolveReSolvesWithTheNewTasks) {
+  TestServer server({});
+  auto client = server.Client();
+  auto context = client->NewContext(120);
+  auto stream = client->stub().Solve(context.get());
+  v1::SolveRequest request;
+  *request.mutable_job() = PlanarJob();
+  ASSERT_TRUE(stream->Write(request));
+  request.Clear();
+  request.mutable_start();
+  ASSERT_TRUE(stream->Write(request));
+  // While the first solve runs: add a task, remove task "0".
+  request.Clear();
+  v1::Task* added = request.mutable_update()->add_add();
+  added->set_id("added");
+  added->mutable_pose()->mutable_position()->set_x(-1.0);
+  added->mutable_pose()->mutable_position()->set_y(2.5);
+  added->set_position_only(true);
+  request.mutable_update()->add_remove("0");
+  ASSERT_TRUE(stream->Write(request));
+
+  std::vector<v1::SolveResult> results;
+  v1::SolveEvent event;
+  while (results.size() < 2 && stream->Read(&event)) {
+    if (event.has_result()) results.push_back(event.result());
+  }
+  stream->WritesDone();
+  while (stream->Read(&event)) {
+    if (event.has_result()) results.push_back(event.result());
+  }
+  const grpc::Status status = stream->Finish();
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_EQ(results.size(), 2u);
+  EXPECT_EQ(results[0].revision(), 1);
+  EXPECT_EQ(results[1].revision(), 2);
+  const auto first = StopIds(results[0]);
+  const auto second = StopIds(results[1]);
+  EXPECT_THAT(first, ::testing::Contains("0"));
+  EXPECT_THAT(first, ::testing::Not(::testing::Contains("added")));
+  EXPECT_THAT(second, ::testing::Contains("added"));
+  EXPECT_THAT(second, ::testing::Not(::testing::Contains("0")));
+}
+
+TEST(PlannerServiceTest, ConcurrentSolvesAllSucceedAlike) {
+  ServiceOptions options;
+  options.max_concurrent = 2;
+  TestServer server(options);
+  std::vector<absl::StatusOr<v1::SolveResult>> results(4, absl::UnknownError("not run"));
+  std::vector<std::thread> threads;
+  for (int i = 0; i < 4; ++i) {
+    threads.emplace_back([&, i] { results[i] = server.Client()->Solve(PlanarJob(), {}); });
+  }
+  for (auto& t : threads) t.join();
+  for (const auto& r : results) {
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_DOUBLE_EQ(r->cost(), results[0]->cost());
+  }
+  auto info = server.Client()->GetServerInfo();
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->solves_completed(), 4);
+  EXPECT_EQ(info->running_solves(), 0);
+}
+
+// Waits for the first progress event, cancels the call, and returns how long the server
+// took to stop the solve's work (until no solve runs).
+double CancelMidSolve(TestServer& server, grpc::StatusCode* code) {
+  auto client = server.Client();
+  auto context = client->NewContext(120);
+  auto stream = client->stub().Solve(context.get());
+  v1::SolveRequest request;
+  *request.mutable_job() = SlowJob();
+  stream->Write(request);
+  stream->WritesDone();
+  v1::SolveEvent event;
+  while (stream->Read(&event) && !event.has_progress()) {
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const auto start = std::chrono::steady_clock::now();
+  context->TryCancel();
+  auto info_client = server.Client();
+  while (true) {
+    auto info = info_client->GetServerInfo();
+    if (info.ok() && info->running_solves() == 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  while (stream->Read(&event)) {
+  }
+  *code = stream->Finish().error_code();
+  return seconds;
+}
+
+TEST(PlannerServiceTest, CancellingACallStopsItsSolve) {
+  TestServer server({});
+  grpc::StatusCode code = grpc::StatusCode::OK;
+  const double seconds = CancelMidSolve(server, &code);
+  EXPECT_EQ(code, grpc::StatusCode::CANCELLED);
+  // The benchmark measures the latency; this only proves the work stops.
+  EXPECT_LT(seconds, 2.0);
+}
+
+TEST(PlannerServiceTest, ACancelMessageStopsTheSolve) {
+  TestServer server({});
+  auto client = server.Client();
+  auto context = client->NewContext(120);
+  auto stream = client->stub().Solve(context.get());
+  v1::SolveRequest request;
+  *request.mutable_job() = SlowJob();
+  stream->Write(request);
+  request.Clear();
+  request.mutable_start();
+  stream->Write(request);
+  v1::SolveEvent event;
+  while (stream->Read(&event) && !event.has_progress()) {
+  }
+  request.Clear();
+  request.mutable_cancel();
+  const auto start = std::chrono::steady_clock::now();
+  stream->Write(request);
+  while (stream->Read(&event)) {
+  }
+  const grpc::Status status = stream->Finish();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::CANCELLED);
+  EXPECT_THAT(status.error_message(), HasSubstr("cancelled by the client"));
+  auto info_client = server.Client();
+  while (info_client->GetServerInfo()->running_solves() != 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 2.0);
+}
+
+TEST(PlannerServiceTest, AFullQueueIsRefused) {
+  ServiceOptions options;
+  options.max_concurrent = 1;
+  options.max_queue = 1;
+  TestServer server(options);
+  std::vector<std::unique_ptr<grpc::ClientContext>> contexts;
+  std::vector<grpc::StatusCode> codes(3, grpc::StatusCode::OK);
+  std::vector<std::thread> threads;
+  std::vector<std::unique_ptr<client::PlannerClient>> clients;
+  for (int i = 0; i < 3; ++i) clients.push_back(server.Client());
+  std::atomic<int> exhausted{0};
+  for (int i = 0; i < 3; ++i) {
+    threads.emplace_back([&, i] {
+      auto result = clients[i]->Solve(SlowJob(), {}, 30);
+      if (result.status().code() == absl::StatusCode::kResourceExhausted) {
+        ++exhausted;
+        EXPECT_THAT(result.status().message(), HasSubstr("queued"));
+      }
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  }
+  // The third waits for no slot: it is refused at once; then the others are cancelled.
+  while (exhausted.load() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  server.service().CancelAll();
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(exhausted.load(), 1);
+}
+
+TEST(PlannerServiceTest, ARestartKeepsTheCacheAndACorruptFileIsRebuilt) {
+  const fs::path dir = TempDir("restart");
+  ServiceOptions options;
+  options.cache.dir = dir;
+  v1::CreateWorkspaceRequest spec = WorkspaceSpecOf(PlanarJob());
+  std::string id;
+  int nodes = 0;
+  double cost = 0;
+  {
+    TestServer server(options);
+    auto workspace = server.Client()->CreateWorkspace(spec);
+    ASSERT_TRUE(workspace.ok()) << workspace.status();
+    id = workspace->workspace_id();
+    nodes = workspace->roadmap_nodes();
+    EXPECT_GT(nodes, 1000);
+    EXPECT_FALSE(workspace->from_disk());
+    v1::SolveJob job = PlanarJob();
+    job.clear_robot();
+    job.clear_obstacles();
+    job.clear_joint_limits();
+    job.set_workspace_id(id);
+    auto result = server.Client()->Solve(job, {});
+    ASSERT_TRUE(result.ok()) << result.status();
+    cost = result->cost();
+  }
+  {
+    TestServer server(options);
+    auto workspace = server.Client()->GetWorkspace(id);
+    ASSERT_TRUE(workspace.ok()) << workspace.status();
+    EXPECT_TRUE(workspace->from_disk());
+    EXPECT_EQ(workspace->roadmap_nodes(), nodes);
+    EXPECT_GT(workspace->edges_checked(), 0);  // The first server's verdicts came back.
+    auto result = server.Client()->Solve(PlanarJob(), {});
+    ASSERT_TRUE(result.ok()) << result.status();
+    EXPECT_DOUBLE_EQ(result->cost(), cost);
+    auto list = server.Client()->ListWorkspaces();
+    ASSERT_TRUE(list.ok());
+    EXPECT_EQ(list->size(), 1u);
+  }
+  // Truncate the roadmap file: the next server ignores it and builds the same roadmap.
+  const fs::path roadmap = dir / "workspaces" / (id + ".roadmap");
+  ASSERT_TRUE(fs::exists(roadmap));
+  fs::resize_file(roadmap, fs::file_size(roadmap) / 2);
+  {
+    TestServer server(options);
+    auto workspace = server.Client()->GetWorkspace(id);
+    ASSERT_TRUE(workspace.ok()) << workspace.status();
+    EXPECT_FALSE(workspace->from_disk());
+    EXPECT_EQ(workspace->roadmap_nodes(), nodes);
+    EXPECT_TRUE(server.Client()->DeleteWorkspace(id).ok());
+    EXPECT_EQ(server.Client()->GetWorkspace(id).status().code(), absl::StatusCode::kNotFound);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(PlannerServiceTest, UploadedRobotsAreIdempotentAndSolve) {
+  TestServer server({});
+  auto client = server.Client();
+  auto job = ReadJobFile((kExamples / "kr5_panel.json").string());
+  ASSERT_TRUE(job.ok());
+  ASSERT_TRUE(InlineJobFiles(*job, kExamples).ok());
+  const v1::RobotUpload upload = job->robot().upload();
+  EXPECT_GT(upload.meshes_size(), 3);
+  auto first = client->UploadRobot(upload);
+  auto second = client->UploadRobot(upload);
+  ASSERT_TRUE(first.ok()) << first.status();
+  ASSERT_TRUE(second.ok());
+  EXPECT_EQ(first->robot_id(), second->robot_id());
+  EXPECT_THAT(first->description(), HasSubstr("OPW closed form"));
+  job->mutable_robot()->set_robot_id(first->robot_id());
+  while (job->tasks_size() > 8) job->mutable_tasks()->RemoveLast();
+  auto result = client->Solve(*job, {});
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->stops_size(), 8);
+  auto info = client->GetServerInfo();
+  ASSERT_TRUE(info.ok());
+  EXPECT_EQ(info->cache().robots(), 1);
+  EXPECT_GE(info->cache().hits(), 1);
+}
+
+TEST(PlannerServiceTest, HealthIsServing) {
+  TestServer server({});
+  auto health = server.Client()->Health();
+  ASSERT_TRUE(health.ok()) << health.status();
+  EXPECT_EQ(*health, "SERVING");
+}
+
+// Runs a solve of `job` and returns its status.
+absl::Status SolveStatus(TestServer& server, const v1::SolveJob& job, const std::string& token = "") {
+  return server.Client(token)->Solve(job, {}, 60).status();
+}
+
+struct BadRequest {
+  std::string name;
+  std::function<v1::SolveJob()> job;
+  absl::StatusCode code;
+  std::string message;
+};
+
+TEST(PlannerServiceTest, BadRequestsGetTheirStatusAndNameTheField) {
+  const fs::path root = TempDir("model_root");
+  fs::copy(kExamples / "robots" / "kr5", root / "kr5", fs::copy_options::recursive);
+  ServiceOptions options;
+  options.model_root = root;
+  TestServer server(options);
+  const auto with = [](std::function<void(v1::SolveJob&)> edit) {
+    return [edit] {
+      v1::SolveJob job = PlanarJob();
+      edit(job);
+      return job;
+    };
+  };
+  const auto kr5 = [](std::function<void(v1::SolveJob&)> edit) {
+    return [edit] {
+      auto job = ReadJobFile((kExamples / "kr5_panel.json").string());
+      job->mutable_robot()->mutable_urdf()->set_path("kr5/kr5.urdf");
+      while (job->tasks_size() > 4) job->mutable_tasks()->RemoveLast();
+      edit(*job);
+      return *job;
+    };
+  };
+  const std::vector<BadRequest> table = {
+      {"no tasks", with([](v1::SolveJob& j) { j.clear_tasks(); }),
+       absl::StatusCode::kInvalidArgument, "tasks: the job has no tasks"},
+      {"NaN position",
+       with([](v1::SolveJob& j) {
+         j.mutable_tasks(2)->mutable_pose()->mutable_position()->set_x(std::nan(""));
+       }),
+       absl::StatusCode::kInvalidArgument, "tasks[2].pose"},
+      {"zero quaternion",
+       with([](v1::SolveJob& j) { j.mutable_tasks(1)->mutable_pose()->mutable_orientation(); }),
+       absl::StatusCode::kInvalidArgument, "tasks[1].pose.rotation: quaternion norm is 0"},
+      {"unnormalised quaternion",
+       with([](v1::SolveJob& j) {
+         j.mutable_tasks(1)->mutable_pose()->mutable_orientation()->set_w(2.0);
+       }),
+       absl::StatusCode::kInvalidArgument, "tasks[1].pose.rotation: quaternion norm is 2"},
+      {"duplicate ids", with([](v1::SolveJob& j) { j.mutable_tasks(1)->set_id("0"); }),
+       absl::StatusCode::kInvalidArgument, "duplicate"},
+      {"lower > upper",
+       with([](v1::SolveJob& j) {
+         j.mutable_joint_limits(1)->set_lower(1);
+         j.mutable_joint_limits(1)->set_upper(0);
+       }),
+       absl::StatusCode::kInvalidArgument, "joint_limits[1]: lower 1 > upper 0"},
+      {"home outside the limits",
+       with([](v1::SolveJob& j) {
+         j.add_home(9.0);
+         j.add_home(0.0);
+       }),
+       absl::StatusCode::kInvalidArgument, "home"},
+      {"unknown workspace",
+       with([](v1::SolveJob& j) {
+         j.clear_robot();
+         j.clear_obstacles();
+         j.clear_joint_limits();
+         j.set_workspace_id("0123456789abcdef0123456789abcdef");
+       }),
+       absl::StatusCode::kNotFound, "workspace: no workspace '0123456789abcdef"},
+      {"unknown robot", with([](v1::SolveJob& j) { j.mutable_robot()->set_robot_id("nope"); }),
+       absl::StatusCode::kNotFound, "robot: no robot 'nope'"},
+      {"no robot", with([](v1::SolveJob& j) { j.clear_robot(); }),
+       absl::StatusCode::kInvalidArgument, "robot: no robot model"},
+      {"malformed URDF",
+       with([](v1::SolveJob& j) { j.mutable_robot()->mutable_upload()->set_urdf_xml("<robot"); }),
+       absl::StatusCode::kInvalidArgument, "robot.urdf: urdf: malformed"},
+      {"URDF path with ..",
+       kr5([](v1::SolveJob& j) { j.mutable_robot()->mutable_urdf()->set_path("../kr5.urdf"); }),
+       absl::StatusCode::kInvalidArgument, "robot.urdf.path: '../kr5.urdf' is outside the model root"},
+      {"absolute URDF path",
+       kr5([](v1::SolveJob& j) { j.mutable_robot()->mutable_urdf()->set_path("/etc/passwd"); }),
+       absl::StatusCode::kInvalidArgument, "is outside the model root"},
+      {"missing URDF", kr5([](v1::SolveJob& j) { j.mutable_robot()->mutable_urdf()->set_path("kr5/x.urdf"); }),
+       absl::StatusCode::kNotFound, "robot.urdf"},
+      {"scene path with ..", kr5([](v1::SolveJob& j) { j.set_scene_path("../../scene.yaml"); }),
+       absl::StatusCode::kInvalidArgument, "scene_path: '../../scene.yaml' is outside the model root"},
+      {"mesh path with .. in an upload",
+       with([](v1::SolveJob& j) {
+         v1::RobotUpload* u = j.mutable_robot()->mutable_upload();
+         u->set_urdf_xml(
+             "<robot name='r'><link name='a'><collision><geometry><mesh "
+             "filename='package://r/../../x.stl'/></geometry></collision></link>"
+             "<link name='tool0'/><joint name='j' type='revolute'><parent link='a'/>"
+             "<child link='tool0'/><axis xyz='0 0 1'/>"
+             "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint></robot>");
+       }),
+       absl::StatusCode::kInvalidArgument, "link 'a'"},
+      {"bad option", with([](v1::SolveJob& j) { j.mutable_options()->set_resolution(-1); }),
+       absl::StatusCode::kInvalidArgument, "options.resolution"},
+  };
+  for (const BadRequest& bad : table) {
+    const absl::Status status = SolveStatus(server, bad.job());
+    EXPECT_EQ(status.code(), bad.code) << bad.name << ": " << status;
+    EXPECT_THAT(std::string(status.message()), HasSubstr(bad.message)) << bad.name;
+  }
+  // The server still serves.
+  EXPECT_TRUE(SolveStatus(server, PlanarJob()).ok());
+  fs::remove_all(root);
+}
+
+TEST(PlannerServiceTest, BadStreamsGetTheirStatus) {
+  TestServer server({});
+  auto client = server.Client();
+  const auto run = [&](const std::vector<v1::SolveRequest>& requests) {
+    auto context = client->NewContext(30);
+    auto stream = client->stub().Solve(context.get());
+    for (const auto& r : requests) stream->Write(r);
+    stream->WritesDone();
+    v1::SolveEvent event;
+    while (stream->Read(&event)) {
+    }
+    return stream->Finish();
+  };
+  v1::SolveRequest job;
+  *job.mutable_job() = PlanarJob();
+  v1::SolveRequest batch;
+  *batch.mutable_tasks()->add_tasks() = PlanarJob().tasks(0);
+  v1::SolveRequest remove_unknown;
+  remove_unknown.mutable_update()->add_remove("no-such-task");
+  v1::SolveRequest empty;
+
+  grpc::Status s = run({});
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s.error_message(), HasSubstr("ended before the job"));
+  s = run({batch});
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s.error_message(), HasSubstr("first message must carry the job"));
+  s = run({job, job});
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(s.error_message(), HasSubstr("the job came twice"));
+  s = run({job, empty});
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  s = run({job, remove_unknown});
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_THAT(s.error_message(), HasSubstr("update.remove[0]: no task 'no-such-task'"));
+
+  // 100,001 tasks, streamed in batches: refused as too many, not as too large a message.
+  v1::SolveJob huge = PlanarJob();
+  while (huge.tasks_size() <= kMaxTasks) *huge.add_tasks() = huge.tasks(0);
+  const absl::Status too_many = client->Solve(huge, {}, 60, 5000).status();
+  EXPECT_EQ(too_many.code(), absl::StatusCode::kResourceExhausted) << too_many;
+  EXPECT_THAT(std::string(too_many.message()), HasSubstr("more than 100000 tasks"));
+}
+
+TEST(PlannerServiceTest, ATokenIsRequiredWhenSet) {
+  ServiceOptions options;
+  options.auth_token = "s3cret";
+  TestServer server(options);
+  absl::Status none = SolveStatus(server, PlanarJob());
+  EXPECT_EQ(none.code(), absl::StatusCode::kUnauthenticated);
+  EXPECT_THAT(std::string(none.message()), HasSubstr("a bearer token is required"));
+  EXPECT_EQ(SolveStatus(server, PlanarJob(), "wrong").code(), absl::StatusCode::kUnauthenticated);
+  EXPECT_EQ(server.Client()->ListWorkspaces().status().code(),
+            absl::StatusCode::kUnauthenticated);
+  EXPECT_TRUE(SolveStatus(server, PlanarJob(), "s3cret").ok());
+  // Health needs no token: probes carry none.
+  EXPECT_EQ(*server.Client()->Health(), "SERVING");
+}
+
+}  // namespace
+}  // namespace taskseq::server
