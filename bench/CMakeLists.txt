@@ -26,3 +26,7 @@ target_compile_definitions(planar_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_SO
 
 taskseq_add_bench(robot_bench taskseq_client)
 target_compile_definitions(robot_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+find_package(spdlog REQUIRED)
+taskseq_add_bench(service_bench taskseq_client spdlog::spdlog)
+target_compile_definitions(service_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

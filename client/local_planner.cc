@@ -2,6 +2,8 @@
 
 #include <cstdlib>
 
+#include <grpcpp/health_check_service_interface.h>
+
 namespace taskseq::client {
 
 std::filesystem::path DefaultCacheDir() {
@@ -16,6 +18,7 @@ std::filesystem::path DefaultCacheDir() {
 
 LocalPlanner::LocalPlanner(server::ServiceOptions options)
     : service_(std::make_unique<server::PlannerService>(std::move(options))) {
+  grpc::EnableDefaultHealthCheckService(true);
   grpc::ServerBuilder builder;
   builder.RegisterService(service_.get());
   builder.SetMaxReceiveMessageSize(-1);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "client/gtsp_command.h"
@@ -17,6 +18,7 @@ namespace {
 
 int Run(int argc, char** argv) {
   // The in-process service logs each request; at a terminal only its warnings matter.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("taskseq"));
   spdlog::set_level(spdlog::level::warn);
   CLI::App app{"taskseq: robotic task sequencing in torus C-space"};
   app.require_subcommand(1);

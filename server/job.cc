@@ -251,7 +251,7 @@ absl::StatusOr<std::shared_ptr<const LoadedRobot>> LoadRobot(const v1::RobotUplo
       std::map<std::string, std::string>(upload.meshes().begin(), upload.meshes().end()));
   auto loaded = model::LoadUrdf(upload.urdf_xml(), meshes, options);
   if (!loaded.ok()) return Prefixed(loaded.status(), "robot.urdf: ");
-  auto robot = std::make_shared<LoadedRobot>(LoadedRobot{*std::move(loaded), {}, {}, {}});
+  auto robot = std::make_shared<LoadedRobot>(LoadedRobot{*std::move(loaded), Eigen::Isometry3d::Identity(), {}, {}});
   model::RobotModel& m = robot->model;
   if (upload.has_root_pose()) {
     TASKSEQ_ASSIGN_OR_RETURN(geometry::Pose root, ToPose(upload.root_pose(), "robot.urdf.root_pose"));

@@ -15,6 +15,7 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "core/taskseq_core.h"
@@ -48,6 +49,8 @@ bool ReadFile(const std::string& path, std::string& out) {
 }
 
 int Serve(const Flags& flags) {
+  // Logs go to stderr; stdout carries only the address line, for scripts.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("taskseq-server"));
   spdlog::set_level(spdlog::level::from_str(flags.log_level));
   taskseq::server::ServiceOptions options;
   options.model_root = flags.model_root;

@@ -67,3 +67,22 @@ set_tests_properties(cli.model_reports_a_bad_tip PROPERTIES
                      PASS_REGULAR_EXPRESSION "tip_link: 'flange' is not a link")
 add_test(NAME cli.solve_kr5 COMMAND taskseq solve ${PROJECT_SOURCE_DIR}/examples/kr5_panel.json)
 set_tests_properties(cli.solve_kr5 PROPERTIES PASS_REGULAR_EXPRESSION "42 of 42 tasks reached")
+
+# An independent client: Python's grpcio (Debian's), stubs generated from our proto at test
+# time, against the real server binary.
+find_program(TASKSEQ_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+add_test(NAME service.python_client
+         COMMAND ${TASKSEQ_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/tests/server/python_client_test.py
+                 --server $<TARGET_FILE:taskseq-server> --proto ${PROJECT_SOURCE_DIR}/proto
+                 --examples ${PROJECT_SOURCE_DIR}/examples)
+set_tests_properties(service.python_client PROPERTIES TIMEOUT 300)
+
+add_test(NAME cli.against_a_server
+         COMMAND sh ${PROJECT_SOURCE_DIR}/tests/server/cli_remote_test.sh $<TARGET_FILE:taskseq>
+                 $<TARGET_FILE:taskseq-server> ${PROJECT_SOURCE_DIR}/examples)
+add_test(NAME cli.health_in_process COMMAND taskseq health --cache-dir none)
+set_tests_properties(cli.health_in_process PROPERTIES PASS_REGULAR_EXPRESSION "^SERVING")
+# The CLI's in-process cache lives in the build tree during tests, not in $HOME.
+set_tests_properties(cli.solve_planar cli.solve_kr5 cli.solve_reports_a_bad_job
+                     cli.solve_bad_job_message PROPERTIES
+                     ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-cache")

@@ -84,7 +84,7 @@ absl::StatusOr<PoissonDiskSamples> SamplePoissonDisk(const kinematics::JointSpac
   }
   // Spacing report: nearest-neighbour distance over all samples.
   out.min_spacing = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < samples.qs.size() && samples.qs.size() > 1; ++i) {
+  for (size_t i = 0; i < samples.qs.size() && samples.qs.size() > 1 && !stop.ShouldStop(); ++i) {
     size_t index[2];
     double d2[2];
     nanoflann::KNNResultSet<double, size_t> result(2);

@@ -112,11 +112,12 @@ std::vector<std::pair<int, double>> Roadmap::Near(const Eigen::VectorXd& q, doub
   return out;
 }
 
-void Roadmap::Connect(int max_neighbours) {
+bool Roadmap::Connect(int max_neighbours, const common::Termination& stop) {
   const int n = num_nodes();
   // Each node's nearest within the radius; the edge set is their symmetric union.
   std::vector<std::vector<std::pair<int, double>>> adjacency(n);
   for (int i = 0; i < n; ++i) {
+    if ((i & 255) == 0 && stop.ShouldStop()) return false;
     for (const auto& [j, d] : Near(nodes_[i], connection_radius_, max_neighbours + 1)) {
       if (j == i) continue;
       adjacency[i].emplace_back(j, d);
@@ -155,6 +156,7 @@ void Roadmap::Connect(int max_neighbours) {
     }
   }
   edge_state_.Reset(edges);
+  return true;
 }
 
 absl::StatusOr<Roadmap> Roadmap::Build(const kinematics::JointSpace& space,
@@ -169,8 +171,14 @@ absl::StatusOr<Roadmap> Roadmap::Build(const kinematics::JointSpace& space,
   }
   common::Report(progress, {"roadmap", 0.0, 1.0, std::numeric_limits<double>::infinity(),
                             "sampling the free joint space"});
+  const auto stopped = [&stop]() {
+    return stop.Check() == common::StopReason::kCancelled
+               ? absl::CancelledError("roadmap: cancelled")
+               : absl::DeadlineExceededError("roadmap: the deadline passed");
+  };
   auto samples = SamplePoissonDisk(space, checker, options.sampling, stop);
   if (!samples.ok()) return samples.status();
+  if (stop.ShouldStop()) return stopped();
   if (samples->qs.empty()) {
     return absl::FailedPreconditionError(
         "roadmap: no collision-free configuration found inside the joint limits");
@@ -189,7 +197,7 @@ absl::StatusOr<Roadmap> Roadmap::Build(const kinematics::JointSpace& space,
   common::Report(progress, {"roadmap", 0.5, 1.0, std::numeric_limits<double>::infinity(),
                             absl::StrCat(roadmap.num_nodes(), " nodes; connecting")});
   roadmap.BuildIndex();
-  roadmap.Connect(options.max_neighbours);
+  if (!roadmap.Connect(options.max_neighbours, stop)) return stopped();
   common::Report(progress,
                  {"roadmap", 1.0, 1.0, std::numeric_limits<double>::infinity(),
                   absl::StrCat(roadmap.num_nodes(), " nodes, ", roadmap.num_edges(), " edges")});

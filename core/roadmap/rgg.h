@@ -40,8 +40,8 @@ struct RoadmapOptions {
 /// cache of edge verdicts. Move-only.
 class Roadmap {
  public:
-  /// Samples and connects. Progress stage "roadmap". Returns early (with the samples so
-  /// far) if `stop` trips; FailedPrecondition if no free sample is found at all.
+  /// Samples and connects. Progress stage "roadmap". Cancelled or DeadlineExceeded, soon
+  /// after `stop` trips; FailedPrecondition if no free sample is found at all.
   static absl::StatusOr<Roadmap> Build(const kinematics::JointSpace& space,
                                        const collision::ConfigurationChecker& checker,
                                        const RoadmapOptions& options,
@@ -104,7 +104,8 @@ class Roadmap {
   struct Index;
   explicit Roadmap(kinematics::JointSpace space);
   void BuildIndex();
-  void Connect(int max_neighbours);
+  // False when `stop` tripped first (the roadmap is then unusable).
+  bool Connect(int max_neighbours, const common::Termination& stop);
 
   // Edge verdicts, one atomic byte per undirected edge.
   struct StateArray {

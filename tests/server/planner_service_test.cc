@@ -12,13 +12,13 @@
 #include <gtest/gtest.h>
 
 #include "server/job.h"
-#include "tests/server/test_server.h"
+#include "client/loopback_server.h"
 
 namespace taskseq::server {
 namespace {
 
 using ::testing::HasSubstr;
-using testing::TestServer;
+using TestServer = client::LoopbackServer;
 namespace fs = std::filesystem;
 
 const fs::path kExamples = fs::path(TASKSEQ_SOURCE_DIR) / "examples";
@@ -179,9 +179,10 @@ double CancelMidSolve(TestServer& server, grpc::StatusCode* code) {
   while (stream->Read(&event) && !event.has_progress()) {
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  auto info_client = server.Client();
+  EXPECT_TRUE(info_client->GetServerInfo().ok());
   const auto start = std::chrono::steady_clock::now();
   context->TryCancel();
-  auto info_client = server.Client();
   while (true) {
     auto info = info_client->GetServerInfo();
     if (info.ok() && info->running_solves() == 0) break;

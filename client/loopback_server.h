@@ -1,7 +1,8 @@
 #pragma once
 
-// A real Planner server on a loopback port, for tests: the service and a gRPC server that
-// listens on 127.0.0.1 (any free port), with a client connected to it.
+/// @file
+/// A real Planner server in this process on a loopback TCP port (127.0.0.1, any free port),
+/// and clients of it: what tests and benchmarks run against.
 
 #include <memory>
 #include <string>
@@ -12,21 +13,22 @@
 #include "client/planner_client.h"
 #include "server/planner_service.h"
 
-namespace taskseq::server::testing {
+namespace taskseq::client {
 
-class TestServer {
+/// Starts on construction, stops on destruction.
+class LoopbackServer {
  public:
-  explicit TestServer(ServiceOptions options,
+  explicit LoopbackServer(server::ServiceOptions options,
                       std::shared_ptr<grpc::ServerCredentials> credentials =
                           grpc::InsecureServerCredentials())
-      : service_(std::make_unique<PlannerService>(std::move(options))) {
+      : service_(std::make_unique<server::PlannerService>(std::move(options))) {
     grpc::EnableDefaultHealthCheckService(true);
     grpc::ServerBuilder builder;
     builder.AddListeningPort("127.0.0.1:0", std::move(credentials), &port_);
     builder.RegisterService(service_.get());
     server_ = builder.BuildAndStart();
   }
-  ~TestServer() { Stop(); }
+  ~LoopbackServer() { Stop(); }
 
   /// Shuts down (cancelling calls still open after `grace_ms`).
   void Stop(int grace_ms = 0) {
@@ -37,22 +39,23 @@ class TestServer {
     server_.reset();
   }
 
+  /// "127.0.0.1:PORT".
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
   int port() const { return port_; }
-  PlannerService& service() { return *service_; }
+  server::PlannerService& service() { return *service_; }
 
   /// A client over a fresh loopback channel.
-  std::unique_ptr<client::PlannerClient> Client(const std::string& token = "") const {
+  std::unique_ptr<PlannerClient> Client(const std::string& token = "") const {
     grpc::ChannelArguments args;
     args.SetMaxReceiveMessageSize(-1);
-    return std::make_unique<client::PlannerClient>(
+    return std::make_unique<PlannerClient>(
         grpc::CreateCustomChannel(address(), grpc::InsecureChannelCredentials(), args), token);
   }
 
  private:
-  std::unique_ptr<PlannerService> service_;
+  std::unique_ptr<server::PlannerService> service_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;
 };
 
-}  // namespace taskseq::server::testing
+}  // namespace taskseq::client

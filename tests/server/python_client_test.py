@@ -1,0 +1,183 @@
+#!/usr/bin/python3
+"""An independent client: Python's grpcio with stubs generated from our proto now, against
+a real taskseq-server process on a loopback port. It solves the planar job and checks the
+tour, checks health and a bad request's status, then stops the server with SIGTERM and
+restarts it on the same cache directory."""
+
+import argparse
+import math
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+
+
+def generate_stubs(proto_dir, out_dir):
+    protos = [os.path.join(proto_dir, "taskseq", "v1", name)
+              for name in ("planner.proto", "planner_service.proto")]
+    subprocess.run(["protoc", f"--python_out={out_dir}", f"--grpc_python_out={out_dir}",
+                    "--plugin=protoc-gen-grpc_python=/usr/bin/grpc_python_plugin",
+                    "-I", proto_dir] + protos, check=True)
+    sys.path.insert(0, out_dir)
+
+
+def start_server(binary, cache_dir, extra=(), env=None):
+    server = subprocess.Popen([binary, "--listen", "127.0.0.1:0", "--cache-dir", cache_dir,
+                               "--grace-s", "2", *extra], stdout=subprocess.PIPE, text=True,
+                              env=env)
+    line = server.stdout.readline()
+    if not line.startswith("listening on "):
+        server.kill()
+        raise RuntimeError(f"server did not start: {line!r}")
+    return server, line.split()[-1]
+
+
+def stop_server(server):
+    server.send_signal(signal.SIGTERM)
+    code = server.wait(timeout=30)
+    if code != 0:
+        raise AssertionError(f"server exited with {code} after SIGTERM")
+
+
+def check(condition, message):
+    if not condition:
+        raise AssertionError(message)
+
+
+def solve(stub, pb, job):
+    results = []
+    accepted = []
+    for event in stub.Solve(iter([pb.SolveRequest(job=job)]), timeout=120):
+        if event.HasField("accepted"):
+            accepted.append(event.accepted.job_id)
+        if event.HasField("result"):
+            results.append(event.result)
+    check(len(accepted) == 1 and accepted[0], "one accepted event with a job id")
+    check(len(results) == 1, f"one result, got {len(results)}")
+    return results[0]
+
+
+def check_tour(result, job):
+    check(len(result.stops) + len(result.unreachable) == len(job.tasks),
+          "every task is a stop or reported unreachable")
+    check(len(result.legs) == len(result.stops), "a closed tour: one leg per stop")
+    total = 0.0
+    for i, leg in enumerate(result.legs):
+        check(len(leg.path) >= 2, f"leg {i} has a path")
+        start = list(leg.path[0].values)
+        end = list(leg.path[-1].values)
+        here = list(result.stops[i].q.values)
+        there = list(result.stops[(i + 1) % len(result.stops)].q.values)
+        check(all(abs(a - b) < 1e-9 for a, b in zip(start, here)), f"leg {i} starts at its stop")
+        check(all(abs(a - b) < 1e-9 for a, b in zip(end, there)), f"leg {i} ends at the next")
+        total += leg.cost
+    check(abs(total - result.cost) < 1e-9, "the cost is the sum of the legs")
+    for u in result.unreachable:
+        check(u.reason, f"unreachable task {u.task_id} has a reason")
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--server", required=True)
+    parser.add_argument("--proto", required=True)
+    parser.add_argument("--examples", required=True)
+    args = parser.parse_args()
+
+    with tempfile.TemporaryDirectory() as tmp:
+        generate_stubs(args.proto, tmp)
+        import grpc
+        from google.protobuf import json_format
+        from taskseq.v1 import planner_pb2 as jobs
+        from taskseq.v1 import planner_service_pb2 as pb
+        from taskseq.v1 import planner_service_pb2_grpc as rpc
+
+        with open(os.path.join(args.examples, "planar_rr.json")) as f:
+            job = json_format.Parse(f.read(), jobs.SolveJob())
+        cache = os.path.join(tmp, "cache")
+        server, address = start_server(args.server, cache)
+        try:
+            channel = grpc.insecure_channel(address)
+            stub = rpc.PlannerStub(channel)
+            health = channel.unary_unary("/grpc.health.v1.Health/Check",
+                                         request_serializer=lambda m: m,
+                                         response_deserializer=lambda m: m)
+            check(health(b"", timeout=10) == b"\x08\x01", "health: SERVING")
+
+            result = solve(stub, pb, job)
+            check_tour(result, job)
+            # The planar benchmark's optimum is 18.13 rad; RoboTSP gets about 30.
+            check(18.0 < result.cost < 20.0, f"cost {result.cost:.3f} near the optimum")
+            print(f"python client: {len(result.stops)} stops, "
+                  f"{len(result.unreachable)} unreachable, cost {result.cost:.4f} rad")
+
+            bad = jobs.SolveJob()
+            bad.CopyFrom(job)
+            bad.tasks[0].pose.position.x = math.nan
+            try:
+                solve(stub, pb, bad)
+                raise AssertionError("a NaN position was accepted")
+            except grpc.RpcError as e:
+                check(e.code() == grpc.StatusCode.INVALID_ARGUMENT, f"NaN: {e.code()}")
+                check("tasks[0].pose" in e.details(), f"NaN: {e.details()}")
+            channel.close()
+        finally:
+            stop_server(server)
+
+        # A restart on the same cache directory finds the workspace and solves alike.
+        server, address = start_server(args.server, cache)
+        try:
+            channel = grpc.insecure_channel(address)
+            stub = rpc.PlannerStub(channel)
+            listed = stub.ListWorkspaces(pb.ListWorkspacesRequest(), timeout=10)
+            check(len(listed.workspaces) == 1, "the workspace survived the restart")
+            again = solve(stub, pb, job)
+            check(again.stats.roadmap_cached, "the roadmap came from the cache directory")
+            check(abs(again.cost - result.cost) < 1e-9, "the same tour after the restart")
+            channel.close()
+        finally:
+            stop_server(server)
+
+        # TLS with a self-signed certificate, and a bearer token from the environment.
+        if shutil.which("openssl") is None:
+            print("python client: no openssl here; TLS not tested")
+        else:
+            cert = os.path.join(tmp, "cert.pem")
+            key = os.path.join(tmp, "key.pem")
+            subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes",
+                            "-keyout", key, "-out", cert, "-days", "1", "-subj", "/CN=localhost",
+                            "-addext", "subjectAltName=DNS:localhost,IP:127.0.0.1"],
+                           check=True, capture_output=True)
+            env = dict(os.environ, TASKSEQ_TOKEN="t0ken")
+            server, address = start_server(args.server, cache,
+                                           ["--tls-cert", cert, "--tls-key", key], env)
+            try:
+                with open(cert, "rb") as f:
+                    credentials = grpc.ssl_channel_credentials(root_certificates=f.read())
+                channel = grpc.secure_channel(address, credentials)
+                stub = rpc.PlannerStub(channel)
+                try:
+                    stub.GetServerInfo(pb.GetServerInfoRequest(), timeout=10)
+                    raise AssertionError("no token was accepted")
+                except grpc.RpcError as e:
+                    check(e.code() == grpc.StatusCode.UNAUTHENTICATED, f"no token: {e.code()}")
+                info = stub.GetServerInfo(pb.GetServerInfoRequest(), timeout=10,
+                                          metadata=[("authorization", "Bearer t0ken")])
+                check(info.version, "server info over TLS with the token")
+                channel.close()
+                plain = grpc.insecure_channel(address)
+                try:
+                    rpc.PlannerStub(plain).GetServerInfo(pb.GetServerInfoRequest(), timeout=5)
+                    raise AssertionError("plaintext reached a TLS server")
+                except grpc.RpcError as e:
+                    check(e.code() == grpc.StatusCode.UNAVAILABLE, f"plaintext: {e.code()}")
+                plain.close()
+                print(f"python client: TLS and token OK (server {info.version})")
+            finally:
+                stop_server(server)
+    print("python client: OK")
+
+
+if __name__ == "__main__":
+    main()
