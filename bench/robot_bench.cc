@@ -17,13 +17,13 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_split.h"
-#include "server/job.h"
 #include "core/collision/fcl_world.h"
 #include "core/collision/motion_checker.h"
 #include "core/common/random.h"
 #include "core/kinematics/ik_solver.h"
 #include "core/model/urdf_model.h"
 #include "core/sequencing/chain_cell.h"
+#include "server/job.h"
 
 namespace {
 

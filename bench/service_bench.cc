@@ -96,8 +96,8 @@ void Throughput(int solves) {
   SolveOrDie(*server.Client(), job);  // Warm the workspace.
   std::printf("\nthroughput, warm planar job, %d solves per row, server: 2 running, queue 64\n",
               solves);
-  std::printf("%-8s %12s %12s %10s %10s %8s %12s\n", "clients", "solves/s", "vs 1 client",
-              "p50 s", "p99 s", "errors", "peak queued");
+  std::printf("%-8s %12s %12s %10s %10s %8s %12s\n", "clients", "solves/s", "vs 1 client", "p50 s",
+              "p99 s", "errors", "peak queued");
   double single = 0.0;
   for (const int clients : {1, 4, 16}) {
     std::vector<std::vector<double>> latencies(clients);
@@ -195,8 +195,10 @@ void Cancellation(int reps) {
     (message ? by_message : by_call).push_back(ms);
     by_stage[at].push_back(ms);
   }
-  std::printf("\ncancellation of cold planar solves, %d cancels spread over the solve, until its\n"
-              "work stopped (no solve running on the server)\n", runs);
+  std::printf(
+      "\ncancellation of cold planar solves, %d cancels spread over the solve, until its\n"
+      "work stopped (no solve running on the server)\n",
+      runs);
   std::printf("%-28s %6s %10s %10s %10s\n", "", "n", "median ms", "max ms", "target ms");
   const auto row = [](const std::string& label, const std::vector<double>& v) {
     if (v.empty()) return;

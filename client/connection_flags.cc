@@ -24,7 +24,7 @@ absl::StatusOr<ServiceHandle> Connect(const ConnectionFlags& flags) {
   if (flags.server.empty()) {
     server::ServiceOptions options;
     options.version = std::string(Version());
-    options.cache.dir = flags.cache_dir == "none"  ? std::filesystem::path()
+    options.cache.dir = flags.cache_dir == "none" ? std::filesystem::path()
                         : flags.cache_dir.empty() ? DefaultCacheDir()
                                                   : std::filesystem::path(flags.cache_dir);
     options.cache.memory_budget_bytes = size_t{2} << 30;

@@ -20,7 +20,7 @@ struct ConnectionFlags {
   std::string server;      ///< HOST:PORT; empty: in-process.
   std::string token_file;  ///< Default: $TASKSEQ_TOKEN.
   std::string tls_ca;
-  std::string cache_dir;   ///< In-process cache; default DefaultCacheDir(); "none": memory.
+  std::string cache_dir;  ///< In-process cache; default DefaultCacheDir(); "none": memory.
 };
 
 /// Adds the flags to `cmd`.

@@ -18,9 +18,9 @@ namespace taskseq::client {
 /// Starts on construction, stops on destruction.
 class LoopbackServer {
  public:
-  explicit LoopbackServer(server::ServiceOptions options,
-                      std::shared_ptr<grpc::ServerCredentials> credentials =
-                          grpc::InsecureServerCredentials())
+  explicit LoopbackServer(
+      server::ServiceOptions options,
+      std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials())
       : service_(std::make_unique<server::PlannerService>(std::move(options))) {
     grpc::EnableDefaultHealthCheckService(true);
     grpc::ServerBuilder builder;

@@ -84,12 +84,13 @@ int Info(const ConnectionFlags& flags) {
   std::printf("solves: %d running, %d queued (at most %d and %d), %ld completed\n",
               info->running_solves(), info->queued_solves(), info->max_concurrent(),
               info->max_queue(), static_cast<long>(info->solves_completed()));
-  std::printf("cache: %d robots, %d workspaces, %.1f of %.1f MiB; %ld hits, %ld misses, "
-              "%ld from disk, %ld evicted\n",
-              c.robots(), c.workspaces(), static_cast<double>(c.memory_bytes()) / 1048576.0,
-              static_cast<double>(c.memory_budget_bytes()) / 1048576.0,
-              static_cast<long>(c.hits()), static_cast<long>(c.misses()),
-              static_cast<long>(c.disk_loads()), static_cast<long>(c.evictions()));
+  std::printf(
+      "cache: %d robots, %d workspaces, %.1f of %.1f MiB; %ld hits, %ld misses, "
+      "%ld from disk, %ld evicted\n",
+      c.robots(), c.workspaces(), static_cast<double>(c.memory_bytes()) / 1048576.0,
+      static_cast<double>(c.memory_budget_bytes()) / 1048576.0, static_cast<long>(c.hits()),
+      static_cast<long>(c.misses()), static_cast<long>(c.disk_loads()),
+      static_cast<long>(c.evictions()));
   return 0;
 }
 

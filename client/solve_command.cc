@@ -54,7 +54,8 @@ std::string ResultJson(const v1::SolveResult& r) {
   j["cost"] = r.cost();
   j["revision"] = r.revision();
   j["stops"] = json::array();
-  for (const auto& s : r.stops()) j["stops"].push_back({{"task_id", s.task_id()}, {"q", ToList(s.q())}});
+  for (const auto& s : r.stops())
+    j["stops"].push_back({{"task_id", s.task_id()}, {"q", ToList(s.q())}});
   j["legs"] = json::array();
   for (const auto& leg : r.legs()) {
     json path = json::array();
@@ -134,7 +135,8 @@ int RunSolve(const SolveArgs& args) {
   auto result = service->client->Solve(job, on_event, args.timeout_s);
   bar.Finish();
   if (!result.ok()) {
-    return Fail(ExitCodeOf(result.status()), absl::StrCat(args.job, ": ", result.status().message()));
+    return Fail(ExitCodeOf(result.status()),
+                absl::StrCat(args.job, ": ", result.status().message()));
   }
 
   if (!args.out.empty()) {
@@ -153,9 +155,9 @@ int RunSolve(const SolveArgs& args) {
   const bool home = job.home_size() > 0;
   const int reached = result->stops_size() - (home ? 1 : 0);
   std::printf("%s (%s): %d of %d tasks reached, %d unreachable; cost %.4f rad over %d legs\n",
-              result->name().c_str(), result->method() == v1::METHOD_ROBOTSP ? "robotsp" : "taskseq",
-              reached, job.tasks_size(), result->unreachable_size(), result->cost(),
-              result->legs_size());
+              result->name().c_str(),
+              result->method() == v1::METHOD_ROBOTSP ? "robotsp" : "taskseq", reached,
+              job.tasks_size(), result->unreachable_size(), result->cost(), result->legs_size());
   for (const auto& u : result->unreachable()) {
     std::printf("  unreachable %s: %s\n", u.task_id().c_str(), u.reason().c_str());
   }

@@ -133,7 +133,8 @@ absl::StatusOr<kinematics::IkChoice> ToIkChoice(const v1::IkOptions& ik, const s
   }
   if (ik.free_joint_step() > 0) choice.free_joint_step = ik.free_joint_step();
   if (ik.numeric_starts() < 0 || ik.numeric_starts() > 10000) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ".ik.numeric_starts: must be in 0..10000"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ".ik.numeric_starts: must be in 0..10000"));
   }
   if (ik.numeric_starts() > 0) choice.numeric.starts = ik.numeric_starts();
   if (ik.has_opw()) {
@@ -167,7 +168,8 @@ absl::StatusOr<std::filesystem::path> ResolvePath(const std::filesystem::path& d
   }
   std::error_code ec;
   const std::filesystem::path root = std::filesystem::weakly_canonical(dir, ec);
-  const std::filesystem::path full = std::filesystem::weakly_canonical(root / candidates->front(), ec);
+  const std::filesystem::path full =
+      std::filesystem::weakly_canonical(root / candidates->front(), ec);
   const auto [end, unused] = std::mismatch(root.begin(), root.end(), full.begin(), full.end());
   if (ec || end != root.end()) {
     return absl::InvalidArgumentError(
@@ -195,9 +197,8 @@ absl::StatusOr<std::unique_ptr<sequencing::RobotCell>> BuildPlanarCell(
   }
   TASKSEQ_ASSIGN_OR_RETURN(
       auto space,
-      ToJointSpace(spec.joint_limits(),
-                   kinematics::JointSpace::Symmetric(static_cast<int>(lengths.size()),
-                                                     std::numbers::pi)));
+      ToJointSpace(spec.joint_limits(), kinematics::JointSpace::Symmetric(
+                                            static_cast<int>(lengths.size()), std::numbers::pi)));
   auto cell = sequencing::PlanarCell::Create(lengths, std::move(space), std::move(boxes));
   if (!cell.ok()) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -251,25 +252,27 @@ absl::StatusOr<std::shared_ptr<const LoadedRobot>> LoadRobot(const v1::RobotUplo
       std::map<std::string, std::string>(upload.meshes().begin(), upload.meshes().end()));
   auto loaded = model::LoadUrdf(upload.urdf_xml(), meshes, options);
   if (!loaded.ok()) return Prefixed(loaded.status(), "robot.urdf: ");
-  auto robot = std::make_shared<LoadedRobot>(LoadedRobot{*std::move(loaded), Eigen::Isometry3d::Identity(), {}, {}});
+  auto robot = std::make_shared<LoadedRobot>(
+      LoadedRobot{*std::move(loaded), Eigen::Isometry3d::Identity(), {}, {}});
   model::RobotModel& m = robot->model;
   if (upload.has_root_pose()) {
-    TASKSEQ_ASSIGN_OR_RETURN(geometry::Pose root, ToPose(upload.root_pose(), "robot.urdf.root_pose"));
+    TASKSEQ_ASSIGN_OR_RETURN(geometry::Pose root,
+                             ToPose(upload.root_pose(), "robot.urdf.root_pose"));
     robot->X_WR = root.ToIsometry();
   }
   if (upload.has_tcp()) {
     TASKSEQ_ASSIGN_OR_RETURN(geometry::Pose tcp, ToPose(upload.tcp(), "robot.urdf.tcp"));
-    auto chain = kinematics::SerialChain::Create(m.chain.joints(), m.chain.X_LT() * tcp.ToIsometry());
+    auto chain =
+        kinematics::SerialChain::Create(m.chain.joints(), m.chain.X_LT() * tcp.ToIsometry());
     if (!chain.ok()) return Prefixed(chain.status(), "robot.urdf.tcp: ");
     m.chain = *std::move(chain);
   }
   TASKSEQ_ASSIGN_OR_RETURN(robot->ik, ToIkChoice(upload.ik(), "robot.urdf"));
   auto ik = kinematics::MakeIkSolver(m.chain, robot->ik);
   if (!ik.ok()) return Prefixed(ik.status(), "robot.urdf.");
-  robot->description =
-      absl::StrCat("robot '", m.name, "': ", m.chain.dof(), " joints, IK: ", (*ik)->description(),
-                   ", ", m.geometry.size(), " link geometries (", m.num_triangles,
-                   " mesh triangles)");
+  robot->description = absl::StrCat("robot '", m.name, "': ", m.chain.dof(),
+                                    " joints, IK: ", (*ik)->description(), ", ", m.geometry.size(),
+                                    " link geometries (", m.num_triangles, " mesh triangles)");
   return std::shared_ptr<const LoadedRobot>(std::move(robot));
 }
 
@@ -285,7 +288,8 @@ absl::StatusOr<v1::RobotUpload> ReadRobotFiles(const v1::UrdfRobot& urdf,
   if (!urdf.srdf_path().empty()) {
     TASKSEQ_ASSIGN_OR_RETURN(const std::filesystem::path srdf_path,
                              ResolvePath(dir, urdf.srdf_path(), confine, "robot.urdf.srdf_path"));
-    TASKSEQ_ASSIGN_OR_RETURN(*upload.mutable_srdf_xml(), ReadText(srdf_path, "robot.urdf.srdf_path"));
+    TASKSEQ_ASSIGN_OR_RETURN(*upload.mutable_srdf_xml(),
+                             ReadText(srdf_path, "robot.urdf.srdf_path"));
   }
   auto uris = model::CollisionMeshUris(upload.urdf_xml());
   if (!uris.ok()) return Prefixed(uris.status(), "robot.urdf: ");
@@ -345,8 +349,8 @@ absl::StatusOr<std::vector<sequencing::Task>> ToTasks(
       return absl::InvalidArgumentError(
           absl::StrCat(at, ".free_axis_step: must be 0 or at least 0.001 rad"));
     }
-    out.push_back({t.id().empty() ? absl::StrCat(i) : t.id(), pose, t.position_only(),
-                   t.free_axis_step()});
+    out.push_back(
+        {t.id().empty() ? absl::StrCat(i) : t.id(), pose, t.position_only(), t.free_axis_step()});
   }
   return out;
 }
@@ -489,8 +493,7 @@ absl::StatusOr<v1::SolveJob> ReadJobFile(const std::string& path) {
   return job;
 }
 
-absl::Status InlineJobFiles(v1::SolveJob& job, const std::filesystem::path& job_dir,
-                            bool confine) {
+absl::Status InlineJobFiles(v1::SolveJob& job, const std::filesystem::path& job_dir, bool confine) {
   if (job.robot().has_urdf()) {
     TASKSEQ_ASSIGN_OR_RETURN(v1::RobotUpload upload,
                              ReadRobotFiles(job.robot().urdf(), job_dir, confine));

@@ -26,7 +26,7 @@ inline constexpr int kMaxTasks = 100000;
 
 /// A URDF robot, parsed and checked: what a robot id names. Immutable.
 struct LoadedRobot {
-  model::RobotModel model;  ///< Its chain ends at the TCP.
+  model::RobotModel model;                                 ///< Its chain ends at the TCP.
   Eigen::Isometry3d X_WR = Eigen::Isometry3d::Identity();  ///< The URDF root in the world.
   kinematics::IkChoice ik;
   std::string description;  ///< Joints, IK family, geometry.

@@ -273,8 +273,8 @@ absl::Status ModelCache::EnsureRoadmap(Workspace& ws, const common::Termination&
     }
   }
   const auto start = std::chrono::steady_clock::now();
-  auto built = roadmap::Roadmap::Build(space, ws.cell_->checker(), ws.roadmap_options_, stop,
-                                       progress);
+  auto built =
+      roadmap::Roadmap::Build(space, ws.cell_->checker(), ws.roadmap_options_, stop, progress);
   if (!built.ok()) return built.status();
   switch (stop.Check()) {
     case common::StopReason::kCancelled:

@@ -42,7 +42,7 @@ class RequestLog {
 // Trips a Termination when the call is cancelled (synchronous methods have no callback).
 class CancelWatcher {
  public:
-  CancelWatcher(grpc::ServerContext* context, common::Termination stop)
+  CancelWatcher(grpc::ServerContext* context, const common::Termination& stop)
       : thread_([this, context, stop] {
           while (!done_.load()) {
             if (context->IsCancelled()) {

@@ -60,8 +60,7 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
   grpc::Status DeleteWorkspace(grpc::ServerContext* context,
                                const v1::DeleteWorkspaceRequest* request,
                                v1::DeleteWorkspaceResponse* response) override;
-  grpc::Status GetServerInfo(grpc::ServerContext* context,
-                             const v1::GetServerInfoRequest* request,
+  grpc::Status GetServerInfo(grpc::ServerContext* context, const v1::GetServerInfoRequest* request,
                              v1::ServerInfo* response) override;
   grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveEvent>* Solve(
       grpc::CallbackServerContext* context) override;

@@ -11,12 +11,12 @@
 #include <sstream>
 #include <string>
 
-#include <CLI/CLI.hpp>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include "core/taskseq_core.h"
 #include "server/planner_service.h"
@@ -123,9 +123,8 @@ int Serve(const Flags& flags) {
   server->GetHealthCheckService()->Shutdown();
   // In-flight calls may finish within the grace period; then gRPC cancels them, which
   // stops their solves.
-  const auto deadline =
-      std::chrono::system_clock::now() +
-      std::chrono::milliseconds(static_cast<long>(flags.grace_s * 1000.0));
+  const auto deadline = std::chrono::system_clock::now() +
+                        std::chrono::milliseconds(static_cast<long>(flags.grace_s * 1000.0));
   server->Shutdown(deadline);
   service.CancelAll();
   server->Wait();
@@ -134,9 +133,7 @@ int Serve(const Flags& flags) {
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int Run(int argc, char** argv) {
   Flags flags;
   CLI::App app{"taskseq-server: the taskseq planning service (gRPC)"};
   app.add_option("--listen", flags.listen, "HOST:PORT to listen on (port 0: any free port)");
@@ -166,10 +163,17 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  return Serve(flags);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // A last resort: the service returns errors as values; nothing may escape as a crash.
   try {
-    return Serve(flags);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "taskseq-server: internal error: %s\n", e.what());
+    return Run(argc, argv);
+  } catch (...) {
+    std::fprintf(stderr, "taskseq-server: internal error\n");
     return 3;
   }
 }

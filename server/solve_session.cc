@@ -118,7 +118,7 @@ absl::Status SolveSession::RunSolves() {
   }
   if (!early.empty()) TASKSEQ_RETURN_IF_ERROR(ApplyUpdates(std::move(early)));
 
-  const absl::Status admitted = service_.admission().Acquire([&] { return stop_.ShouldStop(); });
+  absl::Status admitted = service_.admission().Acquire([&] { return stop_.ShouldStop(); });
   if (!admitted.ok()) {
     if (stop_.Check() == common::StopReason::kBudget) {
       return absl::DeadlineExceededError("solve: the deadline passed while it was queued");

@@ -50,8 +50,7 @@ void LegCache::PutEstimate(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
   if (estimates_.emplace(std::move(key), estimate).second) bytes_ += bytes;
 }
 
-std::optional<RefinedLeg> LegCache::FindRefined(const Eigen::VectorXd& a,
-                                                const Eigen::VectorXd& b,
+std::optional<RefinedLeg> LegCache::FindRefined(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
                                                 const std::string& tag) const {
   const std::string key = Key(a, b, tag);
   const std::lock_guard<std::mutex> lock(mutex_);

@@ -386,20 +386,20 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
       absl::StrCat("e", options.resolution, "/", options.edge_costs.attach_neighbours, "/",
                    options.edge_costs.attach_radius_factor, "/", options.edge_costs.try_straight,
                    "/", options.edge_costs.shortcut);
-  const std::string refine_tag = absl::StrCat(
-      "r", options.validation_resolution, "/", options.smooth, "/", options.fresh_plan_time_s,
-      "/", options.stomp.iterations, "/", options.stomp.smoothness_weight, "/",
-      options.shortcut.seed, "/", estimate_tag);
+  const std::string refine_tag =
+      absl::StrCat("r", options.validation_resolution, "/", options.smooth, "/",
+                   options.fresh_plan_time_s, "/", options.stomp.iterations, "/",
+                   options.stomp.smoothness_weight, "/", options.shortcut.seed, "/", estimate_tag);
   const auto estimate = [&](const std::vector<std::pair<int, int>>& pairs) -> absl::Status {
     clock.Next("edge costs");
     roadmap::EdgeCostOptions ec = options.edge_costs;
     ec.num_threads = options.num_threads;
     std::vector<std::pair<int, int>> todo;
     for (const auto& pair : pairs) {
-      auto known = problem.leg_cache == nullptr
-                       ? std::nullopt
-                       : problem.leg_cache->FindEstimate(c.qs[pair.first], c.qs[pair.second],
-                                                         estimate_tag);
+      auto known =
+          problem.leg_cache == nullptr
+              ? std::nullopt
+              : problem.leg_cache->FindEstimate(c.qs[pair.first], c.qs[pair.second], estimate_tag);
       if (!known) {
         todo.push_back(pair);
         continue;
@@ -499,11 +499,10 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     if (!robotsp && !problem.warm_start_order.empty()) {
       std::vector<std::string> ids;
       for (int t : c.reachable) ids.push_back(problem.tasks[t].id);
-      if (c.home >= 0) ids.push_back("home");
+      if (c.home >= 0) ids.emplace_back("home");
       order = WarmClusterOrder(ids, points, problem.warm_start_order);
     } else {
-      TASKSEQ_ASSIGN_OR_RETURN(auto tsp_instance,
-                               gtsp::GtspInstance::FromMatrix(singletons, d));
+      TASKSEQ_ASSIGN_OR_RETURN(auto tsp_instance, gtsp::GtspInstance::FromMatrix(singletons, d));
       gtsp::GtspOptions o = gtsp_options;
       o.start_cluster = c.home >= 0 ? m - 1 : -1;
       TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspTour tsp,
@@ -613,8 +612,8 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
       if (refined.count(key)) continue;
       TASKSEQ_RETURN_IF_ERROR(CheckStop(stop, "refine"));
       const roadmap::CostEstimate& est = estimates.at(key);
-      const uint64_t seed =
-          common::DeriveSeed(options.seed, static_cast<uint64_t>(key.first) * 1000003u + key.second);
+      const uint64_t seed = common::DeriveSeed(
+          options.seed, static_cast<uint64_t>(key.first) * 1000003u + key.second);
       const std::string tag = absl::StrCat(refine_tag, "/", seed, "/", est.cost);
       if (problem.leg_cache != nullptr) {
         if (auto known = problem.leg_cache->FindRefined(c.qs[key.first], c.qs[key.second], tag)) {

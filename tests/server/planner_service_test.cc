@@ -11,8 +11,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "server/job.h"
 #include "client/loopback_server.h"
+#include "server/job.h"
 
 namespace taskseq::server {
 namespace {
@@ -37,8 +37,7 @@ v1::SolveJob SlowJob() {
 }
 
 fs::path TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("taskseq_" + name + "_" + std::to_string(::getpid()));
+  fs::path dir = fs::temp_directory_path() / ("taskseq_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -351,7 +350,8 @@ TEST(PlannerServiceTest, HealthIsServing) {
 }
 
 // Runs a solve of `job` and returns its status.
-absl::Status SolveStatus(TestServer& server, const v1::SolveJob& job, const std::string& token = "") {
+absl::Status SolveStatus(TestServer& server, const v1::SolveJob& job,
+                         const std::string& token = "") {
   return server.Client(token)->Solve(job, {}, 60).status();
 }
 
@@ -368,14 +368,14 @@ TEST(PlannerServiceTest, BadRequestsGetTheirStatusAndNameTheField) {
   ServiceOptions options;
   options.model_root = root;
   TestServer server(options);
-  const auto with = [](std::function<void(v1::SolveJob&)> edit) {
+  const auto with = [](const std::function<void(v1::SolveJob&)>& edit) {
     return [edit] {
       v1::SolveJob job = PlanarJob();
       edit(job);
       return job;
     };
   };
-  const auto kr5 = [](std::function<void(v1::SolveJob&)> edit) {
+  const auto kr5 = [](const std::function<void(v1::SolveJob&)>& edit) {
     return [edit] {
       auto job = ReadJobFile((kExamples / "kr5_panel.json").string());
       job->mutable_robot()->mutable_urdf()->set_path("kr5/kr5.urdf");
@@ -387,35 +387,30 @@ TEST(PlannerServiceTest, BadRequestsGetTheirStatusAndNameTheField) {
   const std::vector<BadRequest> table = {
       {"no tasks", with([](v1::SolveJob& j) { j.clear_tasks(); }),
        absl::StatusCode::kInvalidArgument, "tasks: the job has no tasks"},
-      {"NaN position",
-       with([](v1::SolveJob& j) {
+      {"NaN position", with([](v1::SolveJob& j) {
          j.mutable_tasks(2)->mutable_pose()->mutable_position()->set_x(std::nan(""));
        }),
        absl::StatusCode::kInvalidArgument, "tasks[2].pose"},
       {"zero quaternion",
        with([](v1::SolveJob& j) { j.mutable_tasks(1)->mutable_pose()->mutable_orientation(); }),
        absl::StatusCode::kInvalidArgument, "tasks[1].pose.rotation: quaternion norm is 0"},
-      {"unnormalised quaternion",
-       with([](v1::SolveJob& j) {
+      {"unnormalised quaternion", with([](v1::SolveJob& j) {
          j.mutable_tasks(1)->mutable_pose()->mutable_orientation()->set_w(2.0);
        }),
        absl::StatusCode::kInvalidArgument, "tasks[1].pose.rotation: quaternion norm is 2"},
       {"duplicate ids", with([](v1::SolveJob& j) { j.mutable_tasks(1)->set_id("0"); }),
        absl::StatusCode::kInvalidArgument, "duplicate"},
-      {"lower > upper",
-       with([](v1::SolveJob& j) {
+      {"lower > upper", with([](v1::SolveJob& j) {
          j.mutable_joint_limits(1)->set_lower(1);
          j.mutable_joint_limits(1)->set_upper(0);
        }),
        absl::StatusCode::kInvalidArgument, "joint_limits[1]: lower 1 > upper 0"},
-      {"home outside the limits",
-       with([](v1::SolveJob& j) {
+      {"home outside the limits", with([](v1::SolveJob& j) {
          j.add_home(9.0);
          j.add_home(0.0);
        }),
        absl::StatusCode::kInvalidArgument, "home"},
-      {"unknown workspace",
-       with([](v1::SolveJob& j) {
+      {"unknown workspace", with([](v1::SolveJob& j) {
          j.clear_robot();
          j.clear_obstacles();
          j.clear_joint_limits();
@@ -431,16 +426,18 @@ TEST(PlannerServiceTest, BadRequestsGetTheirStatusAndNameTheField) {
        absl::StatusCode::kInvalidArgument, "robot.urdf: urdf: malformed"},
       {"URDF path with ..",
        kr5([](v1::SolveJob& j) { j.mutable_robot()->mutable_urdf()->set_path("../kr5.urdf"); }),
-       absl::StatusCode::kInvalidArgument, "robot.urdf.path: '../kr5.urdf' is outside the model root"},
+       absl::StatusCode::kInvalidArgument,
+       "robot.urdf.path: '../kr5.urdf' is outside the model root"},
       {"absolute URDF path",
        kr5([](v1::SolveJob& j) { j.mutable_robot()->mutable_urdf()->set_path("/etc/passwd"); }),
        absl::StatusCode::kInvalidArgument, "is outside the model root"},
-      {"missing URDF", kr5([](v1::SolveJob& j) { j.mutable_robot()->mutable_urdf()->set_path("kr5/x.urdf"); }),
+      {"missing URDF",
+       kr5([](v1::SolveJob& j) { j.mutable_robot()->mutable_urdf()->set_path("kr5/x.urdf"); }),
        absl::StatusCode::kNotFound, "robot.urdf"},
       {"scene path with ..", kr5([](v1::SolveJob& j) { j.set_scene_path("../../scene.yaml"); }),
-       absl::StatusCode::kInvalidArgument, "scene_path: '../../scene.yaml' is outside the model root"},
-      {"mesh path with .. in an upload",
-       with([](v1::SolveJob& j) {
+       absl::StatusCode::kInvalidArgument,
+       "scene_path: '../../scene.yaml' is outside the model root"},
+      {"mesh path with .. in an upload", with([](v1::SolveJob& j) {
          v1::RobotUpload* u = j.mutable_robot()->mutable_upload();
          u->set_urdf_xml(
              "<robot name='r'><link name='a'><collision><geometry><mesh "
@@ -515,8 +512,7 @@ TEST(PlannerServiceTest, ATokenIsRequiredWhenSet) {
   EXPECT_EQ(none.code(), absl::StatusCode::kUnauthenticated);
   EXPECT_THAT(std::string(none.message()), HasSubstr("a bearer token is required"));
   EXPECT_EQ(SolveStatus(server, PlanarJob(), "wrong").code(), absl::StatusCode::kUnauthenticated);
-  EXPECT_EQ(server.Client()->ListWorkspaces().status().code(),
-            absl::StatusCode::kUnauthenticated);
+  EXPECT_EQ(server.Client()->ListWorkspaces().status().code(), absl::StatusCode::kUnauthenticated);
   EXPECT_TRUE(SolveStatus(server, PlanarJob(), "s3cret").ok());
   // Health needs no token: probes carry none.
   EXPECT_EQ(*server.Client()->Health(), "SERVING");

@@ -8,9 +8,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "server/job.h"
 #include "core/collision/motion_checker.h"
 #include "core/sequencing/chain_cell.h"
+#include "server/job.h"
 
 namespace taskseq::server {
 namespace {
