@@ -111,7 +111,7 @@ absl::StatusOr<std::string> ModelCache::PutRobot(const v1::RobotUpload& upload) 
     ++counts_.misses;
     Touch("r:" + id);
   }
-  EvictOverBudget();
+  Trim();
   return id;
 }
 
@@ -293,7 +293,7 @@ absl::Status ModelCache::EnsureRoadmap(Workspace& ws, const common::Termination&
     ++counts_.misses;
   }
   PersistRoadmap(ws);
-  EvictOverBudget();
+  Trim();
   return absl::OkStatus();
 }
 
@@ -367,7 +367,7 @@ void ModelCache::Persist() {
   }
 }
 
-void ModelCache::EvictOverBudget() {
+void ModelCache::Trim() {
   std::vector<std::shared_ptr<Workspace>> evicted;
   {
     const std::lock_guard<std::mutex> lock(mutex_);

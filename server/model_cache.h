@@ -110,6 +110,10 @@ class ModelCache {
   /// Writes roadmaps whose edge verdicts grew since they were last written.
   void Persist();
 
+  /// Evicts least recently used robots and workspaces not in use while over the budget
+  /// (solves call it when they end, as their legs and verdicts grow the cache).
+  void Trim();
+
   /// Sizes and counts.
   v1::CacheInfo Info() const;
 
@@ -131,7 +135,6 @@ class ModelCache {
                                                            v1::CreateWorkspaceRequest spec);
   void PersistRoadmap(Workspace& workspace);
   void Touch(const std::string& key);
-  void EvictOverBudget();
 
   const Options options_;
   mutable std::mutex mutex_;

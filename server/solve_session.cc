@@ -180,6 +180,7 @@ absl::Status SolveSession::RunSolves() {
     v1::SolveEvent event;
     *event.mutable_result() = std::move(out);
     Send(std::move(event), false);
+    service_.cache().Trim();
 
     std::vector<v1::TaskUpdate> updates;
     {

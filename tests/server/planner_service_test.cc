@@ -234,6 +234,19 @@ TEST(PlannerServiceTest, ACancelMessageStopsTheSolve) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 2.0);
 }
 
+TEST(PlannerServiceTest, ADeadlineStopsTheSolve) {
+  TestServer server({});
+  auto info = server.Client();
+  ASSERT_TRUE(info->GetServerInfo().ok());
+  const absl::Status status = server.Client()->Solve(SlowJob(), {}, 0.5).status();
+  EXPECT_EQ(status.code(), absl::StatusCode::kDeadlineExceeded) << status;
+  const auto start = std::chrono::steady_clock::now();
+  while (info->GetServerInfo()->running_solves() != 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 2.0);
+}
+
 TEST(PlannerServiceTest, AFullQueueIsRefused) {
   ServiceOptions options;
   options.max_concurrent = 1;
@@ -315,6 +328,27 @@ TEST(PlannerServiceTest, ARestartKeepsTheCacheAndACorruptFileIsRebuilt) {
     EXPECT_EQ(server.Client()->GetWorkspace(id).status().code(), absl::StatusCode::kNotFound);
   }
   fs::remove_all(dir);
+}
+
+TEST(PlannerServiceTest, OverTheMemoryBudgetTheLeastRecentlyUsedIsEvicted) {
+  ServiceOptions options;
+  options.cache.memory_budget_bytes = 1;  // Nothing stays once it is not in use.
+  TestServer server(options);
+  auto client = server.Client();
+  v1::SolveJob other = PlanarJob();
+  other.mutable_obstacles(0)->mutable_box2d()->set_max(0, 1.4);
+  auto first = client->Solve(PlanarJob(), {});
+  ASSERT_TRUE(first.ok()) << first.status();
+  ASSERT_TRUE(client->Solve(other, {}).ok());
+  auto info = client->GetServerInfo();
+  ASSERT_TRUE(info.ok());
+  EXPECT_GE(info->cache().evictions(), 1);
+  EXPECT_LE(info->cache().workspaces(), 1);
+  // Evicted is forgotten, not broken: it is rebuilt and gives the same tour.
+  auto again = client->Solve(PlanarJob(), {});
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_FALSE(again->stats().roadmap_cached());
+  EXPECT_DOUBLE_EQ(again->cost(), first->cost());
 }
 
 TEST(PlannerServiceTest, UploadedRobotsAreIdempotentAndSolve) {
