@@ -86,3 +86,9 @@ set_tests_properties(cli.health_in_process PROPERTIES PASS_REGULAR_EXPRESSION "^
 set_tests_properties(cli.solve_planar cli.solve_kr5 cli.solve_reports_a_bad_job
                      cli.solve_bad_job_message PROPERTIES
                      ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-cache")
+
+# Deployment, as far as it can be tested without a container engine.
+add_test(NAME deploy.manifests_and_entrypoint
+         COMMAND ${TASKSEQ_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/tests/deploy/deploy_test.py
+                 --deploy ${PROJECT_SOURCE_DIR}/deploy --server $<TARGET_FILE:taskseq-server>
+                 --cli $<TARGET_FILE:taskseq>)
