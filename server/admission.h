@@ -15,6 +15,7 @@ namespace taskseq::server {
 /// A counting gate with a bounded queue. Thread-safe.
 class Admission {
  public:
+  /// At most `max_running` (>= 1) at once and `max_queued` (>= 0) waiting.
   Admission(int max_running, int max_queued);
 
   /// Blocks until a slot is free. ResourceExhausted at once when the queue is full;
@@ -24,8 +25,10 @@ class Admission {
   /// Frees a slot Acquire gave.
   void Release();
 
+  /// Solves holding a slot, and waiting for one.
   int running() const;
   int queued() const;
+  /// The bounds it was made with.
   int max_running() const { return max_running_; }
   int max_queued() const { return max_queued_; }
 

@@ -44,6 +44,7 @@ struct PreparedJob {
 /// runs, for updates and cancellation); the other methods are synchronous.
 class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Planner::Service> {
  public:
+  /// A service; it opens its cache directory, if any, lazily.
   explicit PlannerService(ServiceOptions options);
   ~PlannerService() override;
 
@@ -81,6 +82,7 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
   /// Writes what the caches learned since (roadmap edge verdicts) to the cache directory.
   void Persist() { cache_.Persist(); }
 
+  /// The caches and the admission gate solve sessions use.
   ModelCache& cache() { return cache_; }
   Admission& admission() { return admission_; }
   /// Called by a session when it ends.

@@ -27,18 +27,24 @@ void LegCache::MakeRoomLocked(size_t bytes) {
   bytes_ = 0;
 }
 
-std::optional<roadmap::CostEstimate> LegCache::FindEstimate(const Eigen::VectorXd& a,
-                                                            const Eigen::VectorXd& b,
-                                                            const std::string& tag) const {
-  const std::string key = Key(a, b, tag);
-  const std::lock_guard<std::mutex> lock(mutex_);
-  const auto it = estimates_.find(key);
-  if (it == estimates_.end()) {
+template <typename Value>
+std::optional<Value> LegCache::FindLocked(const std::map<std::string, Value>& map,
+                                          const std::string& key) const {
+  const auto it = map.find(key);
+  if (it == map.end()) {
     ++misses_;
     return std::nullopt;
   }
   ++hits_;
   return it->second;
+}
+
+std::optional<roadmap::CostEstimate> LegCache::FindEstimate(const Eigen::VectorXd& a,
+                                                            const Eigen::VectorXd& b,
+                                                            const std::string& tag) const {
+  const std::string key = Key(a, b, tag);
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return FindLocked(estimates_, key);
 }
 
 void LegCache::PutEstimate(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
@@ -54,13 +60,7 @@ std::optional<RefinedLeg> LegCache::FindRefined(const Eigen::VectorXd& a, const 
                                                 const std::string& tag) const {
   const std::string key = Key(a, b, tag);
   const std::lock_guard<std::mutex> lock(mutex_);
-  const auto it = refined_.find(key);
-  if (it == refined_.end()) {
-    ++misses_;
-    return std::nullopt;
-  }
-  ++hits_;
-  return it->second;
+  return FindLocked(refined_, key);
 }
 
 void LegCache::PutRefined(const Eigen::VectorXd& a, const Eigen::VectorXd& b,

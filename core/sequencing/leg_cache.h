@@ -26,19 +26,24 @@ struct RefinedLeg {
   double cost = 0.0;
 };
 
+/// Estimates and refined legs by exact configurations.
 class LegCache {
  public:
   /// Past `max_bytes` the cache is emptied (a cell's legs are re-learned, never wrong).
   explicit LegCache(size_t max_bytes = size_t{256} << 20) : max_bytes_(max_bytes) {}
 
+  /// The estimate for the pair (a, b) under `tag`, if one was stored.
   std::optional<roadmap::CostEstimate> FindEstimate(const Eigen::VectorXd& a,
                                                     const Eigen::VectorXd& b,
                                                     const std::string& tag) const;
+  /// Stores the estimate for (a, b) under `tag`; the first one stored stays.
   void PutEstimate(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const std::string& tag,
                    const roadmap::CostEstimate& estimate);
 
+  /// The refined leg a -> b under `tag` (which must hold its seed), if one was stored.
   std::optional<RefinedLeg> FindRefined(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
                                         const std::string& tag) const;
+  /// Stores a refined leg; the first one stored stays.
   void PutRefined(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const std::string& tag,
                   const RefinedLeg& leg);
 
@@ -46,6 +51,7 @@ class LegCache {
   size_t size() const;
   /// Memory held, roughly [bytes].
   size_t memory_bytes() const;
+  /// Lookups that found, and did not find, an entry.
   long hits() const;
   long misses() const;
 
@@ -53,6 +59,9 @@ class LegCache {
   static std::string Key(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
                          const std::string& tag);
   void MakeRoomLocked(size_t bytes);
+  template <typename Value>
+  std::optional<Value> FindLocked(const std::map<std::string, Value>& map,
+                                  const std::string& key) const;
 
   const size_t max_bytes_;
   mutable std::mutex mutex_;
