@@ -1,5 +1,6 @@
 #include "server/job.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <fstream>
@@ -301,7 +302,7 @@ absl::StatusOr<v1::RobotUpload> ReadRobotFiles(const v1::UrdfRobot& urdf,
     // A missing mesh is left out: loading reports it with the link that names it.
     if (file.ok()) (*upload.mutable_meshes())[file->key] = std::move(file->bytes);
     if (!file.ok() && file.status().code() != absl::StatusCode::kNotFound) {
-      return Prefixed(file.status(), absl::StrCat("robot.urdf: mesh '", uri, "': "));
+      return Prefixed(file.status(), "robot.urdf: ");
     }
   }
   upload.set_base_link(urdf.base_link());
@@ -370,6 +371,7 @@ absl::StatusOr<sequencing::Problem> ToProblem(const v1::SolveJob& job,
     }
     problem.q_home = home;
   }
+  TASKSEQ_RETURN_IF_ERROR(sequencing::ValidateProblem(problem));
   return problem;
 }
 
@@ -477,7 +479,10 @@ absl::StatusOr<v1::SolveJob> ParseJobJson(const std::string& json) {
   options.ignore_unknown_fields = false;
   const auto status = google::protobuf::util::JsonStringToMessage(json, &job, options);
   if (!status.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat("job: ", std::string(status.message())));
+    // protobuf's message can span lines (a caret under the column): one line is the rule.
+    std::string message(status.message());
+    std::replace(message.begin(), message.end(), '\n', ' ');
+    return absl::InvalidArgumentError(absl::StrCat("job: ", message));
   }
   return job;
 }

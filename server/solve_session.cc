@@ -70,8 +70,8 @@ void SolveSession::OnReadDone(bool ok) {
     case v1::SolveRequest::kTasks:
       if (working_) return invalid("request.tasks: the solve has started; send an update");
       if (job_.tasks_size() + request_.tasks().tasks_size() > kMaxTasks) {
-        return EndLocked(absl::ResourceExhaustedError(
-            absl::StrCat("request.tasks: more than ", kMaxTasks, " tasks in the job")));
+        return EndLocked(absl::ResourceExhaustedError(absl::StrCat(
+            "tasks: more than ", kMaxTasks, " tasks, at most ", kMaxTasks, " per job")));
       }
       for (v1::Task& t : *request_.mutable_tasks()->mutable_tasks()) {
         *job_.add_tasks() = std::move(t);
@@ -218,8 +218,8 @@ absl::Status SolveSession::ApplyUpdates(std::vector<v1::TaskUpdate> updates) {
       *tasks->Add() = std::move(*update.mutable_add(i));
     }
     if (tasks->size() > kMaxTasks) {
-      return absl::ResourceExhaustedError(
-          absl::StrCat("update.add: more than ", kMaxTasks, " tasks in the job"));
+      return absl::ResourceExhaustedError(absl::StrCat("update.add: more than ", kMaxTasks,
+                                                       " tasks, at most ", kMaxTasks, " per job"));
     }
   }
   return absl::OkStatus();

@@ -85,6 +85,12 @@ absl::StatusOr<MeshFile> DirectoryMeshSource::Read(absl::string_view uri) const 
       return absl::InvalidArgumentError(
           absl::StrCat("mesh '", uri, "': resolves outside the model root ", root_.string()));
     }
+    const auto size = fs::file_size(full, ec);
+    if (!ec && size > kMaxMeshBytes) {
+      return absl::InvalidArgumentError(absl::StrCat("mesh '", uri, "': ", size,
+                                                     " bytes, more than a mesh may have (",
+                                                     kMaxMeshBytes >> 20, " MiB)"));
+    }
     std::ifstream in(full, std::ios::binary);
     if (!in) continue;
     std::stringstream bytes;
@@ -106,7 +112,13 @@ absl::StatusOr<MeshFile> InMemoryMeshSource::Read(absl::string_view uri) const {
   if (!candidates.ok()) return candidates.status();
   for (const std::string& relative : *candidates) {
     auto it = files_.find(relative);
-    if (it != files_.end()) return MeshFile{relative, ExtensionOf(relative), it->second};
+    if (it == files_.end()) continue;
+    if (it->second.size() > kMaxMeshBytes) {
+      return absl::InvalidArgumentError(absl::StrCat("mesh '", uri, "': ", it->second.size(),
+                                                     " bytes, more than a mesh may have (",
+                                                     kMaxMeshBytes >> 20, " MiB)"));
+    }
+    return MeshFile{relative, ExtensionOf(relative), it->second};
   }
   return absl::NotFoundError(absl::StrCat("mesh '", uri, "': not among the uploaded files"));
 }

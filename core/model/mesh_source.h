@@ -5,6 +5,7 @@
 /// files uploaded with the model. Either way a URI resolves only inside the model: paths
 /// that escape it are errors, never reads.
 
+#include <cstddef>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -13,6 +14,9 @@
 #include "absl/strings/string_view.h"
 
 namespace taskseq::model {
+
+/// The largest mesh file a model may name [bytes]; robots' collision meshes are a few MiB.
+inline constexpr size_t kMaxMeshBytes = size_t{64} << 20;
 
 /// A mesh file's bytes and the extension that tells its format ("stl", "dae", "obj").
 struct MeshFile {

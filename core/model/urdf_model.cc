@@ -151,6 +151,17 @@ absl::StatusOr<RobotModel> LoadUrdf(const std::string& urdf_xml, const MeshSourc
   const urdf::ModelInterface& urdf = **parsed;
   const urdf::LinkConstSharedPtr root = urdf.getRoot();
   if (root == nullptr) return absl::InvalidArgumentError("urdf: no root link");
+  // urdfdom accepts a link with two parents; walking up from it would never end.
+  for (const auto& [name, link] : urdf.links_) {
+    size_t steps = 0;
+    for (urdf::LinkConstSharedPtr l = link; l != nullptr && l->parent_joint != nullptr;
+         l = l->getParent()) {
+      if (++steps > urdf.links_.size()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("urdf: link '", name, "' is in a loop of joints (a URDF is a tree)"));
+      }
+    }
+  }
 
   const std::string base_name = options.base_link.empty() ? root->name : options.base_link;
   std::string tip_name = options.tip_link;

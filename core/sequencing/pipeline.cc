@@ -72,31 +72,6 @@ struct Configurations {
   int home = -1;                          // index into qs
 };
 
-absl::Status ValidateProblem(const Problem& problem) {
-  if (problem.cell == nullptr) return absl::InvalidArgumentError("problem: no robot cell");
-  std::set<std::string> ids;
-  for (size_t i = 0; i < problem.tasks.size(); ++i) {
-    const Task& t = problem.tasks[i];
-    if (t.id.empty()) return absl::InvalidArgumentError(absl::StrCat("tasks[", i, "].id: empty"));
-    if (t.id == "home") {
-      return absl::InvalidArgumentError(absl::StrCat("tasks[", i, "].id: 'home' is reserved"));
-    }
-    if (!ids.insert(t.id).second) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("tasks[", i, "].id: duplicate id '", t.id, "'"));
-    }
-  }
-  if (problem.q_home) {
-    const kinematics::JointSpace& space = problem.cell->joint_space();
-    const std::string why = space.WhyOutside(*problem.q_home);
-    if (!why.empty()) return absl::InvalidArgumentError(absl::StrCat("home: ", why));
-    if (!problem.cell->checker().IsFree(*problem.q_home)) {
-      return absl::InvalidArgumentError("home: the home configuration is in collision");
-    }
-  }
-  return absl::OkStatus();
-}
-
 Configurations ComputeConfigurations(const Problem& problem,
                                      std::vector<UnreachableTask>& unreachable, bool torus_copies) {
   Configurations c;
@@ -310,6 +285,31 @@ std::vector<int> BestConfigurationsForOrder(const std::vector<std::vector<int>>&
 }
 
 }  // namespace
+
+absl::Status ValidateProblem(const Problem& problem) {
+  if (problem.cell == nullptr) return absl::InvalidArgumentError("problem: no robot cell");
+  std::set<std::string> ids;
+  for (size_t i = 0; i < problem.tasks.size(); ++i) {
+    const Task& t = problem.tasks[i];
+    if (t.id.empty()) return absl::InvalidArgumentError(absl::StrCat("tasks[", i, "].id: empty"));
+    if (t.id == "home") {
+      return absl::InvalidArgumentError(absl::StrCat("tasks[", i, "].id: 'home' is reserved"));
+    }
+    if (!ids.insert(t.id).second) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("tasks[", i, "].id: duplicate id '", t.id, "'"));
+    }
+  }
+  if (problem.q_home) {
+    const kinematics::JointSpace& space = problem.cell->joint_space();
+    const std::string why = space.WhyOutside(*problem.q_home);
+    if (!why.empty()) return absl::InvalidArgumentError(absl::StrCat("home: ", why));
+    if (!problem.cell->checker().IsFree(*problem.q_home)) {
+      return absl::InvalidArgumentError("home: the home configuration is in collision");
+    }
+  }
+  return absl::OkStatus();
+}
 
 absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingOptions& options,
                                        const common::Termination& stop,

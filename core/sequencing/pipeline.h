@@ -18,6 +18,10 @@
 
 namespace taskseq::sequencing {
 
+/// InvalidArgument, naming the field, for a problem no solve can take: no cell, empty,
+/// reserved ("home") or duplicate task ids, a home outside the limits or in collision.
+absl::Status ValidateProblem(const Problem& problem);
+
 /// Solves `problem`. Unreachable tasks are reported in the result, never an error.
 /// InvalidArgument for bad input (duplicate task ids, a home configuration outside the
 /// limits or in collision); Cancelled when `stop` is cancelled; DeadlineExceeded when its

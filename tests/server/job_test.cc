@@ -77,15 +77,13 @@ TEST(JobTest, BadJobsGetErrorsNamingTheField) {
             std::string::npos);
 }
 
-TEST(JobTest, HomeOutsideTheLimitsIsRejectedBySolve) {
+TEST(JobTest, HomeOutsideTheLimitsIsRejectedBeforeTheSolve) {
   auto proto = ParseJobJson(Replace(kJob, "\"jointLimits\"", "\"home\": [9, 0], \"jointLimits\""));
   ASSERT_TRUE(proto.ok());
-  auto job = LoadJob(*proto);
-  ASSERT_TRUE(job.ok());
-  const auto result = sequencing::Solve(job->problem, job->options);
-  ASSERT_FALSE(result.ok());
-  EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(result.status().message().find("home: q[0] = 9"), std::string::npos);
+  const auto job = LoadJob(*proto);
+  ASSERT_FALSE(job.ok());
+  EXPECT_EQ(job.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(job.status().message().find("home: q[0] = 9"), std::string::npos);
 }
 
 }  // namespace

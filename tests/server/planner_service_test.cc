@@ -340,7 +340,13 @@ TEST(PlannerServiceTest, OverTheMemoryBudgetTheLeastRecentlyUsedIsEvicted) {
   auto first = client->Solve(PlanarJob(), {});
   ASSERT_TRUE(first.ok()) << first.status();
   ASSERT_TRUE(client->Solve(other, {}).ok());
-  auto info = client->GetServerInfo();
+  // The cache trims after each solve's result is sent: wait for it.
+  absl::StatusOr<v1::ServerInfo> info;
+  for (int i = 0; i < 500; ++i) {
+    info = client->GetServerInfo();
+    if (info.ok() && info->cache().evictions() >= 1 && info->running_solves() == 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
   ASSERT_TRUE(info.ok());
   EXPECT_GE(info->cache().evictions(), 1);
   EXPECT_LE(info->cache().workspaces(), 1);
@@ -535,7 +541,8 @@ TEST(PlannerServiceTest, BadStreamsGetTheirStatus) {
   while (huge.tasks_size() <= kMaxTasks) *huge.add_tasks() = huge.tasks(0);
   const absl::Status too_many = client->Solve(huge, {}, 60, 5000).status();
   EXPECT_EQ(too_many.code(), absl::StatusCode::kResourceExhausted) << too_many;
-  EXPECT_THAT(std::string(too_many.message()), HasSubstr("more than 100000 tasks"));
+  EXPECT_THAT(std::string(too_many.message()),
+              HasSubstr("tasks: more than 100000 tasks, at most 100000 per job"));
 }
 
 TEST(PlannerServiceTest, ATokenIsRequiredWhenSet) {
