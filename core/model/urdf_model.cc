@@ -52,6 +52,21 @@ absl::StatusOr<urdf::ModelInterfaceSharedPtr> ParseUrdf(const std::string& xml) 
         "urdf: malformed: ", collector.errors.empty() ? "the parser rejected it"
                                                       : absl::StrJoin(collector.errors, "; ")));
   }
+  // urdfdom accepts a link with two parents; walking up from it would never end, and its
+  // child lists form a cycle of shared_ptrs that would never be freed: break it.
+  for (const auto& [name, link] : model->links_) {
+    size_t steps = 0;
+    for (urdf::LinkConstSharedPtr l = link; l != nullptr && l->parent_joint != nullptr;
+         l = l->getParent()) {
+      if (++steps <= model->links_.size()) continue;
+      for (const auto& [unused, each] : model->links_) {
+        each->child_links.clear();
+        each->child_joints.clear();
+      }
+      return absl::InvalidArgumentError(
+          absl::StrCat("urdf: link '", name, "' is in a loop of joints (a URDF is a tree)"));
+    }
+  }
   return model;
 }
 
@@ -151,18 +166,6 @@ absl::StatusOr<RobotModel> LoadUrdf(const std::string& urdf_xml, const MeshSourc
   const urdf::ModelInterface& urdf = **parsed;
   const urdf::LinkConstSharedPtr root = urdf.getRoot();
   if (root == nullptr) return absl::InvalidArgumentError("urdf: no root link");
-  // urdfdom accepts a link with two parents; walking up from it would never end.
-  for (const auto& [name, link] : urdf.links_) {
-    size_t steps = 0;
-    for (urdf::LinkConstSharedPtr l = link; l != nullptr && l->parent_joint != nullptr;
-         l = l->getParent()) {
-      if (++steps > urdf.links_.size()) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("urdf: link '", name, "' is in a loop of joints (a URDF is a tree)"));
-      }
-    }
-  }
-
   const std::string base_name = options.base_link.empty() ? root->name : options.base_link;
   std::string tip_name = options.tip_link;
   if (tip_name.empty()) {
