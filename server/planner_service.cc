@@ -90,16 +90,20 @@ absl::Status PlannerService::Authorize(const grpc::ServerContextBase& context) c
   return absl::OkStatus();
 }
 
+absl::Status PlannerService::CheckModelRoot(const std::string& field) const {
+  if (!options_.model_root.empty()) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat(field,
+                   ": this server reads no files (it has no model root); send the robot as "
+                   "robot.upload or robot.robot_id"));
+}
+
 absl::StatusOr<PreparedJob> PlannerService::PrepareJob(v1::SolveJob job) {
   PreparedJob out;
   const bool names_robot = job.robot().model_case() != v1::Robot::MODEL_NOT_SET;
   if (job.robot().has_urdf() || !job.scene_path().empty()) {
-    if (options_.model_root.empty()) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(job.robot().has_urdf() ? "robot.urdf.path" : "scene_path",
-                       ": this server reads no files (it has no model root); send the "
-                       "robot as robot.upload or robot.robot_id"));
-    }
+    TASKSEQ_RETURN_IF_ERROR(
+        CheckModelRoot(job.robot().has_urdf() ? "robot.urdf.path" : "scene_path"));
     TASKSEQ_RETURN_IF_ERROR(InlineJobFiles(job, options_.model_root, /*confine=*/true));
   }
   if (!job.workspace_id().empty()) {
@@ -147,11 +151,7 @@ grpc::Status PlannerService::CreateWorkspace(grpc::ServerContext* context,
   if (auto auth = Authorize(*context); !auth.ok()) return log.Done(auth);
   v1::CreateWorkspaceRequest spec = *request;
   if (spec.robot().has_urdf()) {
-    if (options_.model_root.empty()) {
-      return log.Done(absl::InvalidArgumentError(
-          "robot.urdf.path: this server reads no files (it has no model root); send the robot "
-          "as robot.upload or robot.robot_id"));
-    }
+    if (auto root = CheckModelRoot("robot.urdf.path"); !root.ok()) return log.Done(root);
     auto upload = ReadRobotFiles(spec.robot().urdf(), options_.model_root, /*confine=*/true);
     if (!upload.ok()) return log.Done(upload.status());
     *spec.mutable_robot()->mutable_upload() = *std::move(upload);
@@ -168,9 +168,7 @@ grpc::Status PlannerService::CreateWorkspace(grpc::ServerContext* context,
     if (now - last < std::chrono::milliseconds(50)) return;
     last = now;
     v1::WorkspaceEvent event;
-    event.mutable_progress()->set_stage(e.stage);
-    event.mutable_progress()->set_fraction(e.total > 0 ? e.done / e.total : 0.0);
-    event.mutable_progress()->set_message(e.message);
+    *event.mutable_progress() = ToProtoProgress(e);
     writer->Write(event);
   };
   const absl::Status built = cache_.EnsureRoadmap(**workspace, stop, progress);

@@ -66,6 +66,9 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
   grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveEvent>* Solve(
       grpc::CallbackServerContext* context) override;
 
+  /// InvalidArgument naming `field` when the service has no model root to read files in.
+  absl::Status CheckModelRoot(const std::string& field) const;
+
   /// Unauthenticated unless the token is set and the call carries it.
   absl::Status Authorize(const grpc::ServerContextBase& context) const;
 

@@ -85,7 +85,6 @@ void SolveSession::OnReadDone(bool ok) {
       changed_.notify_all();
       break;
     case v1::SolveRequest::kCancel:
-      cancelled_ = true;
       return EndLocked(absl::CancelledError("solve: cancelled by the client"));
     default:
       return invalid("request: an empty message (job, tasks, start, update or cancel)");
@@ -142,11 +141,7 @@ absl::Status SolveSession::RunSolves() {
   }
   const common::ProgressSink progress = [this](const common::ProgressEvent& e) {
     v1::SolveEvent event;
-    v1::Progress* p = event.mutable_progress();
-    p->set_stage(e.stage);
-    p->set_fraction(e.total > 0 ? e.done / e.total : 0.0);
-    p->set_best_cost(std::isfinite(e.best_cost) ? e.best_cost : 0.0);
-    p->set_message(e.message);
+    *event.mutable_progress() = ToProtoProgress(e);
     Send(std::move(event), true);
   };
   bool roadmap_cached = false;
@@ -198,11 +193,11 @@ absl::Status SolveSession::ApplyUpdates(std::vector<v1::TaskUpdate> updates) {
   const std::lock_guard<std::mutex> lock(mutex_);
   for (v1::TaskUpdate& update : updates) {
     std::set<std::string> remove(update.remove().begin(), update.remove().end());
+    std::set<std::string> known;
+    for (const v1::Task& t : job_.tasks()) known.insert(t.id());
     for (int i = 0; i < update.remove_size(); ++i) {
       const std::string& id = update.remove(i);
-      bool known = false;
-      for (const v1::Task& t : job_.tasks()) known = known || t.id() == id;
-      if (!known) {
+      if (known.count(id) == 0) {
         return absl::NotFoundError(absl::StrCat("update.remove[", i, "]: no task '", id, "'"));
       }
     }
@@ -272,7 +267,6 @@ void SolveSession::OnWriteDone(bool ok) {
 
 void SolveSession::OnCancel() {
   const std::lock_guard<std::mutex> lock(mutex_);
-  cancelled_ = true;
   EndLocked(absl::CancelledError("solve: the call was cancelled"));
 }
 

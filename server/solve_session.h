@@ -54,7 +54,6 @@ class SolveSession final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::
   bool got_job_ = false;
   bool working_ = false;
   bool half_closed_ = false;
-  bool cancelled_ = false;
   v1::SolveJob job_;
   std::vector<v1::TaskUpdate> early_;    // updates sent before the solve started
   std::vector<v1::TaskUpdate> pending_;  // updates to re-solve with after a result

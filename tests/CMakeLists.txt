@@ -97,7 +97,7 @@ add_test(NAME deploy.manifests_and_entrypoint
 add_test(NAME service.hostile_input
          COMMAND ${TASKSEQ_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/tests/server/hostile_input_test.py
                  --cli $<TARGET_FILE:taskseq> --server $<TARGET_FILE:taskseq-server>
-                 --proto ${PROJECT_SOURCE_DIR}/proto --examples ${PROJECT_SOURCE_DIR}/examples)
+                 --examples ${PROJECT_SOURCE_DIR}/examples)
 set_tests_properties(service.hostile_input PROPERTIES TIMEOUT 900)
 
 # Soak: 200 solves, 8 clients, random cancellations, a kill -9 and a restart midway.

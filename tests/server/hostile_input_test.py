@@ -8,10 +8,8 @@ import argparse
 import copy
 import json
 import os
-import shutil
 import signal
 import subprocess
-import sys
 import tempfile
 
 LINK = ("<link name='{name}'><collision><geometry><box size='0.1 0.1 0.1'/></geometry>"
@@ -34,7 +32,6 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--cli", required=True)
     parser.add_argument("--server", required=True)
-    parser.add_argument("--proto", required=True)
     parser.add_argument("--examples", required=True)
     args = parser.parse_args()
     with open(os.path.join(args.examples, "planar_rr.json")) as f:
@@ -126,13 +123,6 @@ def main():
                 failures.append("missing GTSP file")
 
             # Malformed protobuf, straight to the server.
-            sys.path.insert(0, tmp)
-            subprocess.run(["protoc", f"--python_out={tmp}", f"--grpc_python_out={tmp}",
-                            "--plugin=protoc-gen-grpc_python=/usr/bin/grpc_python_plugin",
-                            "-I", args.proto,
-                            os.path.join(args.proto, "taskseq", "v1", "planner.proto"),
-                            os.path.join(args.proto, "taskseq", "v1", "planner_service.proto")],
-                           check=True)
             import grpc
             channel = grpc.insecure_channel(address)
             raw = channel.stream_stream("/taskseq.v1.Planner/Solve",

@@ -11,23 +11,15 @@ import os
 import random
 import signal
 import subprocess
-import sys
 import tempfile
+
+import taskseq_stubs
 import threading
 import time
 
 REQUESTS = 200
 CLIENTS = 8
 SEEDS = (1, 2, 3)
-
-
-def generate_stubs(proto_dir, out_dir):
-    protos = [os.path.join(proto_dir, "taskseq", "v1", name)
-              for name in ("planner.proto", "planner_service.proto")]
-    subprocess.run(["protoc", f"--python_out={out_dir}", f"--grpc_python_out={out_dir}",
-                    "--plugin=protoc-gen-grpc_python=/usr/bin/grpc_python_plugin",
-                    "-I", proto_dir] + protos, check=True)
-    sys.path.insert(0, out_dir)
 
 
 class Server:
@@ -65,7 +57,7 @@ def main():
     random.seed(7)
 
     with tempfile.TemporaryDirectory() as tmp:
-        generate_stubs(args.proto, tmp)
+        taskseq_stubs.generate(args.proto, tmp)
         import grpc
         from google.protobuf import json_format
         from taskseq.v1 import planner_pb2 as jobs
