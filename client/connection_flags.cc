@@ -17,6 +17,11 @@ void AddConnectionFlags(CLI::App& cmd, ConnectionFlags& flags) {
   cmd.add_option("--tls-ca", flags.tls_ca, "PEM of the CA to trust: use TLS");
   cmd.add_option("--cache-dir", flags.cache_dir,
                  "In-process cache folder (default ~/.cache/taskseq; 'none': memory only)");
+  cmd.add_option("--max-job-memory-mb", flags.max_job_memory_mb,
+                 "In-process: estimated memory a job may use (0: no limit)")
+      ->check(CLI::NonNegativeNumber);
+  cmd.add_option("--max-job-s", flags.max_job_s, "In-process: seconds a job may run (0: no limit)")
+      ->check(CLI::NonNegativeNumber);
 }
 
 absl::StatusOr<ServiceHandle> Connect(const ConnectionFlags& flags) {
@@ -29,6 +34,8 @@ absl::StatusOr<ServiceHandle> Connect(const ConnectionFlags& flags) {
                                                   : std::filesystem::path(flags.cache_dir);
     options.cache.memory_budget_bytes = size_t{2} << 30;
     options.max_concurrent = 1;
+    options.max_job_memory_bytes = flags.max_job_memory_mb * 1048576.0;
+    options.max_job_seconds = flags.max_job_s;
     handle.local = std::make_unique<LocalPlanner>(std::move(options));
     handle.client = std::make_unique<PlannerClient>(handle.local->channel());
     return handle;

@@ -1,7 +1,8 @@
 #pragma once
 
 /// @file
-/// The flags every service command shares (--server, --token-file, --tls-ca, --cache-dir),
+/// The flags every service command shares (--server, --token-file, --tls-ca, --cache-dir, and
+/// the in-process service's per-job limits),
 /// and the client they give: a remote server's, or the service in this process.
 
 #include <memory>
@@ -21,6 +22,8 @@ struct ConnectionFlags {
   std::string token_file;  ///< Default: $TASKSEQ_TOKEN.
   std::string tls_ca;
   std::string cache_dir;  ///< In-process cache; default DefaultCacheDir(); "none": memory.
+  double max_job_memory_mb = 4096;  ///< In-process: estimated memory a job may use; 0: any.
+  double max_job_s = 0;             ///< In-process: seconds a job may run; 0: no limit.
 };
 
 /// Adds the flags to `cmd`.

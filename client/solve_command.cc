@@ -81,6 +81,7 @@ std::string ResultJson(const v1::SolveResult& r) {
                 {"roadmap_nodes", s.roadmap_nodes()},
                 {"roadmap_cached", s.roadmap_cached()},
                 {"collision_checks", s.collision_checks()},
+                {"estimated_peak_memory_mb", s.estimated_peak_memory_mb()},
                 {"confirmation_rounds", s.confirmation_rounds()},
                 {"estimated_tour_cost", s.estimated_tour_cost()}};
   return j.dump(1);

@@ -2,7 +2,7 @@
 # {model, roadmap <- refine} <- sequencing;
 # gtsp uses common only), gathered into taskseq_core, the one library server and client link.
 taskseq_add_module(common
-  SOURCES common/termination.cc common/point_index.cc
+  SOURCES common/termination.cc common/point_index.cc common/memory_budget.cc
   DEPS absl::status absl::statusor absl::strings Eigen3::Eigen Threads::Threads)
 
 taskseq_add_module(geometry

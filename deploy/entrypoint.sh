@@ -7,6 +7,8 @@
 #   TASKSEQ_MAX_CONCURRENT  solves at once       (default: the CPUs)
 #   TASKSEQ_MAX_QUEUE       solves waiting       (default 64)
 #   TASKSEQ_MEMORY_MB       cache memory budget  (default 2048)
+#   TASKSEQ_MAX_JOB_MEMORY_MB  estimated memory one job may use (default 1024)
+#   TASKSEQ_MAX_JOB_S       seconds one job may run (default 600)
 #   TASKSEQ_GRACE_S         SIGTERM grace        (default 20)
 #   TASKSEQ_TOKEN_FILE, TASKSEQ_TLS_CERT, TASKSEQ_TLS_KEY: optional
 # Extra arguments go to the server.
@@ -17,6 +19,8 @@ set -- --listen "${TASKSEQ_LISTEN:-0.0.0.0:50051}" \
   --max-concurrent "${TASKSEQ_MAX_CONCURRENT:-$(nproc)}" \
   --max-queue "${TASKSEQ_MAX_QUEUE:-64}" \
   --memory-budget-mb "${TASKSEQ_MEMORY_MB:-2048}" \
+  --max-job-memory-mb "${TASKSEQ_MAX_JOB_MEMORY_MB:-1024}" \
+  --max-job-s "${TASKSEQ_MAX_JOB_S:-600}" \
   --grace-s "${TASKSEQ_GRACE_S:-20}" "$@"
 [ -n "${TASKSEQ_MODEL_ROOT:-}" ] && set -- "$@" --model-root "$TASKSEQ_MODEL_ROOT"
 [ -n "${TASKSEQ_TOKEN_FILE:-}" ] && set -- "$@" --token-file "$TASKSEQ_TOKEN_FILE"

@@ -427,6 +427,7 @@ v1::SolveResult ToProtoResult(const std::string& name, sequencing::Method method
   stats->set_collision_checks(s.collision_checks);
   stats->set_confirmation_rounds(s.confirmation_rounds);
   stats->set_estimated_tour_cost(s.estimated_tour_cost);
+  stats->set_estimated_peak_memory_mb(s.estimated_peak_memory_bytes / 1048576.0);
   out.set_revision(1);
   return out;
 }

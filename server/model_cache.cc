@@ -9,6 +9,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "core/common/memory_budget.h"
 #include "core/common/random.h"
 #include "core/common/status_macros.h"
 #include "server/content_hash.h"
@@ -272,6 +273,10 @@ absl::Status ModelCache::EnsureRoadmap(Workspace& ws, const common::Termination&
       spdlog::warn("{}; rebuilding it", std::string(bytes.status().message()));
     }
   }
+  common::MemoryBudget memory(options_.max_build_bytes);
+  TASKSEQ_RETURN_IF_ERROR(memory.Charge(
+      roadmap::Roadmap::EstimateBuildBytes(space.dof(), ws.roadmap_options_),
+      absl::StrCat("the roadmap (", ws.roadmap_options_.sampling.target_count, " nodes)")));
   const auto start = std::chrono::steady_clock::now();
   auto built =
       roadmap::Roadmap::Build(space, ws.cell_->checker(), ws.roadmap_options_, stop, progress);

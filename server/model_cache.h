@@ -77,6 +77,9 @@ class ModelCache {
   struct Options {
     std::filesystem::path dir;  ///< Empty: memory only.
     size_t memory_budget_bytes = size_t{4} << 30;
+    /// A roadmap whose build is estimated to need more [bytes] is refused
+    /// (ResourceExhausted) rather than built. 0: no limit.
+    double max_build_bytes = 0.0;
   };
 
   explicit ModelCache(Options options);

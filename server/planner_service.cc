@@ -66,9 +66,19 @@ class CancelWatcher {
 
 }  // namespace
 
+namespace {
+
+ModelCache::Options CacheOptions(const ServiceOptions& options) {
+  ModelCache::Options cache = options.cache;
+  cache.max_build_bytes = options.max_job_memory_bytes;
+  return cache;
+}
+
+}  // namespace
+
 PlannerService::PlannerService(ServiceOptions options)
     : options_(std::move(options)),
-      cache_(options_.cache),
+      cache_(CacheOptions(options_)),
       admission_(options_.max_concurrent, options_.max_queue) {}
 
 PlannerService::~PlannerService() = default;
@@ -117,6 +127,7 @@ absl::StatusOr<PreparedJob> PlannerService::PrepareJob(v1::SolveJob job) {
     TASKSEQ_ASSIGN_OR_RETURN(out.workspace, cache_.OpenWorkspace(WorkspaceSpecOf(job)));
   }
   TASKSEQ_ASSIGN_OR_RETURN(out.options, ToOptions(job.options()));
+  out.options.memory_limit_bytes = options_.max_job_memory_bytes;
   // Checks tasks and home now, so that a bad job is refused before it queues.
   TASKSEQ_RETURN_IF_ERROR(ToProblem(job, out.workspace->cell()).status());
   const std::string& robot_id = out.workspace->spec().robot().robot_id();
@@ -158,7 +169,7 @@ grpc::Status PlannerService::CreateWorkspace(grpc::ServerContext* context,
   }
   auto workspace = cache_.OpenWorkspace(spec);
   if (!workspace.ok()) return log.Done(workspace.status());
-  const common::Termination stop;
+  const common::Termination stop = WithJobTimeLimit({});
   const CancelWatcher watcher(context, stop);
   std::mutex write_mutex;
   auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);
@@ -172,7 +183,7 @@ grpc::Status PlannerService::CreateWorkspace(grpc::ServerContext* context,
     writer->Write(event);
   };
   const absl::Status built = cache_.EnsureRoadmap(**workspace, stop, progress);
-  if (!built.ok()) return log.Done(built);
+  if (!built.ok()) return log.Done(ExplainLimit(built, {}));
   v1::WorkspaceEvent event;
   *event.mutable_workspace() = (*workspace)->Describe();
   {
@@ -243,6 +254,22 @@ void PlannerService::SolveEnded(const void* session, bool completed) {
   sessions_.erase(std::remove_if(sessions_.begin(), sessions_.end(),
                                  [&](const auto& s) { return s.first == session; }),
                   sessions_.end());
+}
+
+common::Termination PlannerService::WithJobTimeLimit(const common::Termination& stop) const {
+  if (!(options_.max_job_seconds > 0.0)) return stop;
+  return common::Termination::Any(stop, common::Termination::After(options_.max_job_seconds));
+}
+
+absl::Status PlannerService::ExplainLimit(const absl::Status& status,
+                                          const common::Termination& client_stop) const {
+  if (status.code() != absl::StatusCode::kDeadlineExceeded || client_stop.ShouldStop() ||
+      !(options_.max_job_seconds > 0.0)) {
+    return status;
+  }
+  return absl::DeadlineExceededError(absl::StrCat(status.message(), " (this server allows ",
+                                                  options_.max_job_seconds,
+                                                  " s per job: --max-job-s)"));
 }
 
 void PlannerService::CancelAll() {

@@ -28,6 +28,12 @@ struct ServiceOptions {
   ModelCache::Options cache;
   int max_concurrent = 2;  ///< Solves running at once.
   int max_queue = 64;      ///< Solves waiting; more are refused (RESOURCE_EXHAUSTED).
+  /// Most seconds one job may run once admitted (workspace build included), and one
+  /// CreateWorkspace; past it DEADLINE_EXCEEDED. 0: no limit (the client's deadline holds).
+  double max_job_seconds = 0.0;
+  /// Most estimated memory [bytes] one job may use (its roadmap build, configurations,
+  /// pairs, GTSP matrices); past it RESOURCE_EXHAUSTED before it is allocated. 0: no limit.
+  double max_job_memory_bytes = 4.0 * (1 << 30);
   std::string auth_token;  ///< Non-empty: "authorization: Bearer <token>" is required.
   std::string version;
 };
@@ -92,6 +98,14 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
   void SolveEnded(const void* session, bool completed);
   /// Called by a session when it starts.
   void SolveStarted(const void* session, const common::Termination& stop);
+
+  /// `stop`, plus the per-job time limit from now on (if any).
+  common::Termination WithJobTimeLimit(const common::Termination& stop) const;
+
+  /// `status`, its message extended by which server limit it hit when it is a
+  /// DeadlineExceeded that `client_stop` (the client's deadline) did not cause.
+  absl::Status ExplainLimit(const absl::Status& status,
+                            const common::Termination& client_stop) const;
 
  private:
   const ServiceOptions options_;

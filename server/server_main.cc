@@ -31,6 +31,8 @@ struct Flags {
   int max_queue = 64;
   int threads = 0;
   double memory_budget_mb = 4096;
+  double max_job_memory_mb = 4096;
+  double max_job_s = 0;
   std::string token_file;
   std::string tls_cert;
   std::string tls_key;
@@ -58,6 +60,8 @@ int Serve(const Flags& flags) {
   options.cache.memory_budget_bytes = static_cast<size_t>(flags.memory_budget_mb * 1048576.0);
   options.max_concurrent = flags.max_concurrent;
   options.max_queue = flags.max_queue;
+  options.max_job_memory_bytes = flags.max_job_memory_mb * 1048576.0;
+  options.max_job_seconds = flags.max_job_s;
   options.version = std::string(taskseq::Version());
   if (!flags.token_file.empty()) {
     if (!ReadFile(flags.token_file, options.auth_token)) {
@@ -148,6 +152,12 @@ int Run(int argc, char** argv) {
       ->check(CLI::Range(0, 4096));
   app.add_option("--memory-budget-mb", flags.memory_budget_mb, "Cache memory before LRU eviction")
       ->check(CLI::PositiveNumber);
+  app.add_option("--max-job-memory-mb", flags.max_job_memory_mb,
+                 "Estimated memory one job may use; more: RESOURCE_EXHAUSTED (0: no limit)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-job-s", flags.max_job_s,
+                 "Seconds one job may run once admitted; more: DEADLINE_EXCEEDED (0: no limit)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--token-file", flags.token_file,
                  "Require 'authorization: Bearer <token>' (default: $TASKSEQ_TOKEN if set)");
   app.add_option("--tls-cert", flags.tls_cert, "TLS certificate chain (PEM)");

@@ -129,6 +129,8 @@ absl::Status SolveSession::RunSolves() {
     ~Release() { admission.Release(); }
   } release{service_.admission()};
 
+  // The job's own clock starts once it runs: the client's deadline and the server's limit.
+  const common::Termination job_stop = service_.WithJobTimeLimit(stop_);
   Workspace& workspace = *prepared.workspace;
   {
     v1::SolveEvent event;
@@ -145,8 +147,8 @@ absl::Status SolveSession::RunSolves() {
     Send(std::move(event), true);
   };
   bool roadmap_cached = false;
-  TASKSEQ_RETURN_IF_ERROR(
-      service_.cache().EnsureRoadmap(workspace, stop_, progress, &roadmap_cached));
+  TASKSEQ_RETURN_IF_ERROR(service_.ExplainLimit(
+      service_.cache().EnsureRoadmap(workspace, job_stop, progress, &roadmap_cached), stop_));
 
   std::vector<std::string> warm_order;
   for (int revision = 1;; ++revision) {
@@ -159,8 +161,8 @@ absl::Status SolveSession::RunSolves() {
     problem.roadmap = workspace.roadmap();
     problem.leg_cache = &workspace.legs();
     problem.warm_start_order = warm_order;
-    auto result = sequencing::Solve(problem, prepared.options, stop_, progress);
-    if (!result.ok()) return result.status();
+    auto result = sequencing::Solve(problem, prepared.options, job_stop, progress);
+    if (!result.ok()) return service_.ExplainLimit(result.status(), stop_);
     v1::SolveResult out = ToProtoResult(current.name().empty() ? "job" : current.name(),
                                         prepared.options.method, *result);
     out.set_revision(revision);

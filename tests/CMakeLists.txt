@@ -1,6 +1,7 @@
 # One GoogleTest binary per module; each links only its own module, which proves the DAG.
 taskseq_add_test(common_test
   SOURCES common/termination_test.cc common/random_test.cc common/point_index_test.cc
+          common/memory_budget_test.cc
   DEPS taskseq_common)
 
 taskseq_add_test(geometry_test
@@ -106,3 +107,15 @@ add_test(NAME service.soak
                  --server $<TARGET_FILE:taskseq-server> --proto ${PROJECT_SOURCE_DIR}/proto
                  --examples ${PROJECT_SOURCE_DIR}/examples)
 set_tests_properties(service.soak PROPERTIES TIMEOUT 1200)
+
+# Per-job memory and time bounds, under an address-space limit (not with sanitizers, whose
+# shadow memory no such limit holds), with a control run that shows the limit would kill.
+set(TASKSEQ_RLIMIT_FLAG "")
+if(TASKSEQ_SANITIZE)
+  set(TASKSEQ_RLIMIT_FLAG "--no-rlimit")
+endif()
+add_test(NAME service.resource_bounds
+         COMMAND ${TASKSEQ_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/tests/server/resource_bounds_test.py
+                 --server $<TARGET_FILE:taskseq-server> --proto ${PROJECT_SOURCE_DIR}/proto
+                 --examples ${PROJECT_SOURCE_DIR}/examples ${TASKSEQ_RLIMIT_FLAG})
+set_tests_properties(service.resource_bounds PROPERTIES TIMEOUT 600)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <numbers>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "core/common/point_index.h"
@@ -218,6 +219,18 @@ int Roadmap::CountEdges(EdgeState s) const {
   int count = 0;
   for (size_t e = 0; e < edge_state_.size(); ++e) count += state(static_cast<int>(e)) == s;
   return count;
+}
+
+double Roadmap::EstimateBuildBytes(int dof, const RoadmapOptions& options) {
+  // Per node: the configuration (heap-allocated vector), its copy in the k-d tree, and its
+  // neighbour entries twice over, once while connecting (pairs in growing vectors, both
+  // directions) and once in the final lists (column, length, edge id, verdict).
+  const double entries = 2.0 * (std::max(0, options.max_neighbours) + 1);
+  const double node = sizeof(Eigen::VectorXd) + 16.0 + 2.0 * dof * sizeof(double) + 32.0;
+  const double connecting = 24.0 + 1.5 * entries * sizeof(std::pair<int, double>);
+  const double lists = sizeof(size_t) + entries * (sizeof(int) + sizeof(double) + sizeof(int) + 1);
+  return static_cast<double>(std::max(0, options.sampling.target_count)) *
+         (node + connecting + lists);
 }
 
 size_t Roadmap::memory_bytes() const {

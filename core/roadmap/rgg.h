@@ -48,6 +48,10 @@ class Roadmap {
                                        const common::Termination& stop = {},
                                        const common::ProgressSink& progress = {});
 
+  /// What Build needs at its peak [bytes] for `dof` joints, estimated from the node count
+  /// and neighbour cap (it errs high): charge it to a common::MemoryBudget first.
+  static double EstimateBuildBytes(int dof, const RoadmapOptions& options);
+
   Roadmap(Roadmap&&) noexcept;
   Roadmap& operator=(Roadmap&&) noexcept;
   ~Roadmap();

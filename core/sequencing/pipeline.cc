@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/collision/motion_checker.h"
+#include "core/common/memory_budget.h"
 #include "core/common/random.h"
 #include "core/common/status_macros.h"
 #include "core/gtsp/instance.h"
@@ -72,13 +73,44 @@ struct Configurations {
   int home = -1;                          // index into qs
 };
 
-Configurations ComputeConfigurations(const Problem& problem,
-                                     std::vector<UnreachableTask>& unreachable, bool torus_copies) {
+// Estimated bytes per element of the solve's large structures, for its MemoryBudget: a
+// configuration (heap vector, its task index, its cluster entry); a configuration pair (a
+// std::map node with its estimate, its key in the pair list and the GTSP's edge list, and
+// for lazy costs its node in the unchecked set; eager ones also keep a path of about
+// kPathWaypoints waypoints).
+double ConfigurationBytes(int dof) {
+  return sizeof(Eigen::VectorXd) + 16.0 + dof * sizeof(double) + 2 * sizeof(int);
+}
+constexpr double kPairBytes = 64.0 + sizeof(std::pair<int, int>) + sizeof(roadmap::CostEstimate) +
+                              sizeof(std::pair<int, int>) + sizeof(gtsp::GtspEdge);
+constexpr double kUncheckedBytes = 64.0 + sizeof(std::pair<int, int>);
+constexpr double kPathWaypoints = 12.0;
+
+// Gives a transient charge back when the structure it paid for goes out of scope.
+class ReleaseOnExit {
+ public:
+  ReleaseOnExit(common::MemoryBudget& memory, double bytes) : memory_(memory), bytes_(bytes) {}
+  ReleaseOnExit(const ReleaseOnExit&) = delete;
+  ReleaseOnExit& operator=(const ReleaseOnExit&) = delete;
+  ~ReleaseOnExit() { memory_.Release(bytes_); }
+
+ private:
+  common::MemoryBudget& memory_;
+  double bytes_;
+};
+
+absl::StatusOr<Configurations> ComputeConfigurations(const Problem& problem,
+                                                     std::vector<UnreachableTask>& unreachable,
+                                                     bool torus_copies,
+                                                     common::MemoryBudget& memory,
+                                                     const common::Termination& stop) {
   Configurations c;
   const RobotCell& cell = *problem.cell;
   const kinematics::JointSpace& space = cell.joint_space();
+  const double bytes_each = ConfigurationBytes(space.dof());
   c.of_task.resize(problem.tasks.size());
   for (size_t t = 0; t < problem.tasks.size(); ++t) {
+    TASKSEQ_RETURN_IF_ERROR(CheckStop(stop, "ik"));
     const kinematics::IkSolutions ik = cell.SolveIk(problem.tasks[t]);
     if (!ik.reachable()) {
       unreachable.push_back({problem.tasks[t].id, absl::StrCat("no IK solution: ", ik.reason)});
@@ -90,8 +122,15 @@ Configurations ComputeConfigurations(const Problem& problem,
       std::vector<Eigen::VectorXd> copies = kinematics::TorusCopies(space, q);
       if (!torus_copies && copies.size() > 1) copies.resize(1);
       inside += static_cast<int>(copies.size());
+      TASKSEQ_RETURN_IF_ERROR(
+          memory.Charge(static_cast<double>(copies.size()) * bytes_each,
+                        absl::StrCat("configurations (IK solutions and their 2pi copies; ",
+                                     c.qs.size() + copies.size(), " by task ", t, ")")));
       for (Eigen::VectorXd& copy : copies) {
-        if (!cell.checker().IsFree(copy)) continue;
+        if (!cell.checker().IsFree(copy)) {
+          memory.Release(bytes_each);
+          continue;
+        }
         ++free;
         c.of_task[t].push_back(static_cast<int>(c.qs.size()));
         c.task_of.push_back(static_cast<int>(t));
@@ -329,8 +368,10 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
   // IK, torus copies, collision filter.
   clock.Next("ik");
   report("ik", 0, 1, kInf, absl::StrCat(problem.tasks.size(), " tasks"));
-  const Configurations c =
-      ComputeConfigurations(problem, result.unreachable, /*torus_copies=*/!robotsp);
+  common::MemoryBudget memory(options.memory_limit_bytes);
+  TASKSEQ_ASSIGN_OR_RETURN(
+      const Configurations c,
+      ComputeConfigurations(problem, result.unreachable, /*torus_copies=*/!robotsp, memory, stop));
   result.stats.tasks = static_cast<int>(problem.tasks.size());
   result.stats.reachable_tasks = static_cast<int>(c.reachable.size());
   result.stats.configurations = static_cast<int>(c.qs.size()) - (c.home >= 0);
@@ -342,6 +383,7 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
   if (c.reachable.empty()) {
     clock.Next("");
     result.stats.collision_checks = cell.checker().num_checks() - checks_start;
+    result.stats.estimated_peak_memory_bytes = memory.peak_bytes();
     return result;
   }
 
@@ -374,10 +416,15 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     }
     roadmap::RoadmapOptions rm = options.roadmap;
     rm.sampling.seed = common::DeriveSeed(options.seed, 1);
+    const double build_bytes = roadmap::Roadmap::EstimateBuildBytes(space.dof(), rm);
+    TASKSEQ_RETURN_IF_ERROR(memory.Charge(
+        build_bytes, absl::StrCat("the roadmap (", rm.sampling.target_count, " nodes)")));
     auto built = roadmap::Roadmap::Build(space, cell.checker(), rm, stop, progress);
     if (!built.ok()) return built.status();
     own_map = std::make_unique<roadmap::Roadmap>(*std::move(built));
     map = own_map.get();
+    // What the build needed beyond what the roadmap keeps is free again.
+    memory.Release(build_bytes - static_cast<double>(map->memory_bytes()));
     result.stats.roadmap_nodes = map->num_nodes();
     return CheckStop(stop, "roadmap");
   };
@@ -439,6 +486,14 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
                               bool resolve = true) -> absl::StatusOr<gtsp::GtspTour> {
     // Up to 4096 configurations a dense matrix (at most 128 MiB) is faster to search.
     const size_t n = c.qs.size();
+    // The instance (a matrix, or adjacency lists both ways) and the solver's copies of it.
+    const double instance_bytes =
+        2.0 * (n > 4096 ? 2.0 * static_cast<double>(edge_list.size()) * sizeof(gtsp::GtspEdge)
+                        : static_cast<double>(n) * static_cast<double>(n) * sizeof(double));
+    TASKSEQ_RETURN_IF_ERROR(memory.Charge(
+        instance_bytes,
+        absl::StrCat("the GTSP instance (", n, " configurations, ", edge_list.size(), " edges)")));
+    const ReleaseOnExit release(memory, instance_bytes);
     auto instance = [&]() {
       if (n > 4096) return gtsp::GtspInstance::FromEdges(cluster_vertices, edge_list, true);
       std::vector<double> dense(n * n, gtsp::kNoEdge);
@@ -488,21 +543,30 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     for (int t : c.reachable) points.push_back(problem.tasks[t].X_WK.translation());
     if (c.home >= 0) points.push_back(cell.CalcToolPose(*problem.q_home).translation());
     const int m = static_cast<int>(points.size());
+    const bool warm = !robotsp && !problem.warm_start_order.empty();
+    // The TSP's dense distance matrix and the solver's view of it: m^2 doubles, twice.
+    const double matrix_bytes =
+        warm ? 0.0 : 2.0 * static_cast<double>(m) * static_cast<double>(m) * sizeof(double);
+    TASKSEQ_RETURN_IF_ERROR(memory.Charge(
+        matrix_bytes, absl::StrCat("the task-space tour's distance matrix (", m, " tasks)")));
+    const ReleaseOnExit release(memory, matrix_bytes);
     std::vector<std::vector<int>> singletons(m);
-    std::vector<double> d(static_cast<size_t>(m) * m);
+    std::vector<double> d(warm ? 0 : static_cast<size_t>(m) * m);
     for (int i = 0; i < m; ++i) {
       singletons[i] = {i};
+      if (warm) continue;
       for (int j = 0; j < m; ++j)
         d[static_cast<size_t>(i) * m + j] = (points[i] - points[j]).norm();
     }
     std::vector<int> order;
-    if (!robotsp && !problem.warm_start_order.empty()) {
+    if (warm) {
       std::vector<std::string> ids;
       for (int t : c.reachable) ids.push_back(problem.tasks[t].id);
       if (c.home >= 0) ids.emplace_back("home");
       order = WarmClusterOrder(ids, points, problem.warm_start_order);
     } else {
-      TASKSEQ_ASSIGN_OR_RETURN(auto tsp_instance, gtsp::GtspInstance::FromMatrix(singletons, d));
+      TASKSEQ_ASSIGN_OR_RETURN(auto tsp_instance,
+                               gtsp::GtspInstance::FromMatrix(singletons, std::move(d)));
       gtsp::GtspOptions o = gtsp_options;
       o.start_cluster = c.home >= 0 ? m - 1 : -1;
       TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspTour tsp,
@@ -522,6 +586,7 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     CorrelationOptions correlation = options.correlation;
     TASKSEQ_RETURN_IF_ERROR(build_roadmap());
     absl::StatusOr<gtsp::GtspTour> gtsp_tour = absl::NotFoundError("not solved");
+    double charged_pairs = 0.0;  // Widening re-lists the pairs so far: charge only new ones.
     // RoboTSP's tour seeds the search, so ours starts where the classical method ends.
     TASKSEQ_ASSIGN_OR_RETURN(const std::vector<int> task_tour, task_space_tour());
     // If the correlated graph admits no tour, widen the neighbourhood and try again.
@@ -532,6 +597,22 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
       result.stats.correlated_task_pairs = static_cast<long>(correlated.num_pairs());
       report("correlation", 1, 1, kInf,
              absl::StrCat(correlated.num_pairs(), " correlated task pairs"));
+      // Charged before the pairs are listed: a wide neighbourhood of big clusters can
+      // correlate more configuration pairs than memory holds.
+      double pair_count = 0.0;
+      for (const auto& [i, j] : correlated.Pairs()) {
+        pair_count += static_cast<double>(cluster_vertices[i].size()) *
+                      static_cast<double>(cluster_vertices[j].size());
+      }
+      if (c.home >= 0) pair_count += static_cast<double>(c.qs.size());
+      const double pair_bytes = lazy
+                                    ? kPairBytes + kUncheckedBytes
+                                    : kPairBytes + kPathWaypoints * ConfigurationBytes(space.dof());
+      TASKSEQ_RETURN_IF_ERROR(memory.Charge(
+          (pair_count - charged_pairs) * pair_bytes,
+          absl::StrCat("configuration pairs (", static_cast<long>(pair_count), " of them, from ",
+                       correlated.num_pairs(), " correlated task pairs)")));
+      charged_pairs = pair_count;
       std::vector<std::pair<int, int>> new_pairs;
       const auto add = [&](int a, int b) {
         const std::pair<int, int> key(std::min(a, b), std::max(a, b));
@@ -709,6 +790,7 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
   }
   clock.Next("");
   result.stats.collision_checks = cell.checker().num_checks() - checks_start;
+  result.stats.estimated_peak_memory_bytes = memory.peak_bytes();
   report("done", 1, 1, result.cost, absl::StrCat(result.stops.size(), " stops"));
   return result;
 }

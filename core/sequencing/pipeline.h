@@ -25,8 +25,9 @@ absl::Status ValidateProblem(const Problem& problem);
 /// Solves `problem`. Unreachable tasks are reported in the result, never an error.
 /// InvalidArgument for bad input (duplicate task ids, a home configuration outside the
 /// limits or in collision); Cancelled when `stop` is cancelled; DeadlineExceeded when its
-/// deadline passes before a tour exists. Progress stages: "ik", "correlation", "roadmap",
-/// "edge costs", "gtsp", "refine", "confirm".
+/// deadline passes before a tour exists; ResourceExhausted, naming the structure, when its
+/// estimated memory would pass options.memory_limit_bytes. Progress stages: "ik", "correlation",
+/// "roadmap", "edge costs", "gtsp", "refine", "confirm".
 absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingOptions& options,
                                        const common::Termination& stop = {},
                                        const common::ProgressSink& progress = {});

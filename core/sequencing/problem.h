@@ -96,6 +96,9 @@ struct SequencingOptions {
   double output_step = 0.05;
   uint64_t seed = 1;
   int num_threads = 0;  ///< 0: all cores. Results do not depend on it.
+  /// Estimated memory [bytes] the solve may use (its own roadmap, configurations, pairs,
+  /// GTSP matrices); past it the solve fails with ResourceExhausted. 0: no limit.
+  double memory_limit_bytes = 0.0;
 };
 
 /// A problem: not owning the cell, which must outlive the solve.

@@ -51,6 +51,9 @@ struct SequencingStats {
   long collision_checks = 0;
   int confirmation_rounds = 0;
   double estimated_tour_cost = 0.0;  ///< The GTSP's cost on estimated edge costs [rad].
+  /// The most memory the solve's large structures were estimated to hold at once [bytes]
+  /// (what SequencingOptions::memory_limit_bytes is compared with).
+  double estimated_peak_memory_bytes = 0.0;
 };
 
 /// The tour, closed: legs[i] joins stops[i] and stops[(i + 1) % n].

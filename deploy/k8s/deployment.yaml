@@ -37,6 +37,12 @@ spec:
               value: "2"
             - name: TASKSEQ_MEMORY_MB
               value: "2048"
+            # Cache + concurrent solves x per-job memory stays under the container's limit,
+            # so a big job is refused (RESOURCE_EXHAUSTED) before the kernel kills the pod.
+            - name: TASKSEQ_MAX_JOB_MEMORY_MB
+              value: "768"
+            - name: TASKSEQ_MAX_JOB_S
+              value: "600"
             - name: TASKSEQ_GRACE_S
               value: "20"
           readinessProbe:

@@ -71,6 +71,15 @@ def check_kubernetes(deploy):
     env = {e["name"]: e["value"] for e in container["env"]}
     check(env["TASKSEQ_CACHE_DIR"] == CACHE, "the cache directory the server is given")
     check(env["TASKSEQ_LISTEN"].endswith(f":{PORT}"), "the server listens on the port")
+    # The cache plus every concurrent job at its memory limit fits in the container, so the
+    # server refuses a job too big (RESOURCE_EXHAUSTED) before the kernel kills the pod.
+    limit = container["resources"]["limits"]["memory"]
+    check(limit.endswith("Gi"), "the memory limit is in Gi")
+    worst_mb = (int(env["TASKSEQ_MEMORY_MB"]) +
+                int(env["TASKSEQ_MAX_CONCURRENT"]) * int(env["TASKSEQ_MAX_JOB_MEMORY_MB"]))
+    check(worst_mb < int(limit[:-2]) * 1024,
+          f"cache + concurrent jobs ({worst_mb} MiB) fit the container's {limit}")
+    check(float(env["TASKSEQ_MAX_JOB_S"]) > 0, "jobs have a time limit")
     mounts = {m["name"]: m["mountPath"] for m in container["volumeMounts"]}
     volumes = {v["name"]: v for v in pod["spec"]["volumes"]}
     check(mounts.get("cache") == CACHE, "the cache volume is mounted where the server writes")

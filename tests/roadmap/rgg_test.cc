@@ -193,6 +193,21 @@ TEST(RoadmapTest, SerialisationRoundTripGivesIdenticalResults) {
   EXPECT_FALSE(Roadmap::Deserialize(bytes, kinematics::JointSpace::Symmetric(2, 2.0)).ok());
 }
 
+TEST(RoadmapTest, BuildEstimateCoversWhatTheRoadmapHolds) {
+  const DiskWorld world({{Eigen::Vector2d(0, 0), 0.35}});
+  for (int count : {200, 2000}) {
+    const RoadmapOptions options = SmallOptions(count);
+    auto roadmap = Roadmap::Build(Box2d(), world, options);
+    ASSERT_TRUE(roadmap.ok());
+    const double estimate = Roadmap::EstimateBuildBytes(2, options);
+    EXPECT_GE(estimate, static_cast<double>(roadmap->memory_bytes())) << count;
+    // An estimate, not a refusal of everything: within a small factor of what it keeps.
+    EXPECT_LT(estimate, 8.0 * static_cast<double>(roadmap->memory_bytes())) << count;
+  }
+  RoadmapOptions huge = SmallOptions(2'000'000'000);
+  EXPECT_GT(Roadmap::EstimateBuildBytes(7, huge), 1e12);
+}
+
 TEST(RoadmapTest, ContinuousJointsConnectAcrossTheSeam) {
   const auto space =
       kinematics::JointSpace::Create({{"a", kinematics::JointType::kContinuous, 0, 0},

@@ -1,6 +1,7 @@
 #include "core/sequencing/pipeline.h"
 
 #include <numbers>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -105,6 +106,70 @@ TEST(PipelineTest, CancellationStopsTheSolve) {
   const auto r = Solve(f.problem, FastOptions(), stop);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), absl::StatusCode::kCancelled);
+}
+
+TEST(PipelineTest, MemoryLimitAtThePeakEstimateSolvesBelowItRefuses) {
+  auto f = testing::LoadPlanar(kTwoPi, false);
+  const auto unlimited = Solve(f.problem, FastOptions());
+  ASSERT_TRUE(unlimited.ok()) << unlimited.status();
+  const double peak = unlimited->stats.estimated_peak_memory_bytes;
+  // Its own roadmap (3,000 nodes) alone is several MiB.
+  EXPECT_GT(peak, 1e6);
+  SequencingOptions options = FastOptions();
+  options.memory_limit_bytes = peak;
+  const auto at_peak = Solve(f.problem, options);
+  ASSERT_TRUE(at_peak.ok()) << at_peak.status();
+  EXPECT_EQ(at_peak->cost, unlimited->cost);
+  options.memory_limit_bytes = peak * 0.9;
+  const auto below = Solve(f.problem, options);
+  ASSERT_FALSE(below.ok());
+  EXPECT_EQ(below.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_EQ(below.status().message().rfind("memory: ", 0), 0u) << below.status();
+}
+
+// The benchmark's 30 tasks, each `copies` times, a micrometre apart.
+Problem Replicated(const Problem& problem, int copies) {
+  Problem big = problem;
+  big.tasks.clear();
+  for (int copy = 0; copy < copies; ++copy) {
+    for (const Task& t : problem.tasks) {
+      Task moved = t;
+      moved.id = t.id + "/" + std::to_string(copy);
+      moved.X_WK = geometry::Pose(t.X_WK.translation() + Eigen::Vector3d(1e-6 * copy, 0, 0),
+                                  t.X_WK.rotation());
+      big.tasks.push_back(moved);
+    }
+  }
+  return big;
+}
+
+TEST(PipelineTest, AJobTooBigForItsMemoryIsRefusedNamingWhat) {
+  auto f = testing::LoadPlanar(kTwoPi, false);
+  SequencingOptions options = FastOptions();
+  // 30,000 tasks: the task-space tour's matrix alone would be 2 x 7.2 GB.
+  const Problem big = Replicated(f.problem, 1000);
+  options.memory_limit_bytes = 256.0 * (1 << 20);
+  auto r = Solve(big, options);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_NE(r.status().message().find("memory: the task-space tour's distance matrix (21000 "),
+            std::string::npos)
+      << r.status();
+  options.memory_limit_bytes = 1.0;
+  r = Solve(big, options);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("memory: configurations (IK solutions"), std::string::npos)
+      << r.status();
+  // A re-solve has no matrix (it starts from the earlier tour), so its configuration pairs
+  // are what no longer fit: 21,000 clusters of 8, 64 neighbours each.
+  Problem warm = big;
+  warm.warm_start_order = {big.tasks[0].id};
+  options.correlation = {64, 0.0, 0.0};
+  options.memory_limit_bytes = 512.0 * (1 << 20);
+  r = Solve(warm, options);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("memory: configuration pairs ("), std::string::npos)
+      << r.status();
 }
 
 }  // namespace

@@ -18,6 +18,7 @@ namespace taskseq::server {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using TestServer = client::LoopbackServer;
 namespace fs = std::filesystem;
 
@@ -245,6 +246,40 @@ TEST(PlannerServiceTest, ADeadlineStopsTheSolve) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 2.0);
+}
+
+TEST(PlannerServiceTest, AJobOverTheMemoryLimitIsRefusedAndTheServerGoesOn) {
+  ServiceOptions options;
+  options.max_job_memory_bytes = 64.0 * (1 << 20);
+  TestServer server(options);
+  // 400,000 roadmap nodes need some 900 MiB: refused before anything is built.
+  const absl::Status big = server.Client()->Solve(SlowJob(), {}, 30).status();
+  EXPECT_EQ(big.code(), absl::StatusCode::kResourceExhausted) << big;
+  EXPECT_THAT(big.message(), HasSubstr("memory: the roadmap (400000 nodes) would need about"));
+  EXPECT_THAT(big.message(), HasSubstr("over this job's limit of 64 MiB"));
+  // Within its limit the same server solves, and says what it estimated.
+  auto planar = server.Client()->Solve(PlanarJob(), {}, 30);
+  ASSERT_TRUE(planar.ok()) << planar.status();
+  EXPECT_GT(planar->stats().estimated_peak_memory_mb(), 0.0);
+  EXPECT_LT(planar->stats().estimated_peak_memory_mb(), 64.0);
+}
+
+TEST(PlannerServiceTest, AJobOverTheTimeLimitIsStoppedWithItsReason) {
+  ServiceOptions options;
+  options.max_job_seconds = 0.5;
+  TestServer server(options);
+  const auto start = std::chrono::steady_clock::now();
+  // The client would wait 30 s; the server allows 0.5.
+  const absl::Status late = server.Client()->Solve(SlowJob(), {}, 30).status();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(late.code(), absl::StatusCode::kDeadlineExceeded) << late;
+  EXPECT_THAT(late.message(), HasSubstr("(this server allows 0.5 s per job: --max-job-s)"));
+  EXPECT_LT(seconds, 5.0);
+  // The client's own deadline keeps its own message.
+  const absl::Status client_late = server.Client()->Solve(SlowJob(), {}, 0.2).status();
+  EXPECT_EQ(client_late.code(), absl::StatusCode::kDeadlineExceeded) << client_late;
+  EXPECT_THAT(client_late.message(), Not(HasSubstr("--max-job-s")));
 }
 
 TEST(PlannerServiceTest, AFullQueueIsRefused) {
