@@ -248,8 +248,7 @@ void PlannerService::SolveStarted(const void* session, const common::Termination
   sessions_.emplace_back(session, stop);
 }
 
-void PlannerService::SolveEnded(const void* session, bool completed) {
-  if (completed) ++solves_completed_;
+void PlannerService::SolveEnded(const void* session) {
   const std::lock_guard<std::mutex> lock(sessions_mutex_);
   sessions_.erase(std::remove_if(sessions_.begin(), sessions_.end(),
                                  [&](const auto& s) { return s.first == session; }),

@@ -95,7 +95,9 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
   ModelCache& cache() { return cache_; }
   Admission& admission() { return admission_; }
   /// Called by a session when it ends.
-  void SolveEnded(const void* session, bool completed);
+  void SolveEnded(const void* session);
+  /// Called by a session just before it ends with OK.
+  void CountCompleted() { ++solves_completed_; }
   /// Called by a session when it starts.
   void SolveStarted(const void* session, const common::Termination& stop);
 

@@ -39,6 +39,9 @@ SolveSession::SolveSession(PlannerService& service, grpc::CallbackServerContext*
     End(auth);
     return;
   }
+  // Reactions run on other gRPC threads, handed the call by means ThreadSanitizer cannot
+  // see (gRPC is not instrumented); taking mutex_, as they do, orders this constructor first.
+  const std::lock_guard<std::mutex> lock(mutex_);
   StartRead(&request_);
 }
 
@@ -262,8 +265,7 @@ void SolveSession::OnWriteDone(bool ok) {
     return;
   }
   if (end_requested_ && !finished_) {
-    finished_ = true;
-    Finish(ToGrpcStatus(end_status_));
+    FinishLocked();
   }
 }
 
@@ -284,19 +286,33 @@ void SolveSession::EndLocked(const absl::Status& status) {
   stop_.Cancel();  // Whatever still runs for this call stops.
   changed_.notify_all();
   if (!write_in_flight_ && !finished_) {
-    finished_ = true;
-    Finish(ToGrpcStatus(end_status_));
+    FinishLocked();
   }
 }
 
+void SolveSession::FinishLocked() {
+  finished_ = true;
+  // Counted before the client can see the status, so that it then sees the count.
+  if (end_status_.ok()) service_.CountCompleted();
+  Finish(ToGrpcStatus(end_status_));
+}
+
 void SolveSession::OnDone() {
-  if (worker_.joinable()) worker_.join();
+  // gRPC calls this after every other reaction; the lock makes that order visible to
+  // ThreadSanitizer too, which does not see inside gRPC.
+  std::thread worker;
+  absl::Status status;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    worker = std::move(worker_);
+    status = end_status_;
+  }
+  if (worker.joinable()) worker.join();
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
-  spdlog::info("{} Solve {} {:.1f} ms{}{}", request_id_,
-               absl::StatusCodeToString(end_status_.code()), ms, end_status_.ok() ? "" : ": ",
-               std::string(end_status_.message()));
-  service_.SolveEnded(this, end_status_.ok());
+  spdlog::info("{} Solve {} {:.1f} ms{}{}", request_id_, absl::StatusCodeToString(status.code()),
+               ms, status.ok() ? "" : ": ", std::string(status.message()));
+  service_.SolveEnded(this);
   delete this;
 }
 

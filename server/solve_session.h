@@ -41,6 +41,8 @@ class SolveSession final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::
   void Send(v1::SolveEvent event, bool droppable);
   void End(const absl::Status& status);
   void EndLocked(const absl::Status& status);
+  // Finishes the call with end_status_ (mutex_ held).
+  void FinishLocked();
 
   PlannerService& service_;
   grpc::CallbackServerContext* const context_;

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include <console_bridge/console.h>
+#include <tinyxml.h>
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
@@ -35,7 +36,51 @@ class ErrorCollector final : public console_bridge::OutputHandler {
   std::vector<std::string> errors;
 };
 
+// Why the joints of `xml` do not form a tree ("" when they do, or when the XML is too broken
+// to tell: urdfdom then reports it). Read as urdfdom reads them: <robot>'s <joint> elements,
+// their <parent link> and <child link>.
+std::string WhyNotATree(const std::string& xml) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  if (doc.Error() || robot == nullptr) return "";
+  std::map<std::string, std::pair<std::string, std::string>> parent_of;  // child: link, joint
+  for (const TiXmlElement* joint = robot->FirstChildElement("joint"); joint != nullptr;
+       joint = joint->NextSiblingElement("joint")) {
+    const TiXmlElement* parent = joint->FirstChildElement("parent");
+    const TiXmlElement* child = joint->FirstChildElement("child");
+    const char* name = joint->Attribute("name");
+    const char* parent_link = parent == nullptr ? nullptr : parent->Attribute("link");
+    const char* child_link = child == nullptr ? nullptr : child->Attribute("link");
+    if (parent_link == nullptr || child_link == nullptr) continue;
+    const auto [it, first] =
+        parent_of.emplace(child_link, std::make_pair(parent_link, name == nullptr ? "" : name));
+    if (!first) {
+      return absl::StrCat("urdf: link '", child_link, "' is the child of joints '",
+                          it->second.second, "' and '", name == nullptr ? "" : name,
+                          "' (a URDF is a tree)");
+    }
+  }
+  // One parent each: a cycle is a walk up that never reaches a root.
+  for (const auto& [start, unused] : parent_of) {
+    std::string link = start;
+    for (size_t steps = 0; parent_of.count(link) > 0; ++steps) {
+      if (steps > parent_of.size()) {
+        return absl::StrCat("urdf: link '", start, "' is in a loop of joints (a URDF is a tree)");
+      }
+      link = parent_of.at(link).first;
+    }
+  }
+  return "";
+}
+
 absl::StatusOr<urdf::ModelInterfaceSharedPtr> ParseUrdf(const std::string& xml) {
+  // urdfdom links each link to its children before it checks the tree, and when they form a
+  // cycle it leaks them, even as it rejects the file; a walk up from a link in a loop would
+  // never end. Such files never reach it.
+  if (const std::string why = WhyNotATree(xml); !why.empty()) {
+    return absl::InvalidArgumentError(why);
+  }
   static std::mutex mutex;  // console_bridge's handler is process-wide.
   const std::lock_guard<std::mutex> lock(mutex);
   ErrorCollector collector;
@@ -51,21 +96,6 @@ absl::StatusOr<urdf::ModelInterfaceSharedPtr> ParseUrdf(const std::string& xml) 
     return absl::InvalidArgumentError(absl::StrCat(
         "urdf: malformed: ", collector.errors.empty() ? "the parser rejected it"
                                                       : absl::StrJoin(collector.errors, "; ")));
-  }
-  // urdfdom accepts a link with two parents; walking up from it would never end, and its
-  // child lists form a cycle of shared_ptrs that would never be freed: break it.
-  for (const auto& [name, link] : model->links_) {
-    size_t steps = 0;
-    for (urdf::LinkConstSharedPtr l = link; l != nullptr && l->parent_joint != nullptr;
-         l = l->getParent()) {
-      if (++steps <= model->links_.size()) continue;
-      for (const auto& [unused, each] : model->links_) {
-        each->child_links.clear();
-        each->child_joints.clear();
-      }
-      return absl::InvalidArgumentError(
-          absl::StrCat("urdf: link '", name, "' is in a loop of joints (a URDF is a tree)"));
-    }
   }
   return model;
 }

@@ -218,6 +218,33 @@ TEST_F(InlineModel, ErrorsNameTheElement) {
   EXPECT_FALSE(no_limit.ok());
 }
 
+// Not a tree, though urdfdom parses it: refused, and its shared_ptr cycle freed (LeakSanitizer
+// checks that in the ASan build).
+TEST_F(InlineModel, WhatIsNotATreeIsRefused) {
+  // Found by fuzz_urdf: b is the child of a and of c, c the child of b. There is one root,
+  // so urdfdom accepts it.
+  const std::string urdf =
+      "<robot name='r'><link name='a'/><link name='b'/><link name='c'/>"
+      "<joint name='ab' type='fixed'><parent link='a'/><child link='b'/></joint>"
+      "<joint name='bc' type='fixed'><parent link='b'/><child link='c'/></joint>"
+      "<joint name='cb' type='fixed'><parent link='c'/><child link='b'/></joint></robot>";
+  auto loaded = LoadUrdf(urdf, none_, {});
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_THAT(loaded.status().message(),
+              HasSubstr("urdf: link 'b' is the child of joints 'ab' and 'cb' (a URDF is a tree)"));
+  EXPECT_FALSE(CollisionMeshUris(urdf).ok());
+  // Also found by it: urdfdom rejects this one (eb has no parent), but only after linking b
+  // and c into a cycle, which it then leaks; it is refused before urdfdom sees it.
+  auto loop = LoadUrdf(
+      "<robot name='r'><link name='a'/><link name='b'/><link name='c'/>"
+      "<joint name='eb' type='fixed'><child link='b'/></joint>"
+      "<joint name='bc' type='fixed'><parent link='b'/><child link='c'/></joint>"
+      "<joint name='cb' type='fixed'><parent link='c'/><child link='b'/></joint></robot>",
+      none_, {});
+  ASSERT_FALSE(loop.ok());
+  EXPECT_THAT(loop.status().message(), HasSubstr("is in a loop of joints (a URDF is a tree)"));
+}
+
 TEST_F(InlineModel, JointTypesAndFixedJointsFoldIntoTheChain) {
   const std::string urdf = Urdf(
       "<link name='rail'/><joint name='slide' type='prismatic'><parent link='base'/>"

@@ -1,0 +1,6 @@
+<robot name="loop">
+  <link name="a"/><link name="b"/><link name="c"/>
+  <joint name="cb" type="continuous"><parent link="a"/><child link="b"/></joint>
+  <joint name="bc" type="continuous"><parent link="b"/><child link="c"/></joint>
+  <joint name="cb" type="continuous"><parent link="c"/><child link="b"/></joint>
+</robot>
