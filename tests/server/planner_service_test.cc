@@ -3,6 +3,7 @@
 // directory, and a table of bad requests with the status each gets.
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -44,6 +45,23 @@ fs::path TempDir(const std::string& name) {
   return dir;
 }
 
+// The same job with the same seed gives the same tour: exactly, unless ThreadSanitizer slows
+// the solve some 30 times, when time budgets (a fresh plan's 0.02 s, the GTSP's limit) bind
+// where they otherwise do not. Then only the cost is compared, within 5 %.
+#if defined(__SANITIZE_THREAD__)
+constexpr bool kTimeBudgetsBind = true;
+#else
+constexpr bool kTimeBudgetsBind = false;
+#endif
+
+void ExpectSameCost(double a, double b) {
+  if (kTimeBudgetsBind) {
+    EXPECT_NEAR(a, b, 0.05 * std::abs(b));
+  } else {
+    EXPECT_DOUBLE_EQ(a, b);
+  }
+}
+
 std::vector<std::string> StopIds(const v1::SolveResult& r) {
   std::vector<std::string> ids;
   for (const auto& s : r.stops()) ids.push_back(s.task_id());
@@ -77,9 +95,9 @@ TEST(PlannerServiceTest, SolvesThePlanarJobLikeTheCoreDoes) {
   ASSERT_TRUE(job.ok());
   auto direct = sequencing::Solve(job->problem, job->options);
   ASSERT_TRUE(direct.ok());
-  EXPECT_DOUBLE_EQ(result->cost(), direct->cost);
+  ExpectSameCost(result->cost(), direct->cost);
   ASSERT_EQ(result->stops_size(), static_cast<int>(direct->stops.size()));
-  for (int i = 0; i < result->stops_size(); ++i) {
+  for (int i = 0; i < result->stops_size() && !kTimeBudgetsBind; ++i) {
     EXPECT_EQ(result->stops(i).task_id(), direct->stops[i].task_id);
   }
 
@@ -87,8 +105,8 @@ TEST(PlannerServiceTest, SolvesThePlanarJobLikeTheCoreDoes) {
   auto again = client->Solve(PlanarJob(), {});
   ASSERT_TRUE(again.ok()) << again.status();
   EXPECT_TRUE(again->stats().roadmap_cached());
-  EXPECT_DOUBLE_EQ(again->cost(), result->cost());
-  EXPECT_EQ(StopIds(*again), StopIds(*result));
+  ExpectSameCost(again->cost(), result->cost());
+  if (!kTimeBudgetsBind) EXPECT_EQ(StopIds(*again), StopIds(*result));
 }
 
 TEST(PlannerServiceTest, AJobStreamedInBatchesGivesTheSameTour) {
@@ -98,8 +116,8 @@ TEST(PlannerServiceTest, AJobStreamedInBatchesGivesTheSameTour) {
   auto batched = client->Solve(PlanarJob(), {}, 0, 4);
   ASSERT_TRUE(whole.ok()) << whole.status();
   ASSERT_TRUE(batched.ok()) << batched.status();
-  EXPECT_DOUBLE_EQ(whole->cost(), batched->cost());
-  EXPECT_EQ(StopIds(*whole), StopIds(*batched));
+  ExpectSameCost(whole->cost(), batched->cost());
+  if (!kTimeBudgetsBind) EXPECT_EQ(StopIds(*whole), StopIds(*batched));
 }
 
 TEST(PlannerServiceTest, AnUpdateMidSolveReSolvesWithTheNewTasks) {
@@ -157,7 +175,7 @@ TEST(PlannerServiceTest, ConcurrentSolvesAllSucceedAlike) {
   for (auto& t : threads) t.join();
   for (const auto& r : results) {
     ASSERT_TRUE(r.ok()) << r.status();
-    EXPECT_DOUBLE_EQ(r->cost(), results[0]->cost());
+    ExpectSameCost(r->cost(), results[0]->cost());
   }
   auto info = server.Client()->GetServerInfo();
   ASSERT_TRUE(info.ok());
@@ -344,7 +362,7 @@ TEST(PlannerServiceTest, ARestartKeepsTheCacheAndACorruptFileIsRebuilt) {
     EXPECT_GT(workspace->edges_checked(), 0);  // The first server's verdicts came back.
     auto result = server.Client()->Solve(PlanarJob(), {});
     ASSERT_TRUE(result.ok()) << result.status();
-    EXPECT_DOUBLE_EQ(result->cost(), cost);
+    ExpectSameCost(result->cost(), cost);
     auto list = server.Client()->ListWorkspaces();
     ASSERT_TRUE(list.ok());
     EXPECT_EQ(list->size(), 1u);
@@ -389,7 +407,7 @@ TEST(PlannerServiceTest, OverTheMemoryBudgetTheLeastRecentlyUsedIsEvicted) {
   auto again = client->Solve(PlanarJob(), {});
   ASSERT_TRUE(again.ok()) << again.status();
   EXPECT_FALSE(again->stats().roadmap_cached());
-  EXPECT_DOUBLE_EQ(again->cost(), first->cost());
+  ExpectSameCost(again->cost(), first->cost());
 }
 
 TEST(PlannerServiceTest, UploadedRobotsAreIdempotentAndSolve) {
