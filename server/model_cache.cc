@@ -274,12 +274,9 @@ absl::Status ModelCache::EnsureRoadmap(Workspace& ws, const common::Termination&
     }
   }
   common::MemoryBudget memory(options_.max_build_bytes);
-  TASKSEQ_RETURN_IF_ERROR(memory.Charge(
-      roadmap::Roadmap::EstimateBuildBytes(space.dof(), ws.roadmap_options_),
-      absl::StrCat("the roadmap (", ws.roadmap_options_.sampling.target_count, " nodes)")));
   const auto start = std::chrono::steady_clock::now();
-  auto built =
-      roadmap::Roadmap::Build(space, ws.cell_->checker(), ws.roadmap_options_, stop, progress);
+  auto built = roadmap::Roadmap::Build(space, ws.cell_->checker(), ws.roadmap_options_, stop,
+                                       progress, &memory);
   if (!built.ok()) return built.status();
   switch (stop.Check()) {
     case common::StopReason::kCancelled:

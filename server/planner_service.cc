@@ -64,10 +64,6 @@ class CancelWatcher {
   std::thread thread_;
 };
 
-}  // namespace
-
-namespace {
-
 ModelCache::Options CacheOptions(const ServiceOptions& options) {
   ModelCache::Options cache = options.cache;
   cache.max_build_bytes = options.max_job_memory_bytes;

@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/common/point_index.h"
+#include "core/common/status_macros.h"
 
 namespace taskseq::roadmap {
 
@@ -164,12 +165,28 @@ absl::StatusOr<Roadmap> Roadmap::Build(const kinematics::JointSpace& space,
                                        const collision::ConfigurationChecker& checker,
                                        const RoadmapOptions& options,
                                        const common::Termination& stop,
-                                       const common::ProgressSink& progress) {
+                                       const common::ProgressSink& progress,
+                                       common::MemoryBudget* memory) {
   if (options.max_neighbours <= 0 || !(options.connection_factor > 0.0) ||
       !(options.connection_radius >= 0.0)) {
     return absl::InvalidArgumentError(
         "roadmap: max_neighbours, connection_factor must be > 0 and connection_radius >= 0");
   }
+  if (memory == nullptr) return SampleAndConnect(space, checker, options, stop, progress);
+  const double build_bytes = EstimateBuildBytes(space.dof(), options);
+  TASKSEQ_RETURN_IF_ERROR(memory->Charge(
+      build_bytes, absl::StrCat("the roadmap (", options.sampling.target_count, " nodes)")));
+  auto built = SampleAndConnect(space, checker, options, stop, progress);
+  // What the build needed beyond what the roadmap keeps is free again.
+  memory->Release(build_bytes - (built.ok() ? static_cast<double>(built->memory_bytes()) : 0.0));
+  return built;
+}
+
+absl::StatusOr<Roadmap> Roadmap::SampleAndConnect(const kinematics::JointSpace& space,
+                                                  const collision::ConfigurationChecker& checker,
+                                                  const RoadmapOptions& options,
+                                                  const common::Termination& stop,
+                                                  const common::ProgressSink& progress) {
   common::Report(progress, {"roadmap", 0.0, 1.0, std::numeric_limits<double>::infinity(),
                             "sampling the free joint space"});
   const auto stopped = [&stop]() {

@@ -17,6 +17,7 @@
 #include "absl/status/statusor.h"
 
 #include "core/collision/motion_checker.h"
+#include "core/common/memory_budget.h"
 #include "core/common/progress.h"
 #include "core/common/termination.h"
 #include "core/roadmap/poisson_disk.h"
@@ -41,15 +42,18 @@ struct RoadmapOptions {
 class Roadmap {
  public:
   /// Samples and connects. Progress stage "roadmap". Cancelled or DeadlineExceeded, soon
-  /// after `stop` trips; FailedPrecondition if no free sample is found at all.
+  /// after `stop` trips; FailedPrecondition if no free sample is found at all. With `memory`,
+  /// EstimateBuildBytes is charged to it first (ResourceExhausted, nothing built, when it does
+  /// not fit) and what the roadmap does not keep is released after.
   static absl::StatusOr<Roadmap> Build(const kinematics::JointSpace& space,
                                        const collision::ConfigurationChecker& checker,
                                        const RoadmapOptions& options,
                                        const common::Termination& stop = {},
-                                       const common::ProgressSink& progress = {});
+                                       const common::ProgressSink& progress = {},
+                                       common::MemoryBudget* memory = nullptr);
 
   /// What Build needs at its peak [bytes] for `dof` joints, estimated from the node count
-  /// and neighbour cap (it errs high): charge it to a common::MemoryBudget first.
+  /// and neighbour cap (it errs high).
   static double EstimateBuildBytes(int dof, const RoadmapOptions& options);
 
   Roadmap(Roadmap&&) noexcept;
@@ -107,6 +111,12 @@ class Roadmap {
  private:
   struct Index;
   explicit Roadmap(kinematics::JointSpace space);
+  // Build without its memory accounting.
+  static absl::StatusOr<Roadmap> SampleAndConnect(const kinematics::JointSpace& space,
+                                                  const collision::ConfigurationChecker& checker,
+                                                  const RoadmapOptions& options,
+                                                  const common::Termination& stop,
+                                                  const common::ProgressSink& progress);
   void BuildIndex();
   // False when `stop` tripped first (the roadmap is then unusable).
   bool Connect(int max_neighbours, const common::Termination& stop);

@@ -416,15 +416,10 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
     }
     roadmap::RoadmapOptions rm = options.roadmap;
     rm.sampling.seed = common::DeriveSeed(options.seed, 1);
-    const double build_bytes = roadmap::Roadmap::EstimateBuildBytes(space.dof(), rm);
-    TASKSEQ_RETURN_IF_ERROR(memory.Charge(
-        build_bytes, absl::StrCat("the roadmap (", rm.sampling.target_count, " nodes)")));
-    auto built = roadmap::Roadmap::Build(space, cell.checker(), rm, stop, progress);
+    auto built = roadmap::Roadmap::Build(space, cell.checker(), rm, stop, progress, &memory);
     if (!built.ok()) return built.status();
     own_map = std::make_unique<roadmap::Roadmap>(*std::move(built));
     map = own_map.get();
-    // What the build needed beyond what the roadmap keeps is free again.
-    memory.Release(build_bytes - static_cast<double>(map->memory_bytes()));
     result.stats.roadmap_nodes = map->num_nodes();
     return CheckStop(stop, "roadmap");
   };

@@ -12,6 +12,8 @@ import signal
 import subprocess
 import tempfile
 
+import taskseq_stubs
+
 LINK = ("<link name='{name}'><collision><geometry><box size='0.1 0.1 0.1'/></geometry>"
         "</collision></link>")
 JOINT = ("<joint name='{name}' type='revolute'><parent link='{parent}'/><child link='{child}'/>"
@@ -90,9 +92,7 @@ def main():
              "67108865 bytes, more than a mesh may have (64 MiB)"),
         ]
 
-        server = subprocess.Popen([args.server, "--listen", "127.0.0.1:0", "--log-level",
-                                   "warn"], stdout=subprocess.PIPE, text=True)
-        address = server.stdout.readline().split()[-1]
+        server, address = taskseq_stubs.start_server(args.server, ["--log-level", "warn"])
         failures = []
         try:
             for name, job, expected in table:

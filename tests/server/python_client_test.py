@@ -13,17 +13,12 @@ import subprocess
 import tempfile
 
 import taskseq_stubs
+from taskseq_stubs import check
 
 
 def start_server(binary, cache_dir, extra=(), env=None):
-    server = subprocess.Popen([binary, "--listen", "127.0.0.1:0", "--cache-dir", cache_dir,
-                               "--grace-s", "2", *extra], stdout=subprocess.PIPE, text=True,
-                              env=env)
-    line = server.stdout.readline()
-    if not line.startswith("listening on "):
-        server.kill()
-        raise RuntimeError(f"server did not start: {line!r}")
-    return server, line.split()[-1]
+    return taskseq_stubs.start_server(binary, ["--cache-dir", cache_dir, "--grace-s", "2", *extra],
+                                      env=env)
 
 
 def stop_server(server):
@@ -31,11 +26,6 @@ def stop_server(server):
     code = server.wait(timeout=30)
     if code != 0:
         raise AssertionError(f"server exited with {code} after SIGTERM")
-
-
-def check(condition, message):
-    if not condition:
-        raise AssertionError(message)
 
 
 def solve(stub, pb, job):

@@ -10,29 +10,20 @@ limit."""
 import argparse
 import os
 import resource
-import subprocess
 import tempfile
 
 import taskseq_stubs
+from taskseq_stubs import check
 
 ADDRESS_SPACE = 3 << 30  # bytes: the "machine" the server runs in
 JOB_MEMORY_MB = 1024
 
 
-def check(condition, message):
-    if not condition:
-        raise AssertionError(message)
-
-
 def start(binary, flags, rlimit):
     def limit():
         resource.setrlimit(resource.RLIMIT_AS, (ADDRESS_SPACE, ADDRESS_SPACE))
-    process = subprocess.Popen([binary, "--listen", "127.0.0.1:0", "--log-level", "warn"] + flags,
-                               stdout=subprocess.PIPE, text=True,
-                               preexec_fn=limit if rlimit else None)
-    line = process.stdout.readline()
-    check(line.startswith("listening on "), f"server did not start: {line!r}")
-    return process, line.split()[-1]
+    return taskseq_stubs.start_server(binary, ["--log-level", "warn", *flags],
+                                      preexec_fn=limit if rlimit else None)
 
 
 def main():

@@ -10,10 +10,10 @@ import collections
 import os
 import random
 import signal
-import subprocess
 import tempfile
 
 import taskseq_stubs
+from taskseq_stubs import check
 import threading
 import time
 
@@ -30,22 +30,14 @@ class Server:
         self.process = None
 
     def start(self):
-        self.process = subprocess.Popen(
-            [self.binary, "--listen", f"127.0.0.1:{self.port}", "--cache-dir", self.cache,
-             "--max-concurrent", "2", "--max-queue", "64", "--grace-s", "2",
-             "--log-level", "warn"], stdout=subprocess.PIPE, text=True)
-        line = self.process.stdout.readline()
-        if not line.startswith("listening on "):
-            raise RuntimeError(f"server did not start: {line!r}")
-        self.port = int(line.split(":")[-1])
+        self.process, address = taskseq_stubs.start_server(
+            self.binary, ["--cache-dir", self.cache, "--max-concurrent", "2", "--max-queue", "64",
+                          "--grace-s", "2", "--log-level", "warn"],
+            listen=f"127.0.0.1:{self.port}")
+        self.port = int(address.split(":")[-1])
 
     def address(self):
         return f"127.0.0.1:{self.port}"
-
-
-def check(condition, message):
-    if not condition:
-        raise AssertionError(message)
 
 
 def main():
@@ -173,7 +165,7 @@ def main():
             print(f"  {key}: {counts[key]}")
         print(f"  workspaces read back after the run: {len(listed)}")
         print(f"  temporary files left by the kill: {len(leftovers)} (never read)")
-        print(f"  distinct costs per seed: " +
+        print("  distinct costs per seed: " +
               ", ".join(f"seed {s}: {sorted(c)}" for s, c in sorted(costs.items())))
         print(f"  restarted server: {info.solves_completed} solves completed, "
               f"{info.cache.disk_loads} cache loads from disk")

@@ -1,5 +1,6 @@
-"""Python stubs of our proto, generated at test time with protoc and Debian's
-grpc_python_plugin, for the tests that are independent clients of the server."""
+"""What the Python tests that are independent clients of the server share: stubs of our
+proto, generated at test time with protoc and Debian's grpc_python_plugin; starting a
+taskseq-server; and the check that fails a test."""
 
 import os
 import subprocess
@@ -14,3 +15,20 @@ def generate(proto_dir, out_dir):
                     "--plugin=protoc-gen-grpc_python=/usr/bin/grpc_python_plugin",
                     "-I", proto_dir] + protos, check=True)
     sys.path.insert(0, out_dir)
+
+
+def check(condition, message):
+    """Fails the test with `message` unless `condition` holds."""
+    if not condition:
+        raise AssertionError(message)
+
+
+def start_server(binary, flags=(), listen="127.0.0.1:0", env=None, preexec_fn=None):
+    """Starts taskseq-server with `flags`; returns (process, "HOST:PORT") once it listens."""
+    process = subprocess.Popen([binary, "--listen", listen, *flags], stdout=subprocess.PIPE,
+                               text=True, env=env, preexec_fn=preexec_fn)
+    line = process.stdout.readline()
+    if not line.startswith("listening on "):
+        process.kill()
+        raise RuntimeError(f"server did not start: {line!r}")
+    return process, line.split()[-1]
