@@ -3,6 +3,7 @@
 # gtsp uses common only), gathered into taskseq_core, the one library server and client link.
 taskseq_add_module(common
   SOURCES common/termination.cc common/point_index.cc common/memory_budget.cc
+          common/stop_status.cc common/parallel_for.cc
   DEPS absl::status absl::statusor absl::strings Eigen3::Eigen Threads::Threads)
 
 taskseq_add_module(geometry
@@ -34,23 +35,28 @@ taskseq_add_module(model
                tinyxml)
 
 taskseq_add_module(roadmap
-  SOURCES roadmap/poisson_disk.cc roadmap/rgg.cc roadmap/edge_costs.cc
+  SOURCES roadmap/poisson_disk.cc roadmap/roadmap.cc roadmap/edge_costs.cc roadmap/edge_cost_oracle.cc
   DEPS taskseq_collision)
 
 find_package(ompl REQUIRED)
 taskseq_add_module(refine
   SOURCES refine/path_validation.cc refine/shortcut.cc refine/stomp.cc refine/fresh_plan.cc
+          refine/leg_refiner.cc
   DEPS taskseq_collision
   PRIVATE_DEPS ${OMPL_LIBRARIES})
 target_include_directories(taskseq_refine PRIVATE ${OMPL_INCLUDE_DIRS})
 
 taskseq_add_module(gtsp
-  SOURCES gtsp/instance.cc gtsp/exact_solver.cc gtsp/solver.cc gtsp/gtsplib_io.cc
+  SOURCES gtsp/instance.cc gtsp/symmetric_instance.cc gtsp/exact_solver.cc gtsp/solver.cc
+          gtsp/gtsplib_io.cc
   DEPS taskseq_common)
 
 taskseq_add_module(sequencing
   SOURCES sequencing/correlation.cc sequencing/planar_cell.cc sequencing/chain_cell.cc
-          sequencing/pipeline.cc sequencing/leg_cache.cc
+          sequencing/leg_cache.cc sequencing/solve_state.cc sequencing/configurations.cc
+          sequencing/edge_cost_stages.cc sequencing/task_space_tour.cc sequencing/gtsp_stage.cc
+          sequencing/refinement_stages.cc sequencing/take_result.cc sequencing/robotsp.cc
+          sequencing/pipeline.cc
   DEPS taskseq_roadmap taskseq_refine taskseq_gtsp)
 
 add_library(taskseq_core STATIC taskseq_core.cc)

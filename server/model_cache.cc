@@ -12,6 +12,7 @@
 #include "core/common/memory_budget.h"
 #include "core/common/random.h"
 #include "core/common/status_macros.h"
+#include "core/common/stop_status.h"
 #include "server/content_hash.h"
 #include "server/disk_cache.h"
 
@@ -278,14 +279,7 @@ absl::Status ModelCache::EnsureRoadmap(Workspace& ws, const common::Termination&
   auto built = roadmap::Roadmap::Build(space, ws.cell_->checker(), ws.roadmap_options_, stop,
                                        progress, &memory);
   if (!built.ok()) return built.status();
-  switch (stop.Check()) {
-    case common::StopReason::kCancelled:
-      return absl::CancelledError("roadmap: cancelled");
-    case common::StopReason::kBudget:
-      return absl::DeadlineExceededError("roadmap: the deadline passed while it was built");
-    case common::StopReason::kNone:
-      break;
-  }
+  TASKSEQ_RETURN_IF_ERROR(common::StopStatus(stop, "roadmap"));
   ws.roadmap_ = std::make_unique<roadmap::Roadmap>(*std::move(built));
   ws.build_seconds_ =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -22,7 +22,7 @@
 
 #include "core/common/progress.h"
 #include "core/common/termination.h"
-#include "core/roadmap/rgg.h"
+#include "core/roadmap/roadmap.h"
 #include "core/sequencing/leg_cache.h"
 #include "server/job.h"
 #include "taskseq/v1/planner_service.pb.h"

@@ -27,7 +27,7 @@ taskseq_add_test(collision_test
   DEPS taskseq_collision nlohmann_json::nlohmann_json)
 
 taskseq_add_test(roadmap_test
-  SOURCES roadmap/rgg_test.cc
+  SOURCES roadmap/roadmap_test.cc
   DEPS taskseq_roadmap)
 
 taskseq_add_test(server_test

@@ -41,4 +41,24 @@ absl::Status MemoryBudget::Charge(double bytes, std::string_view what) {
 
 void MemoryBudget::Release(double bytes) { used_bytes_ = std::max(0.0, used_bytes_ - bytes); }
 
+absl::StatusOr<ScopedCharge> ScopedCharge::Make(MemoryBudget& memory, double bytes,
+                                                std::string_view what) {
+  const absl::Status status = memory.Charge(bytes, what);
+  if (!status.ok()) return status;
+  return ScopedCharge(memory, bytes);
+}
+
+ScopedCharge& ScopedCharge::operator=(ScopedCharge&& other) noexcept {
+  if (this != &other) {
+    if (memory_ != nullptr) memory_->Release(bytes_);
+    memory_ = std::exchange(other.memory_, nullptr);
+    bytes_ = other.bytes_;
+  }
+  return *this;
+}
+
+ScopedCharge::~ScopedCharge() {
+  if (memory_ != nullptr) memory_->Release(bytes_);
+}
+
 }  // namespace taskseq::common

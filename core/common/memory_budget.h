@@ -7,8 +7,10 @@
 /// memory. Charges are estimates (bytes per element times counts), not measurements.
 
 #include <string_view>
+#include <utility>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 
 namespace taskseq::common {
 
@@ -42,6 +44,27 @@ class MemoryBudget {
   double limit_bytes_ = 0.0;
   double used_bytes_ = 0.0;
   double peak_bytes_ = 0.0;
+};
+
+/// A charge that is given back when it goes out of scope (a transient structure's).
+class ScopedCharge {
+ public:
+  /// No charge.
+  ScopedCharge() = default;
+  /// Charges `bytes` for `what` to `memory`, which must outlive the result.
+  static absl::StatusOr<ScopedCharge> Make(MemoryBudget& memory, double bytes,
+                                           std::string_view what);
+  ScopedCharge(ScopedCharge&& other) noexcept
+      : memory_(std::exchange(other.memory_, nullptr)), bytes_(other.bytes_) {}
+  ScopedCharge& operator=(ScopedCharge&& other) noexcept;
+  ScopedCharge(const ScopedCharge&) = delete;
+  ScopedCharge& operator=(const ScopedCharge&) = delete;
+  ~ScopedCharge();
+
+ private:
+  ScopedCharge(MemoryBudget& memory, double bytes) : memory_(&memory), bytes_(bytes) {}
+  MemoryBudget* memory_ = nullptr;
+  double bytes_ = 0.0;
 };
 
 }  // namespace taskseq::common

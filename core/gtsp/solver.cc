@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/parallel_for.h"
 #include "core/common/random.h"
 #include "core/gtsp/exact_solver.h"
 
@@ -1015,21 +1016,10 @@ absl::StatusOr<GtspTour> SolveGtsp(const GtspInstance& instance, const GtspOptio
       shared.iteration_budget = std::min(shared.iteration_budget, options.max_iterations);
 
     std::vector<TrialResult> results(effort.cold_trials);
-    std::atomic<int> next_trial{0};
-    const auto worker = [&] {
-      for (int t = next_trial.fetch_add(1); t < effort.cold_trials; t = next_trial.fetch_add(1)) {
-        if (any.ShouldStop() && t > 0) break;
-        results[t] = RunTrial(instance, cost, t, effort, cap, shared, any);
-      }
-    };
-    int threads = options.num_threads > 0
-                      ? options.num_threads
-                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-    threads = std::min(threads, effort.cold_trials);
-    std::vector<std::thread> pool;
-    for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
+    common::ParallelFor(effort.cold_trials, options.num_threads, [&](int t, int /*worker*/) {
+      if (any.ShouldStop() && t > 0) return;
+      results[t] = RunTrial(instance, cost, t, effort, cap, shared, any);
+    });
 
     // The best trial, ties to the lowest index: independent of thread scheduling.
     int best = -1;

@@ -27,7 +27,7 @@ struct OpwParameters {
   double c4 = 0.0;  ///< Wrist centre to the flange.
 };
 
-/// An OPW model and how it maps onto a chain: q_opw = sign * q + offset per joint, the
+/// An OPW model and how it maps onto a chain: q_opw = sign * q - offset per joint, the
 /// model's base O in the chain's base B, and the chain's tool T in the model's flange E.
 struct OpwArm {
   OpwParameters params;

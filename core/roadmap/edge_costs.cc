@@ -7,9 +7,11 @@
 #include <memory>
 #include <mutex>
 #include <queue>
-#include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/parallel_for.h"
+#include "core/common/status_macros.h"
+#include "core/common/stop_status.h"
 
 namespace taskseq::roadmap {
 
@@ -130,7 +132,6 @@ absl::StatusOr<EdgeCosts> EstimateEdgeCosts(const Roadmap& roadmap,
   }
 
   const int n = roadmap.num_nodes();
-  std::atomic<size_t> next{0};
   std::atomic<long> searches{0};
   std::atomic<size_t> done_sources{0};
   std::mutex progress_mutex;
@@ -242,33 +243,20 @@ absl::StatusOr<EdgeCosts> EstimateEdgeCosts(const Roadmap& roadmap,
     }
   };
 
-  const auto worker = [&] {
-    Scratch scratch;
-    for (size_t i = next.fetch_add(1); i < sources.size(); i = next.fetch_add(1)) {
-      if (stop.ShouldStop()) return;
-      solve_source(sources[i], scratch);
-      const size_t finished = done_sources.fetch_add(1) + 1;
-      if (progress && (finished % 16 == 0 || finished == sources.size())) {
-        std::lock_guard lock(progress_mutex);
-        progress({"edge costs", static_cast<double>(finished), static_cast<double>(sources.size()),
-                  kInf, absl::StrCat(finished, " of ", sources.size(), " sources")});
-      }
+  // One Dijkstra scratch space per worker, reused across the sources it handles.
+  const int threads = common::ResolveThreads(options.num_threads, static_cast<int>(sources.size()));
+  std::vector<Scratch> scratch(threads);
+  common::ParallelFor(static_cast<int>(sources.size()), threads, [&](int i, int worker) {
+    if (stop.ShouldStop()) return;
+    solve_source(sources[i], scratch[worker]);
+    const size_t finished = done_sources.fetch_add(1) + 1;
+    if (progress && (finished % 16 == 0 || finished == sources.size())) {
+      std::lock_guard lock(progress_mutex);
+      progress({"edge costs", static_cast<double>(finished), static_cast<double>(sources.size()),
+                kInf, absl::StrCat(finished, " of ", sources.size(), " sources")});
     }
-  };
-  int threads = options.num_threads > 0
-                    ? options.num_threads
-                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::max(1, std::min<int>(threads, static_cast<int>(sources.size())));
-  std::vector<std::thread> pool;
-  for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
-  if (stop.Check() == common::StopReason::kCancelled) {
-    return absl::CancelledError("edge costs: cancelled");
-  }
-  if (stop.ShouldStop()) {
-    return absl::DeadlineExceededError("edge costs: time budget ran out");
-  }
+  });
+  TASKSEQ_RETURN_IF_ERROR(common::StopStatus(stop, "edge costs"));
 
   out.stats.pairs = static_cast<long>(pairs.size());
   for (const CostEstimate& est : out.estimates) {

@@ -19,7 +19,7 @@
 #include "core/collision/motion_checker.h"
 #include "core/common/progress.h"
 #include "core/common/termination.h"
-#include "core/roadmap/rgg.h"
+#include "core/roadmap/roadmap.h"
 
 namespace taskseq::roadmap {
 

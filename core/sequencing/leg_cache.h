@@ -16,18 +16,16 @@
 
 #include <Eigen/Core>
 
+#include "core/refine/leg_refiner.h"
+#include "core/roadmap/edge_cost_oracle.h"
 #include "core/roadmap/edge_costs.h"
 
 namespace taskseq::sequencing {
 
-/// A refined leg: its dense path from the first configuration to the second, and length.
-struct RefinedLeg {
-  std::vector<Eigen::VectorXd> path;
-  double cost = 0.0;
-};
+using refine::RefinedLeg;
 
 /// Estimates and refined legs by exact configurations.
-class LegCache {
+class LegCache final : public roadmap::EstimateCache {
  public:
   /// Past `max_bytes` the cache is emptied (a cell's legs are re-learned, never wrong).
   explicit LegCache(size_t max_bytes = size_t{256} << 20) : max_bytes_(max_bytes) {}
@@ -35,10 +33,10 @@ class LegCache {
   /// The estimate for the pair (a, b) under `tag`, if one was stored.
   std::optional<roadmap::CostEstimate> FindEstimate(const Eigen::VectorXd& a,
                                                     const Eigen::VectorXd& b,
-                                                    const std::string& tag) const;
+                                                    const std::string& tag) const override;
   /// Stores the estimate for (a, b) under `tag`; the first one stored stays.
   void PutEstimate(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const std::string& tag,
-                   const roadmap::CostEstimate& estimate);
+                   const roadmap::CostEstimate& estimate) override;
 
   /// The refined leg a -> b under `tag` (which must hold its seed), if one was stored.
   std::optional<RefinedLeg> FindRefined(const Eigen::VectorXd& a, const Eigen::VectorXd& b,

@@ -18,7 +18,7 @@
 #include "core/refine/shortcut.h"
 #include "core/refine/stomp.h"
 #include "core/roadmap/edge_costs.h"
-#include "core/roadmap/rgg.h"
+#include "core/roadmap/roadmap.h"
 #include "core/sequencing/correlation.h"
 #include "core/sequencing/leg_cache.h"
 
@@ -81,6 +81,8 @@ struct SequencingOptions {
   /// Unset: kDefault with eager edge costs, kFast with lazy ones (whose GTSP solves run on
   /// provisional costs and repeat).
   std::optional<gtsp::GtspMode> gtsp_mode;
+  /// Outer safety stop [s] of each GTSP solve (which ends on its iteration budget); when it
+  /// binds, the result's stop_reason says so.
   double gtsp_time_limit_s = 30.0;
   /// Lazy confirmation: GTSP re-solves with refined costs, until the tour is stable.
   int confirmation_rounds = 6;
@@ -90,8 +92,9 @@ struct SequencingOptions {
   refine::ShortcutOptions shortcut;
   refine::StompOptions stomp;
   bool smooth = true;  ///< Run STOMP after shortcutting.
-  /// Budget [s] of a fresh RRTConnect plan per leg, kept when shorter; 0 disables it.
-  double fresh_plan_time_s = 0.02;
+  /// RRTConnect iterations of a fresh plan per leg, kept when shorter; 0 disables it. An
+  /// iteration bound, not a time budget, so a seed gives one tour on any machine load.
+  long fresh_plan_iterations = 300;
   /// Waypoint spacing [rad] of the dense leg paths in the result.
   double output_step = 0.05;
   uint64_t seed = 1;

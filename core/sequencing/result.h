@@ -64,6 +64,8 @@ struct SequencingResult {
   std::vector<UnreachableTask> unreachable;
   std::vector<StageTiming> timings;
   SequencingStats stats;
+  /// kBudget: a time limit bound (the solve's deadline after a tour existed, or a safety
+  /// limit of the GTSP or a fresh plan), so the same seed may give another tour.
   common::StopReason stop_reason = common::StopReason::kNone;
 };
 

@@ -1,4 +1,4 @@
-#include "core/roadmap/rgg.h"
+#include "core/roadmap/roadmap.h"
 
 #include <numbers>
 

@@ -1,0 +1,103 @@
+#include "core/refine/leg_refiner.h"
+
+#include "absl/strings/str_cat.h"
+#include "core/common/status_macros.h"
+#include "core/common/stop_status.h"
+#include "core/refine/fresh_plan.h"
+#include "core/refine/path_validation.h"
+
+namespace taskseq::refine {
+
+namespace {
+
+// A repair replaces a segment (or the whole leg) that fails the fine resolution: rare, and
+// worth a longer search than an improvement.
+constexpr long kSegmentRepairIterations = 5000;
+constexpr long kLegRepairIterations = 20000;
+constexpr double kRepairTimeFactor = 25.0;
+
+}  // namespace
+
+std::string LegRefiner::cache_tag() const {
+  return absl::StrCat("r", fine_.resolution(), "/", options_.smooth, "/",
+                      options_.fresh_plan_iterations, "/", options_.stomp.iterations, "/",
+                      options_.stomp.smoothness_weight, "/", options_.shortcut.seed);
+}
+
+std::vector<Eigen::VectorXd> LegRefiner::Plan(const Eigen::VectorXd& q_a,
+                                              const Eigen::VectorXd& q_b, long iterations,
+                                              double time_limit_s, uint64_t seed,
+                                              const common::Termination& stop) const {
+  FreshPlanOptions o;
+  o.max_iterations = iterations;
+  o.time_limit_s = time_limit_s;
+  o.seed = seed;
+  FreshPlan plan = PlanFresh(q_a, q_b, fine_, o, stop);
+  if (plan.time_limit_hit) time_limits_hit_.fetch_add(1, std::memory_order_relaxed);
+  return std::move(plan.path);
+}
+
+// The roadmap path passed the estimation resolution; a segment that fails the fine one
+// grazes an obstacle: replace just that segment by a fresh local plan, else the whole leg.
+std::vector<Eigen::VectorXd> LegRefiner::Repair(const std::vector<Eigen::VectorXd>& rough,
+                                                uint64_t seed,
+                                                const common::Termination& stop) const {
+  const double repair_time = kRepairTimeFactor * options_.fresh_plan_time_limit_s;
+  std::vector<Eigen::VectorXd> path{rough.front()};
+  for (size_t i = 1; i < rough.size(); ++i) {
+    if (fine_.IsFree(rough[i - 1], rough[i])) {
+      path.push_back(rough[i]);
+      continue;
+    }
+    const std::vector<Eigen::VectorXd> detour =
+        Plan(rough[i - 1], rough[i], kSegmentRepairIterations, repair_time, seed + i, stop);
+    if (!detour.empty()) {
+      path.insert(path.end(), detour.begin() + 1, detour.end());
+      continue;
+    }
+    return Plan(rough.front(), rough.back(), kLegRepairIterations, 4.0 * repair_time, seed, stop);
+  }
+  return path;
+}
+
+absl::StatusOr<RefinedLeg> LegRefiner::Refine(const std::vector<Eigen::VectorXd>& rough,
+                                              uint64_t seed,
+                                              const common::Termination& stop) const {
+  if (rough.empty()) return absl::InternalError("refinement: a leg has no path to refine");
+  std::vector<Eigen::VectorXd> path = Repair(rough, seed, stop);
+  TASKSEQ_RETURN_IF_ERROR(common::StopStatus(stop, "refine"));
+  if (path.empty()) {
+    return absl::InternalError(
+        "refinement: a leg's roadmap path fails fine validation and no fresh plan was found");
+  }
+  ShortcutOptions shortcut = options_.shortcut;
+  shortcut.seed = seed;
+  path = ShortenPath(path, fine_, shortcut, stop);
+  if (options_.smooth && path.size() > 2) {
+    StompOptions stomp = options_.stomp;
+    stomp.seed = seed;
+    StompResult smoothed = SmoothPath(path, fine_, stomp, stop);
+    if (smoothed.improved) path = std::move(smoothed.path);
+  }
+  // A fresh plan, shortened, replaces the leg when it is shorter (a roadmap path can sit
+  // in the wrong homotopy class of a narrow passage).
+  if (options_.fresh_plan_iterations > 0 && path.size() > 2) {
+    const std::vector<Eigen::VectorXd> fresh =
+        Plan(path.front(), path.back(), options_.fresh_plan_iterations,
+             options_.fresh_plan_time_limit_s, seed ^ 0x5bd1e995u, stop);
+    if (!fresh.empty()) {
+      std::vector<Eigen::VectorXd> shorter = ShortenPath(fresh, fine_, shortcut, stop);
+      if (fine_.space().PathLength(shorter) < fine_.space().PathLength(path) - 1e-9) {
+        path = std::move(shorter);
+      }
+    }
+  }
+  TASKSEQ_RETURN_IF_ERROR(common::StopStatus(stop, "refine"));
+  const std::string why = WhyPathInvalid(path, fine_);
+  if (!why.empty()) {
+    return absl::InternalError(absl::StrCat("refinement produced an invalid leg: ", why));
+  }
+  return RefinedLeg{path, fine_.space().PathLength(path)};
+}
+
+}  // namespace taskseq::refine

@@ -1,0 +1,70 @@
+#pragma once
+
+/// @file
+/// Step 4 of the method for one leg: its roadmap path repaired where it fails the fine
+/// resolution, shortened, smoothed by STOMP, and replaced by a fresh RRTConnect plan when
+/// that is shorter; the result validated at the fine resolution.
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include "absl/status/statusor.h"
+
+#include "core/collision/motion_checker.h"
+#include "core/common/termination.h"
+#include "core/refine/shortcut.h"
+#include "core/refine/stomp.h"
+
+namespace taskseq::refine {
+
+/// A refined leg: its dense path from the first configuration to the second, and length.
+struct RefinedLeg {
+  std::vector<Eigen::VectorXd> path;
+  double cost = 0.0;  ///< [rad]
+};
+
+/// How legs are refined.
+struct LegRefineOptions {
+  ShortcutOptions shortcut;
+  StompOptions stomp;
+  bool smooth = true;  ///< Run STOMP after shortcutting.
+  /// RRTConnect iterations of the fresh plan that may replace a refined leg; 0: none.
+  long fresh_plan_iterations = 300;
+  /// Outer safety stop [s] of each fresh plan (repairs get 25x): reported when it binds.
+  double fresh_plan_time_limit_s = 0.2;
+};
+
+/// Refines legs at one fine resolution. Immutable, so thread-safe.
+class LegRefiner {
+ public:
+  LegRefiner(const collision::MotionChecker& fine, LegRefineOptions options)
+      : fine_(fine), options_(std::move(options)) {}
+
+  /// The refined leg from `rough` (a path valid at a coarser resolution); `seed` decides
+  /// every random choice. Internal when no valid leg results; Cancelled or DeadlineExceeded
+  /// when `stop` trips on the way.
+  absl::StatusOr<RefinedLeg> Refine(const std::vector<Eigen::VectorXd>& rough, uint64_t seed,
+                                    const common::Termination& stop) const;
+
+  /// Everything a refined leg depends on besides its rough path and seed, for cache keys.
+  std::string cache_tag() const;
+
+  /// Fresh plans that the outer time limit stopped, so far (they may make results vary).
+  long time_limits_hit() const { return time_limits_hit_.load(std::memory_order_relaxed); }
+
+ private:
+  std::vector<Eigen::VectorXd> Repair(const std::vector<Eigen::VectorXd>& rough, uint64_t seed,
+                                      const common::Termination& stop) const;
+  std::vector<Eigen::VectorXd> Plan(const Eigen::VectorXd& q_a, const Eigen::VectorXd& q_b,
+                                    long iterations, double time_limit_s, uint64_t seed,
+                                    const common::Termination& stop) const;
+
+  const collision::MotionChecker& fine_;
+  const LegRefineOptions options_;
+  mutable std::atomic<long> time_limits_hit_{0};
+};
+
+}  // namespace taskseq::refine

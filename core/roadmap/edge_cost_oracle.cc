@@ -1,0 +1,122 @@
+#include "core/roadmap/edge_cost_oracle.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "core/common/stop_status.h"
+
+namespace taskseq::roadmap {
+
+namespace {
+
+// A roadmap path's waypoints held per eager estimate, and each waypoint's bytes.
+constexpr double kPathWaypoints = 12.0;
+double WaypointBytes(int dof) {
+  return sizeof(Eigen::VectorXd) + 16.0 + dof * sizeof(double) + 2 * sizeof(int);
+}
+
+}  // namespace
+
+std::string EdgeCostOracle::tag() const {
+  const EdgeCostOptions& o = context_.options;
+  return absl::StrCat("e", context_.motion->resolution(), "/", o.attach_neighbours, "/",
+                      o.attach_radius_factor, "/", o.try_straight, "/", o.shortcut);
+}
+
+double EdgeCostOracle::StoredEstimateBytes() {
+  return 64.0 + sizeof(PairKey) + sizeof(CostEstimate);
+}
+
+std::vector<PairKey> EdgeCostOracle::NewPairs(const std::vector<PairKey>& pairs) const {
+  std::vector<PairKey> fresh;
+  for (const PairKey& key : pairs) {
+    if (!estimates_.count(key)) fresh.push_back(key);
+  }
+  std::sort(fresh.begin(), fresh.end());
+  fresh.erase(std::unique(fresh.begin(), fresh.end()), fresh.end());
+  return fresh;
+}
+
+absl::Status EdgeCostOracle::Estimate(const std::vector<PairKey>& pairs,
+                                      const common::Termination& stop,
+                                      const common::ProgressSink& progress) {
+  const std::vector<Eigen::VectorXd>& qs = *context_.configs;
+  const std::string cache_tag = tag();
+  std::vector<PairKey> todo;
+  for (const PairKey& key : pairs) {
+    auto known = context_.cache == nullptr
+                     ? std::nullopt
+                     : context_.cache->FindEstimate(qs[key.first], qs[key.second], cache_tag);
+    if (!known) {
+      todo.push_back(key);
+      continue;
+    }
+    estimates_[key] = *std::move(known);
+    unchecked_.erase(key);
+  }
+  auto costs = EstimateEdgeCosts(*context_.roadmap, *context_.motion, qs, todo, context_.options,
+                                 stop, progress);
+  if (!costs.ok()) return costs.status();
+  const bool complete = !stop.ShouldStop();
+  for (size_t p = 0; p < todo.size(); ++p) {
+    if (context_.cache != nullptr && complete) {
+      context_.cache->PutEstimate(qs[todo[p].first], qs[todo[p].second], cache_tag,
+                                  costs->estimates[p]);
+    }
+    estimates_[todo[p]] = std::move(costs->estimates[p]);
+    unchecked_.erase(todo[p]);
+  }
+  stats_.legs_checked += static_cast<long>(pairs.size());
+  return common::StopStatus(stop, "edge costs");
+}
+
+absl::StatusOr<bool> EdgeCostOracle::CheckLegs(const std::vector<PairKey>& legs,
+                                               const common::Termination& stop,
+                                               const common::ProgressSink& progress) {
+  std::vector<PairKey> todo;
+  for (const PairKey& key : legs) {
+    if (unchecked_.count(key)) todo.push_back(key);
+  }
+  std::sort(todo.begin(), todo.end());
+  todo.erase(std::unique(todo.begin(), todo.end()), todo.end());
+  if (!todo.empty()) {
+    const absl::Status status = Estimate(todo, stop, progress);
+    if (!status.ok()) return status;
+  }
+  return std::all_of(legs.begin(), legs.end(),
+                     [&](const PairKey& key) { return std::isfinite(estimates_.at(key).cost); });
+}
+
+absl::Status EagerEdgeCosts::AddPairs(const std::vector<PairKey>& pairs,
+                                      const common::Termination& stop,
+                                      const common::ProgressSink& progress) {
+  const std::vector<PairKey> fresh = NewPairs(pairs);
+  stats_.pairs += static_cast<long>(fresh.size());
+  return Estimate(fresh, stop, progress);
+}
+
+double EagerEdgeCosts::BytesPerPair() const {
+  return StoredEstimateBytes() + kPathWaypoints * WaypointBytes(context_.motion->space().dof());
+}
+
+absl::Status LazyEdgeCosts::AddPairs(const std::vector<PairKey>& pairs,
+                                     const common::Termination& /*stop*/,
+                                     const common::ProgressSink& /*progress*/) {
+  const std::vector<Eigen::VectorXd>& qs = *context_.configs;
+  const kinematics::JointSpace& space = context_.motion->space();
+  for (const PairKey& key : NewPairs(pairs)) {
+    CostEstimate bound;
+    bound.cost = space.Distance(qs[key.first], qs[key.second]);
+    estimates_[key] = std::move(bound);
+    unchecked_.insert(key);
+    ++stats_.pairs;
+  }
+  return absl::OkStatus();
+}
+
+double LazyEdgeCosts::BytesPerPair() const {
+  return StoredEstimateBytes() + 64.0 + sizeof(PairKey);
+}
+
+}  // namespace taskseq::roadmap

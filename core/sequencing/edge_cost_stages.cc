@@ -1,0 +1,102 @@
+// Stages around step 2: the roadmap, the edge-cost oracle, and step 1's correlated pairs.
+#include "absl/strings/str_cat.h"
+#include "core/common/random.h"
+#include "core/common/status_macros.h"
+#include "core/common/stop_status.h"
+#include "core/gtsp/instance.h"
+#include "core/sequencing/stages.h"
+
+namespace taskseq::sequencing {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Bytes a correlated pair costs the pipeline beyond what the oracle keeps: its key in the
+// pair list and its GTSP edge.
+constexpr double kPairListBytes = sizeof(roadmap::PairKey) + sizeof(gtsp::GtspEdge);
+
+// Configuration pairs of the correlated task pairs (clusters by reachable index), and each
+// configuration with home.
+std::vector<roadmap::PairKey> ConfigurationPairs(const SolveState& state,
+                                                 const TaskCorrelation& correlated) {
+  std::vector<roadmap::PairKey> pairs;
+  for (const auto& [i, j] : correlated.Pairs()) {
+    for (int a : state.clusters[i]) {
+      for (int b : state.clusters[j]) pairs.push_back(roadmap::MakePairKey(a, b));
+    }
+  }
+  const int home = state.configs.home;
+  if (home >= 0) {
+    for (int a = 0; a < static_cast<int>(state.configs.qs.size()); ++a) {
+      if (a != home) pairs.push_back(roadmap::MakePairKey(a, home));
+    }
+  }
+  return pairs;
+}
+
+}  // namespace
+
+absl::Status BuildRoadmap(SolveState& state) {
+  state.clock.Next("roadmap");
+  if (state.roadmap == nullptr) {
+    roadmap::RoadmapOptions o = state.options.roadmap;
+    o.sampling.seed = common::DeriveSeed(state.options.seed, 1);
+    TASKSEQ_ASSIGN_OR_RETURN(roadmap::Roadmap built,
+                             roadmap::Roadmap::Build(state.space, state.problem.cell->checker(), o,
+                                                     state.stop, state.progress, &state.memory));
+    state.own_roadmap = std::make_unique<roadmap::Roadmap>(std::move(built));
+    state.roadmap = state.own_roadmap.get();
+  }
+  state.result.stats.roadmap_nodes = state.roadmap->num_nodes();
+  return common::StopStatus(state.stop, "roadmap");
+}
+
+absl::Status MakeEdgeCosts(SolveState& state, bool lazy) {
+  roadmap::EdgeCostContext context;
+  context.roadmap = state.roadmap;
+  context.motion = &state.motion;
+  context.configs = &state.configs.qs;
+  context.options = state.options.edge_costs;
+  context.options.num_threads = state.options.num_threads;
+  context.cache = state.problem.leg_cache;
+  state.lazy = lazy;
+  if (lazy) {
+    state.edge_costs = std::make_unique<roadmap::LazyEdgeCosts>(std::move(context));
+  } else {
+    state.edge_costs = std::make_unique<roadmap::EagerEdgeCosts>(std::move(context));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status CorrelatePairs(SolveState& state, const CorrelationOptions& correlation) {
+  state.clock.Next("correlation");
+  std::vector<CorrelationTask> tasks;
+  for (int t : state.configs.reachable) {
+    tasks.push_back({state.problem.tasks[t].X_WK, state.problem.tasks[t].position_only});
+  }
+  TASKSEQ_ASSIGN_OR_RETURN(const TaskCorrelation correlated, CorrelateTasks(tasks, correlation));
+  state.result.stats.correlated_task_pairs = static_cast<long>(correlated.num_pairs());
+  state.Report("correlation", 1, 1, kInf,
+               absl::StrCat(correlated.num_pairs(), " correlated task pairs"));
+  // Charged before the pairs are listed: a wide neighbourhood of big clusters can correlate
+  // more configuration pairs than memory holds. Widening re-lists the pairs so far.
+  double count = 0.0;
+  for (const auto& [i, j] : correlated.Pairs()) {
+    count += static_cast<double>(state.clusters[i].size()) *
+             static_cast<double>(state.clusters[j].size());
+  }
+  if (state.configs.home >= 0) count += static_cast<double>(state.configs.qs.size());
+  TASKSEQ_RETURN_IF_ERROR(state.memory.Charge(
+      (count - state.charged_pairs) * (state.edge_costs->BytesPerPair() + kPairListBytes),
+      absl::StrCat("configuration pairs (", static_cast<long>(count), " of them, from ",
+                   correlated.num_pairs(), " correlated task pairs)")));
+  state.charged_pairs = count;
+  state.clock.Next("edge costs");
+  TASKSEQ_RETURN_IF_ERROR(state.edge_costs->AddPairs(ConfigurationPairs(state, correlated),
+                                                     state.stop, state.progress));
+  state.result.stats.configuration_pairs = state.edge_costs->stats().pairs;
+  return absl::OkStatus();
+}
+
+}  // namespace taskseq::sequencing

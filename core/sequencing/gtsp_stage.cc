@@ -1,0 +1,70 @@
+// Step 3: the GTSP over the clusters, on the current edge costs.
+#include <cmath>
+
+#include "core/common/status_macros.h"
+#include "core/gtsp/symmetric_instance.h"
+#include "core/sequencing/stages.h"
+
+namespace taskseq::sequencing {
+
+namespace {
+
+// The GTSP's edges: refined costs where a leg has been refined, estimates elsewhere.
+std::vector<gtsp::GtspEdge> EdgeList(const SolveState& state) {
+  std::vector<gtsp::GtspEdge> edges;
+  for (const auto& [key, estimate] : state.edge_costs->estimates()) {
+    if (!std::isfinite(estimate.cost)) continue;
+    const auto it = state.refined.find(key);
+    edges.push_back(
+        {key.first, key.second, it != state.refined.end() ? it->second.cost : estimate.cost});
+  }
+  return edges;
+}
+
+}  // namespace
+
+gtsp::GtspOptions GtspOptionsOf(const SolveState& state) {
+  gtsp::GtspOptions o;
+  o.mode = state.options.gtsp_mode.value_or(state.lazy ? gtsp::GtspMode::kFast
+                                                       : gtsp::GtspMode::kDefault);
+  o.seed = state.options.seed;
+  o.time_limit_s = state.options.gtsp_time_limit_s;
+  o.num_threads = state.options.num_threads;
+  o.start_cluster = state.home_cluster;
+  return o;
+}
+
+absl::StatusOr<gtsp::GtspTour> RunGtsp(SolveState& state, const gtsp::GtspInstance& instance,
+                                       const gtsp::GtspOptions& options) {
+  const auto progress = [&state](const common::ProgressEvent& e) {
+    state.Report("gtsp", e.done, e.total, e.best_cost);
+  };
+  TASKSEQ_ASSIGN_OR_RETURN(gtsp::GtspTour tour,
+                           gtsp::SolveGtsp(instance, options, state.stop, progress));
+  // The time limit is an outer safety stop: when it ends a search, the result says so.
+  if (tour.stats.stop_reason == common::StopReason::kBudget && !state.stop.ShouldStop()) {
+    state.result.stop_reason = common::StopReason::kBudget;
+  }
+  return tour;
+}
+
+absl::StatusOr<gtsp::GtspTour> SolveGtsp(SolveState& state, const std::vector<int>& warm,
+                                         bool resolve) {
+  TASKSEQ_ASSIGN_OR_RETURN(
+      const gtsp::ChargedInstance charged,
+      gtsp::BuildSymmetricInstance(state.clusters, static_cast<int>(state.configs.qs.size()),
+                                   EdgeList(state), state.memory));
+  gtsp::GtspOptions o = GtspOptionsOf(state);
+  o.warm_start = warm;
+  if (resolve && !warm.empty()) {
+    o.mode = gtsp::GtspMode::kFast;
+    // Lazy re-solves repeat and change little: one trial from the warm tour, briefly.
+    if (state.lazy) {
+      o.max_iterations = 40L * static_cast<long>(state.clusters.size());
+      o.cold_trials = 1;
+    }
+  }
+  return RunGtsp(state, charged.instance, o);
+}
+
+}  // namespace taskseq::sequencing

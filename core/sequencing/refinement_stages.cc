@@ -1,0 +1,115 @@
+// Step 4 and the confirmations around it: lazy legs checked until the tour uses checked legs
+// only, legs refined, and the GTSP re-solved with refined costs while that pays.
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "core/common/random.h"
+#include "core/common/status_macros.h"
+#include "core/common/stop_status.h"
+#include "core/sequencing/stages.h"
+
+namespace taskseq::sequencing {
+
+namespace {
+
+// A tour's cost by the current edge costs.
+double EstimatedCost(const SolveState& state, const std::vector<int>& tour) {
+  double total = 0.0;
+  for (const roadmap::PairKey& key : LegKeys(tour)) total += state.edge_costs->estimate(key).cost;
+  return total;
+}
+
+// Checks the tour's unchecked legs; true when all of its legs are passable.
+absl::StatusOr<bool> CheckLegs(SolveState& state, const std::vector<int>& tour) {
+  state.clock.Next("edge costs");
+  return state.edge_costs->CheckLegs(LegKeys(tour), state.stop, state.progress);
+}
+
+// The refined leg for `key`, from the leg cache when it has it.
+absl::StatusOr<refine::RefinedLeg> RefineLeg(SolveState& state, const roadmap::PairKey& key) {
+  const roadmap::CostEstimate& estimate = state.edge_costs->estimate(key);
+  const uint64_t seed = common::DeriveSeed(
+      state.options.seed, static_cast<uint64_t>(key.first) * 1000003u + key.second);
+  const Eigen::VectorXd& q_a = state.configs.qs[key.first];
+  const Eigen::VectorXd& q_b = state.configs.qs[key.second];
+  LegCache* cache = state.problem.leg_cache;
+  const std::string tag = absl::StrCat(state.refiner.cache_tag(), "/", state.edge_costs->tag(), "/",
+                                       seed, "/", estimate.cost);
+  if (cache != nullptr) {
+    if (std::optional<refine::RefinedLeg> known = cache->FindRefined(q_a, q_b, tag)) return *known;
+  }
+  TASKSEQ_ASSIGN_OR_RETURN(refine::RefinedLeg leg,
+                           state.refiner.Refine(estimate.path, seed, state.stop));
+  if (cache != nullptr) cache->PutRefined(q_a, q_b, tag, leg);
+  return leg;
+}
+
+}  // namespace
+
+absl::Status ConfirmCheckedTour(SolveState& state) {
+  // Every unchecked pair's cost is a lower bound, so once checking leaves the tour's cost
+  // where it was, no unchecked leg can make it cheaper: it is the GTSP's answer on exact
+  // costs. Eager costs are all checked: the first round ends it.
+  for (int round = 0;; ++round) {
+    const long unchecked = state.edge_costs->num_unchecked();
+    const double bound = EstimatedCost(state, state.tour);
+    TASKSEQ_ASSIGN_OR_RETURN(const bool passable, CheckLegs(state, state.tour));
+    const double cost = EstimatedCost(state, state.tour);
+    if (passable && cost <= bound + 1e-9 * std::max(1.0, bound)) return absl::OkStatus();
+    if (round == state.options.lazy_rounds) {
+      if (passable) return absl::OkStatus();  // Checked and free, if perhaps not the best.
+      return absl::NotFoundError(
+          absl::StrCat("no collision-free tour: every tour had a blocked leg after ", round,
+                       " re-solves (lazy_rounds)"));
+    }
+    state.clock.Next("gtsp");
+    TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspTour next, SolveGtsp(state, state.tour, true));
+    state.Report("gtsp", round + 1, state.options.lazy_rounds, next.cost,
+                 absl::StrCat(unchecked - state.edge_costs->num_unchecked(), " legs checked"));
+    state.tour = next.vertices;
+    state.result.stats.estimated_tour_cost = next.cost;
+  }
+}
+
+absl::Status RefineTour(SolveState& state, const std::vector<int>& tour) {
+  state.clock.Next("refine");
+  const std::vector<roadmap::PairKey> keys = LegKeys(tour);
+  for (size_t i = 0; i < keys.size(); ++i) {
+    if (state.refined.count(keys[i])) continue;
+    TASKSEQ_RETURN_IF_ERROR(common::StopStatus(state.stop, "refine"));
+    TASKSEQ_ASSIGN_OR_RETURN(refine::RefinedLeg leg, RefineLeg(state, keys[i]));
+    state.refined[keys[i]] = std::move(leg);
+    state.Report("refine", static_cast<double>(i + 1), static_cast<double>(keys.size()),
+                 std::numeric_limits<double>::infinity());
+  }
+  if (state.refiner.time_limits_hit() > 0) state.result.stop_reason = common::StopReason::kBudget;
+  if (tour == state.tour) state.tour_refined = true;
+  return absl::OkStatus();
+}
+
+double RefinedCost(const SolveState& state, const std::vector<int>& tour) {
+  double total = 0.0;
+  for (const roadmap::PairKey& key : LegKeys(tour)) total += state.refined.at(key).cost;
+  return total;
+}
+
+absl::Status ConfirmRefinedTour(SolveState& state) {
+  for (int round = 0; round < state.options.confirmation_rounds; ++round) {
+    state.clock.Next("confirm");
+    TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspTour next, SolveGtsp(state, state.tour, true));
+    TASKSEQ_RETURN_IF_ERROR(common::StopStatus(state.stop, "confirm"));
+    ++state.result.stats.confirmation_rounds;
+    state.Report("confirm", round + 1, state.options.confirmation_rounds,
+                 RefinedCost(state, state.tour));
+    if (next.vertices == state.tour) break;
+    // A leg new to the tour is checked first; a blocked one sends the GTSP round again.
+    TASKSEQ_ASSIGN_OR_RETURN(const bool passable, CheckLegs(state, next.vertices));
+    if (!passable) continue;
+    TASKSEQ_RETURN_IF_ERROR(RefineTour(state, next.vertices));
+    if (RefinedCost(state, next.vertices) >= RefinedCost(state, state.tour) - 1e-12) break;
+    state.tour = next.vertices;
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace taskseq::sequencing

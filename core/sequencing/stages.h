@@ -1,0 +1,70 @@
+#pragma once
+
+/// @file
+/// The stages of a solve, in the order the method runs them. Each reads and writes one
+/// SolveState, reports its own progress and timing, and returns an error only for what
+/// ends the solve (bad input, a stop before a refined tour exists, memory, no tour).
+
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+
+#include "core/gtsp/instance.h"
+#include "core/gtsp/solver.h"
+#include "core/gtsp/tour.h"
+#include "core/sequencing/correlation.h"
+#include "core/sequencing/solve_state.h"
+
+namespace taskseq::sequencing {
+
+/// IK of every task, the 2pi copies of each solution (with `torus_copies`), the collision
+/// filter; tasks left without a configuration are reported unreachable. Fills
+/// state.configs and state.clusters.
+absl::Status ComputeConfigurations(SolveState& state, bool torus_copies);
+
+/// The problem's roadmap, or one built for this solve (charged to the memory budget).
+absl::Status BuildRoadmap(SolveState& state);
+
+/// The edge-cost oracle the options ask for: lazy for arms beyond 3 joints unless told.
+absl::Status MakeEdgeCosts(SolveState& state, bool lazy);
+
+/// Step 1: task correlation. Adds every configuration pair of the correlated task pairs
+/// (and every configuration with home) to the edge costs, charging them first.
+absl::Status CorrelatePairs(SolveState& state, const CorrelationOptions& correlation);
+
+/// The GTSP options of this solve (mode, seed, time limit, threads, home first).
+gtsp::GtspOptions GtspOptionsOf(const SolveState& state);
+
+/// Solves `instance`; a time limit that binds (not the solve's own stop) marks the result.
+absl::StatusOr<gtsp::GtspTour> RunGtsp(SolveState& state, const gtsp::GtspInstance& instance,
+                                       const gtsp::GtspOptions& options);
+
+/// Step 3: the GTSP over the clusters, on the edge costs (refined costs where a leg has been
+/// refined), from `warm`. A re-solve (`resolve`, after a few costs changed) is brief.
+absl::StatusOr<gtsp::GtspTour> SolveGtsp(SolveState& state, const std::vector<int>& warm,
+                                         bool resolve);
+
+/// The task-space tour (RoboTSP's order, or the problem's warm-start order) with the best
+/// configuration per cluster for it: a tour of configuration indices.
+absl::StatusOr<std::vector<int>> TaskSpaceTour(SolveState& state, bool use_warm_start);
+
+/// Lazy confirmation of the GTSP's tour: its unchecked legs are estimated and the GTSP
+/// re-solved on what was learned until its tour uses checked legs only (at most
+/// options.lazy_rounds re-solves; then the last passable tour is kept).
+absl::Status ConfirmCheckedTour(SolveState& state);
+
+/// Step 4: refines every leg of `tour` not refined yet (the leg cache first).
+absl::Status RefineTour(SolveState& state, const std::vector<int>& tour);
+
+/// The tour's cost by its refined legs [rad].
+double RefinedCost(const SolveState& state, const std::vector<int>& tour);
+
+/// Re-solves the GTSP with refined costs in place of estimates while that gives a shorter
+/// refined tour (at most options.confirmation_rounds times).
+absl::Status ConfirmRefinedTour(SolveState& state);
+
+/// Fills state.result from the refined tour: stops from home, dense legs, stats.
+SequencingResult TakeResult(SolveState& state);
+
+}  // namespace taskseq::sequencing
