@@ -1,7 +1,7 @@
 # One GoogleTest binary per module; each links only its own module, which proves the DAG.
 taskseq_add_test(common_test
   SOURCES common/termination_test.cc common/random_test.cc common/point_index_test.cc
-          common/memory_budget_test.cc
+          common/memory_budget_test.cc common/parallel_for_test.cc common/stop_status_test.cc
   DEPS taskseq_common)
 
 taskseq_add_test(geometry_test
@@ -15,7 +15,8 @@ taskseq_add_test(kinematics_test
 
 find_package(nlohmann_json 3 REQUIRED)
 taskseq_add_test(sequencing_test
-  SOURCES sequencing/correlation_test.cc sequencing/pipeline_test.cc
+  SOURCES sequencing/correlation_test.cc sequencing/pipeline_test.cc sequencing/stages_test.cc
+          sequencing/leg_cache_test.cc
   DEPS taskseq_sequencing nlohmann_json::nlohmann_json)
 
 taskseq_add_test(gtsp_test
@@ -27,11 +28,12 @@ taskseq_add_test(collision_test
   DEPS taskseq_collision nlohmann_json::nlohmann_json)
 
 taskseq_add_test(roadmap_test
-  SOURCES roadmap/roadmap_test.cc
+  SOURCES roadmap/roadmap_test.cc roadmap/edge_cost_oracle_test.cc
   DEPS taskseq_roadmap)
 
 taskseq_add_test(server_test
-  SOURCES server/job_test.cc server/robot_job_test.cc
+  SOURCES server/job_test.cc server/robot_job_test.cc server/admission_test.cc
+          server/disk_cache_test.cc
   DEPS taskseq_service GTest::gmock)
 
 # The service on a real loopback server, through our client.
@@ -119,3 +121,7 @@ add_test(NAME service.resource_bounds
                  --server $<TARGET_FILE:taskseq-server> --proto ${PROJECT_SOURCE_DIR}/proto
                  --examples ${PROJECT_SOURCE_DIR}/examples ${TASKSEQ_RLIMIT_FLAG})
 set_tests_properties(service.resource_bounds PROPERTIES TIMEOUT 600)
+
+taskseq_add_test(refine_test
+  SOURCES refine/fresh_plan_test.cc refine/leg_refiner_test.cc
+  DEPS taskseq_refine)

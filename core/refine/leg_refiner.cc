@@ -67,8 +67,9 @@ absl::StatusOr<RefinedLeg> LegRefiner::Refine(const std::vector<Eigen::VectorXd>
   std::vector<Eigen::VectorXd> path = Repair(rough, seed, stop);
   TASKSEQ_RETURN_IF_ERROR(common::StopStatus(stop, "refine"));
   if (path.empty()) {
-    return absl::InternalError(
-        "refinement: a leg's roadmap path fails fine validation and no fresh plan was found");
+    return absl::NotFoundError(
+        "no collision-free tour: a leg's roadmap path fails fine validation and no fresh plan "
+        "was found");
   }
   ShortcutOptions shortcut = options_.shortcut;
   shortcut.seed = seed;

@@ -32,7 +32,7 @@ struct LegRefineOptions {
   StompOptions stomp;
   bool smooth = true;  ///< Run STOMP after shortcutting.
   /// RRTConnect iterations of the fresh plan that may replace a refined leg; 0: none.
-  long fresh_plan_iterations = 300;
+  long fresh_plan_iterations = 200;
   /// Outer safety stop [s] of each fresh plan (repairs get 25x): reported when it binds.
   double fresh_plan_time_limit_s = 0.2;
 };
@@ -44,8 +44,9 @@ class LegRefiner {
       : fine_(fine), options_(std::move(options)) {}
 
   /// The refined leg from `rough` (a path valid at a coarser resolution); `seed` decides
-  /// every random choice. Internal when no valid leg results; Cancelled or DeadlineExceeded
-  /// when `stop` trips on the way.
+  /// every random choice. NotFound when no valid leg was found (Internal for an empty
+  /// `rough`, or a result that fails validation); Cancelled or DeadlineExceeded when `stop`
+  /// trips on the way.
   absl::StatusOr<RefinedLeg> Refine(const std::vector<Eigen::VectorXd>& rough, uint64_t seed,
                                     const common::Termination& stop) const;
 

@@ -94,7 +94,7 @@ struct SequencingOptions {
   bool smooth = true;  ///< Run STOMP after shortcutting.
   /// RRTConnect iterations of a fresh plan per leg, kept when shorter; 0 disables it. An
   /// iteration bound, not a time budget, so a seed gives one tour on any machine load.
-  long fresh_plan_iterations = 300;
+  long fresh_plan_iterations = 200;
   /// Waypoint spacing [rad] of the dense leg paths in the result.
   double output_step = 0.05;
   uint64_t seed = 1;

@@ -63,7 +63,7 @@ struct SolveState {
 
   const Problem& problem;
   const SequencingOptions& options;
-  const common::Termination& stop;
+  const common::Termination stop;  ///< A copy: it shares the caller's state.
   const common::ProgressSink progress;
   const kinematics::JointSpace& space;
 

@@ -48,3 +48,24 @@ TEST(MemoryBudgetTest, NonFiniteChargesAreRefusedUnderALimit) {
 
 }  // namespace
 }  // namespace taskseq::common
+
+namespace taskseq::common {
+namespace {
+
+TEST(ScopedChargeTest, GivesItsChargeBackWhenItGoesAndOnlyOnce) {
+  MemoryBudget memory(100.0);
+  {
+    auto charge = ScopedCharge::Make(memory, 60.0, "a");
+    ASSERT_TRUE(charge.ok());
+    EXPECT_EQ(memory.used_bytes(), 60.0);
+    EXPECT_EQ(ScopedCharge::Make(memory, 60.0, "b").status().code(),
+              absl::StatusCode::kResourceExhausted);
+    ScopedCharge moved = *std::move(charge);
+    EXPECT_EQ(memory.used_bytes(), 60.0);
+  }
+  EXPECT_EQ(memory.used_bytes(), 0.0);
+  EXPECT_EQ(memory.peak_bytes(), 60.0);
+}
+
+}  // namespace
+}  // namespace taskseq::common

@@ -45,23 +45,6 @@ fs::path TempDir(const std::string& name) {
   return dir;
 }
 
-// The same job with the same seed gives the same tour: exactly, unless ThreadSanitizer slows
-// the solve some 30 times, when time budgets (a fresh plan's 0.02 s, the GTSP's limit) bind
-// where they otherwise do not. Then only the cost is compared, within 5 %.
-#if defined(__SANITIZE_THREAD__)
-constexpr bool kTimeBudgetsBind = true;
-#else
-constexpr bool kTimeBudgetsBind = false;
-#endif
-
-void ExpectSameCost(double a, double b) {
-  if (kTimeBudgetsBind) {
-    EXPECT_NEAR(a, b, 0.05 * std::abs(b));
-  } else {
-    EXPECT_DOUBLE_EQ(a, b);
-  }
-}
-
 std::vector<std::string> StopIds(const v1::SolveResult& r) {
   std::vector<std::string> ids;
   for (const auto& s : r.stops()) ids.push_back(s.task_id());
@@ -95,9 +78,9 @@ TEST(PlannerServiceTest, SolvesThePlanarJobLikeTheCoreDoes) {
   ASSERT_TRUE(job.ok());
   auto direct = sequencing::Solve(job->problem, job->options);
   ASSERT_TRUE(direct.ok());
-  ExpectSameCost(result->cost(), direct->cost);
+  EXPECT_DOUBLE_EQ(result->cost(), direct->cost);
   ASSERT_EQ(result->stops_size(), static_cast<int>(direct->stops.size()));
-  for (int i = 0; i < result->stops_size() && !kTimeBudgetsBind; ++i) {
+  for (int i = 0; i < result->stops_size(); ++i) {
     EXPECT_EQ(result->stops(i).task_id(), direct->stops[i].task_id);
   }
 
@@ -105,8 +88,8 @@ TEST(PlannerServiceTest, SolvesThePlanarJobLikeTheCoreDoes) {
   auto again = client->Solve(PlanarJob(), {});
   ASSERT_TRUE(again.ok()) << again.status();
   EXPECT_TRUE(again->stats().roadmap_cached());
-  ExpectSameCost(again->cost(), result->cost());
-  if (!kTimeBudgetsBind) EXPECT_EQ(StopIds(*again), StopIds(*result));
+  EXPECT_DOUBLE_EQ(again->cost(), result->cost());
+  EXPECT_EQ(StopIds(*again), StopIds(*result));
 }
 
 TEST(PlannerServiceTest, AJobStreamedInBatchesGivesTheSameTour) {
@@ -116,8 +99,8 @@ TEST(PlannerServiceTest, AJobStreamedInBatchesGivesTheSameTour) {
   auto batched = client->Solve(PlanarJob(), {}, 0, 4);
   ASSERT_TRUE(whole.ok()) << whole.status();
   ASSERT_TRUE(batched.ok()) << batched.status();
-  ExpectSameCost(whole->cost(), batched->cost());
-  if (!kTimeBudgetsBind) EXPECT_EQ(StopIds(*whole), StopIds(*batched));
+  EXPECT_DOUBLE_EQ(whole->cost(), batched->cost());
+  EXPECT_EQ(StopIds(*whole), StopIds(*batched));
 }
 
 TEST(PlannerServiceTest, AnUpdateMidSolveReSolvesWithTheNewTasks) {
@@ -175,7 +158,7 @@ TEST(PlannerServiceTest, ConcurrentSolvesAllSucceedAlike) {
   for (auto& t : threads) t.join();
   for (const auto& r : results) {
     ASSERT_TRUE(r.ok()) << r.status();
-    ExpectSameCost(r->cost(), results[0]->cost());
+    EXPECT_DOUBLE_EQ(r->cost(), results[0]->cost());
   }
   auto info = server.Client()->GetServerInfo();
   ASSERT_TRUE(info.ok());
@@ -362,7 +345,7 @@ TEST(PlannerServiceTest, ARestartKeepsTheCacheAndACorruptFileIsRebuilt) {
     EXPECT_GT(workspace->edges_checked(), 0);  // The first server's verdicts came back.
     auto result = server.Client()->Solve(PlanarJob(), {});
     ASSERT_TRUE(result.ok()) << result.status();
-    ExpectSameCost(result->cost(), cost);
+    EXPECT_DOUBLE_EQ(result->cost(), cost);
     auto list = server.Client()->ListWorkspaces();
     ASSERT_TRUE(list.ok());
     EXPECT_EQ(list->size(), 1u);
@@ -407,7 +390,7 @@ TEST(PlannerServiceTest, OverTheMemoryBudgetTheLeastRecentlyUsedIsEvicted) {
   auto again = client->Solve(PlanarJob(), {});
   ASSERT_TRUE(again.ok()) << again.status();
   EXPECT_FALSE(again->stats().roadmap_cached());
-  ExpectSameCost(again->cost(), first->cost());
+  EXPECT_DOUBLE_EQ(again->cost(), first->cost());
 }
 
 TEST(PlannerServiceTest, UploadedRobotsAreIdempotentAndSolve) {

@@ -1,0 +1,63 @@
+#include "core/refine/leg_refiner.h"
+
+#include <gtest/gtest.h>
+
+#include "core/refine/path_validation.h"
+#include "tests/roadmap/fake_worlds.h"
+
+namespace taskseq::refine {
+namespace {
+
+using roadmap::testing::DiskWorld;
+
+struct DiskCell {
+  kinematics::JointSpace space = kinematics::JointSpace::Symmetric(2, 2.0);
+  DiskWorld world{{{Eigen::Vector2d(0, 0), 0.5}}};
+  collision::MotionChecker fine{space, world, 0.002};
+};
+
+// A detour around the disk, valid but long: up, across, down.
+std::vector<Eigen::VectorXd> Detour() {
+  return {Eigen::Vector2d(-1, 0), Eigen::Vector2d(-1, 1.5), Eigen::Vector2d(1, 1.5),
+          Eigen::Vector2d(1, 0)};
+}
+
+TEST(LegRefinerTest, RefinedLegIsValidShorterAndRepeatable) {
+  const DiskCell cell;
+  const LegRefiner refiner(cell.fine, {});
+  const auto leg = refiner.Refine(Detour(), 5, {});
+  ASSERT_TRUE(leg.ok()) << leg.status();
+  EXPECT_EQ(WhyPathInvalid(leg->path, cell.fine), "");
+  EXPECT_LT(leg->cost, cell.space.PathLength(Detour()) - 0.5);
+  EXPECT_GT(leg->cost, 2.0);  // The straight line crosses the disk.
+  EXPECT_NEAR(leg->cost, cell.space.PathLength(leg->path), 1e-12);
+  const auto again = refiner.Refine(Detour(), 5, {});
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->cost, leg->cost);
+}
+
+TEST(LegRefinerTest, ASegmentThatGrazesAnObstacleIsRepaired) {
+  const DiskCell cell;
+  const LegRefiner refiner(cell.fine, {});
+  // The middle segment cuts the disk: the rough path was valid only at a coarse resolution.
+  const std::vector<Eigen::VectorXd> grazing = {Eigen::Vector2d(-1, 0.45),
+                                                Eigen::Vector2d(1, 0.45)};
+  const auto leg = refiner.Refine(grazing, 1, {});
+  ASSERT_TRUE(leg.ok()) << leg.status();
+  EXPECT_EQ(WhyPathInvalid(leg->path, cell.fine), "");
+}
+
+TEST(LegRefinerTest, StopsAreErrorsAndTagsFollowTheOptions) {
+  const DiskCell cell;
+  const LegRefiner refiner(cell.fine, {});
+  const common::Termination cancelled;
+  cancelled.Cancel();
+  EXPECT_EQ(refiner.Refine(Detour(), 1, cancelled).status().code(), absl::StatusCode::kCancelled);
+  EXPECT_EQ(refiner.Refine({}, 1, {}).status().code(), absl::StatusCode::kInternal);
+  LegRefineOptions other;
+  other.smooth = false;
+  EXPECT_NE(LegRefiner(cell.fine, other).cache_tag(), refiner.cache_tag());
+}
+
+}  // namespace
+}  // namespace taskseq::refine

@@ -1,0 +1,123 @@
+#include "core/roadmap/edge_cost_oracle.h"
+
+#include <map>
+#include <mutex>
+
+#include <gtest/gtest.h>
+
+#include "tests/roadmap/fake_worlds.h"
+
+namespace taskseq::roadmap {
+namespace {
+
+using testing::DiskWorld;
+
+Eigen::VectorXd Q(double x, double y) { return Eigen::Vector2d(x, y); }
+
+// A disk between configurations 2 and 3; 0 and 1 see each other.
+struct DiskCell {
+  DiskWorld world{{{Eigen::Vector2d(0, 0), 0.3}}};
+  kinematics::JointSpace space = kinematics::JointSpace::Symmetric(2, 1.0);
+  collision::MotionChecker motion{space, world, 0.005};
+  Roadmap roadmap = [this] {
+    RoadmapOptions o;
+    o.sampling.target_count = 800;
+    return *Roadmap::Build(space, world, o);
+  }();
+  std::vector<Eigen::VectorXd> configs = {Q(-0.8, 0.8), Q(0.8, 0.8), Q(-0.8, 0), Q(0.8, 0)};
+  EdgeCostContext Context(EstimateCache* cache = nullptr) const {
+    EdgeCostContext c;
+    c.roadmap = &roadmap;
+    c.motion = &motion;
+    c.configs = &configs;
+    c.cache = cache;
+    return c;
+  }
+};
+
+// Counts what it is asked for.
+class MapCache final : public EstimateCache {
+ public:
+  std::optional<CostEstimate> FindEstimate(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                                           const std::string& tag) const override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = map_.find(Key(a, b, tag));
+    if (it == map_.end()) return std::nullopt;
+    return it->second;
+  }
+  void PutEstimate(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const std::string& tag,
+                   const CostEstimate& estimate) override {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    map_.emplace(Key(a, b, tag), estimate);
+  }
+  size_t size() const { return map_.size(); }
+
+ private:
+  static std::string Key(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                         const std::string& tag) {
+    return absl::StrCat(a[0], ",", a[1], ",", b[0], ",", b[1], "/", tag);
+  }
+  mutable std::mutex mutex_;
+  std::map<std::string, CostEstimate> map_;
+};
+
+TEST(EdgeCostOracleTest, EagerEstimatesWhenAddedLazyStartsAtTheJointDistance) {
+  const DiskCell cell;
+  const std::vector<PairKey> pairs = {{0, 1}, {2, 3}, {0, 1}};
+  EagerEdgeCosts eager(cell.Context());
+  ASSERT_TRUE(eager.AddPairs(pairs, {}, {}).ok());
+  LazyEdgeCosts lazy(cell.Context());
+  ASSERT_TRUE(lazy.AddPairs(pairs, {}, {}).ok());
+  EXPECT_EQ(eager.stats().pairs, 2);
+  EXPECT_EQ(lazy.stats().pairs, 2);
+  EXPECT_EQ(eager.num_unchecked(), 0);
+  EXPECT_EQ(lazy.num_unchecked(), 2);
+  EXPECT_FALSE(lazy.IsChecked({2, 3}));
+  EXPECT_DOUBLE_EQ(lazy.estimate({2, 3}).cost, 1.6);  // A lower bound: the disk is between.
+  EXPECT_GT(eager.estimate({2, 3}).cost, 1.6 + 1e-3);
+  EXPECT_GT(lazy.BytesPerPair(), 0.0);
+  EXPECT_GT(eager.BytesPerPair(), lazy.BytesPerPair());  // Eager keeps paths.
+}
+
+TEST(EdgeCostOracleTest, CheckedLegsCostWhatEagerCostsSays) {
+  const DiskCell cell;
+  EagerEdgeCosts eager(cell.Context());
+  LazyEdgeCosts lazy(cell.Context());
+  const std::vector<PairKey> pairs = {{0, 1}, {2, 3}, {0, 2}};
+  ASSERT_TRUE(eager.AddPairs(pairs, {}, {}).ok());
+  ASSERT_TRUE(lazy.AddPairs(pairs, {}, {}).ok());
+  const auto passable = lazy.CheckLegs({{2, 3}, {0, 2}}, {}, {});
+  ASSERT_TRUE(passable.ok());
+  EXPECT_TRUE(*passable);
+  EXPECT_EQ(lazy.num_unchecked(), 1);
+  EXPECT_EQ(lazy.stats().legs_checked, 2);
+  EXPECT_EQ(lazy.stats().pairs, 3);  // Checking counts no pair twice.
+  for (const PairKey& key : {PairKey{2, 3}, PairKey{0, 2}}) {
+    EXPECT_EQ(lazy.estimate(key).cost, eager.estimate(key).cost);
+  }
+  EXPECT_EQ(eager.CheckLegs({{2, 3}}, {}, {}).value(), true);
+}
+
+TEST(EdgeCostOracleTest, TheCacheIsFilledThenRead) {
+  const DiskCell cell;
+  MapCache cache;
+  EagerEdgeCosts first(cell.Context(&cache));
+  ASSERT_TRUE(first.AddPairs({{0, 1}, {2, 3}}, {}, {}).ok());
+  EXPECT_EQ(cache.size(), 2u);
+  const long checks = cell.world.num_checks();
+  EagerEdgeCosts second(cell.Context(&cache));
+  ASSERT_TRUE(second.AddPairs({{0, 1}, {2, 3}}, {}, {}).ok());
+  EXPECT_EQ(cell.world.num_checks(), checks);  // Nothing estimated again.
+  EXPECT_EQ(second.estimate({2, 3}).cost, first.estimate({2, 3}).cost);
+}
+
+TEST(EdgeCostOracleTest, AStopIsAnErrorOfItsKind) {
+  const DiskCell cell;
+  EagerEdgeCosts eager(cell.Context());
+  const common::Termination cancelled;
+  cancelled.Cancel();
+  EXPECT_EQ(eager.AddPairs({{2, 3}}, cancelled, {}).code(), absl::StatusCode::kCancelled);
+}
+
+}  // namespace
+}  // namespace taskseq::roadmap

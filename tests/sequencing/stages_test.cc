@@ -1,0 +1,101 @@
+#include "core/sequencing/stages.h"
+
+#include <numbers>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "core/refine/path_validation.h"
+#include "tests/sequencing/planar_fixture.h"
+
+namespace taskseq::sequencing {
+namespace {
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
+SequencingOptions SmallOptions() {
+  SequencingOptions o;
+  o.roadmap.sampling.target_count = 300;
+  o.num_threads = 1;
+  return o;
+}
+
+// The planar scenario's first `n` tasks at +-2pi: small enough to reason about.
+testing::PlanarFixture FirstTasks(size_t n, bool with_home) {
+  testing::PlanarFixture f = testing::LoadPlanar(kTwoPi, with_home);
+  f.problem.tasks.resize(n);
+  return f;
+}
+
+TEST(StagesTest, ConfigurationsHoldTorusCopiesClustersAndUnreachableReasons) {
+  const testing::PlanarFixture f = FirstTasks(6, /*with_home=*/true);
+  const SequencingOptions options = SmallOptions();
+  SolveState with_copies(f.problem, options, {}, {});
+  ASSERT_TRUE(ComputeConfigurations(with_copies, /*torus_copies=*/true).ok());
+  SolveState without(f.problem, options, {}, {});
+  ASSERT_TRUE(ComputeConfigurations(without, /*torus_copies=*/false).ok());
+  const Configurations& c = with_copies.configs;
+  EXPECT_EQ(c.reachable.size() + with_copies.result.unreachable.size(), 6u);
+  for (const UnreachableTask& u : with_copies.result.unreachable) EXPECT_FALSE(u.reason.empty());
+  // Home is the last cluster and the last configuration.
+  ASSERT_EQ(with_copies.clusters.size(), c.reachable.size() + 1);
+  EXPECT_EQ(with_copies.home_cluster, static_cast<int>(c.reachable.size()));
+  EXPECT_EQ(with_copies.clusters.back(), std::vector<int>{c.home});
+  EXPECT_EQ(c.home, static_cast<int>(c.qs.size()) - 1);
+  // At +-2pi each IK solution has up to 4 copies; RoboTSP keeps one per solution (<= 2).
+  for (size_t k = 0; k < c.reachable.size(); ++k) {
+    EXPECT_LE(without.clusters[k].size(), 2u);
+    EXPECT_GT(with_copies.clusters[k].size(), without.clusters[k].size());
+    for (int v : with_copies.clusters[k]) {
+      EXPECT_EQ(c.task_of[v], c.reachable[k]);
+      EXPECT_TRUE(f.cell->checker().IsFree(c.qs[v]));
+    }
+  }
+  EXPECT_EQ(with_copies.result.stats.configurations, static_cast<int>(c.qs.size()) - 1);
+}
+
+TEST(StagesTest, TheTaskSpaceTourTakesOneConfigurationPerCluster) {
+  const testing::PlanarFixture f = FirstTasks(10, /*with_home=*/false);
+  const SequencingOptions options = SmallOptions();
+  SolveState state(f.problem, options, {}, {});
+  ASSERT_TRUE(ComputeConfigurations(state, true).ok());
+  const auto tour = TaskSpaceTour(state, false);
+  ASSERT_TRUE(tour.ok()) << tour.status();
+  ASSERT_EQ(tour->size(), state.clusters.size());
+  std::set<int> tasks;
+  for (int v : *tour) tasks.insert(state.configs.task_of[v]);
+  EXPECT_EQ(tasks.size(), state.clusters.size());
+}
+
+TEST(StagesTest, LazyConfirmationLeavesATourOfCheckedLegsThatRefinementKeepsValid) {
+  const testing::PlanarFixture f = FirstTasks(10, /*with_home=*/true);
+  const SequencingOptions options = SmallOptions();
+  SolveState state(f.problem, options, {}, {});
+  ASSERT_TRUE(ComputeConfigurations(state, true).ok());
+  ASSERT_TRUE(BuildRoadmap(state).ok());
+  ASSERT_TRUE(MakeEdgeCosts(state, /*lazy=*/true).ok());
+  ASSERT_TRUE(CorrelatePairs(state, options.correlation).ok());
+  EXPECT_EQ(state.edge_costs->num_unchecked(), state.result.stats.configuration_pairs);
+  const auto gtsp = SolveGtsp(state, {}, false);
+  ASSERT_TRUE(gtsp.ok()) << gtsp.status();
+  state.tour = gtsp->vertices;
+  ASSERT_TRUE(ConfirmCheckedTour(state).ok());
+  for (const roadmap::PairKey& key : LegKeys(state.tour)) {
+    EXPECT_TRUE(state.edge_costs->IsChecked(key));
+  }
+  ASSERT_TRUE(RefineTour(state, state.tour).ok());
+  EXPECT_TRUE(state.tour_refined);
+  const double refined = RefinedCost(state, state.tour);
+  // An expired deadline now stops the next stage, with a refined tour in hand.
+  SolveState late(f.problem, options, common::Termination::After(0.0), {});
+  EXPECT_EQ(ComputeConfigurations(late, true).code(), absl::StatusCode::kDeadlineExceeded);
+  const SequencingResult result = TakeResult(state);
+  EXPECT_NEAR(result.cost, refined, 1e-6);
+  EXPECT_EQ(result.stops.front().task_id, "home");
+  for (const Leg& leg : result.legs) {
+    EXPECT_EQ(refine::WhyPathInvalid(leg.path, state.fine), "");
+  }
+}
+
+}  // namespace
+}  // namespace taskseq::sequencing
