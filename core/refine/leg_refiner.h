@@ -40,8 +40,8 @@ struct LegRefineOptions {
 /// Refines legs at one fine resolution. Immutable, so thread-safe.
 class LegRefiner {
  public:
-  LegRefiner(const collision::MotionChecker& fine, LegRefineOptions options)
-      : fine_(fine), options_(std::move(options)) {}
+  LegRefiner(const collision::MotionChecker& fine, const LegRefineOptions& options)
+      : fine_(fine), options_(options) {}
 
   /// The refined leg from `rough` (a path valid at a coarser resolution); `seed` decides
   /// every random choice. NotFound when no valid leg was found (Internal for an empty

@@ -95,7 +95,7 @@ class EdgeCostOracle {
   const EdgeCostOracleStats& stats() const { return stats_; }
 
  protected:
-  explicit EdgeCostOracle(EdgeCostContext context) : context_(std::move(context)) {}
+  explicit EdgeCostOracle(const EdgeCostContext& context) : context_(context) {}
 
   /// Estimates `pairs` on the roadmap (from the cache where it has them) and stores them.
   absl::Status Estimate(const std::vector<PairKey>& pairs, const common::Termination& stop,
@@ -116,7 +116,7 @@ class EdgeCostOracle {
 /// Every pair estimated on the roadmap when it is added.
 class EagerEdgeCosts final : public EdgeCostOracle {
  public:
-  explicit EagerEdgeCosts(EdgeCostContext context) : EdgeCostOracle(std::move(context)) {}
+  explicit EagerEdgeCosts(const EdgeCostContext& context) : EdgeCostOracle(context) {}
   absl::Status AddPairs(const std::vector<PairKey>& pairs, const common::Termination& stop,
                         const common::ProgressSink& progress) override;
   double BytesPerPair() const override;
@@ -125,7 +125,7 @@ class EagerEdgeCosts final : public EdgeCostOracle {
 /// Every pair at its joint distance (a lower bound) until a tour's leg checks it.
 class LazyEdgeCosts final : public EdgeCostOracle {
  public:
-  explicit LazyEdgeCosts(EdgeCostContext context) : EdgeCostOracle(std::move(context)) {}
+  explicit LazyEdgeCosts(const EdgeCostContext& context) : EdgeCostOracle(context) {}
   absl::Status AddPairs(const std::vector<PairKey>& pairs, const common::Termination& stop,
                         const common::ProgressSink& progress) override;
   double BytesPerPair() const override;

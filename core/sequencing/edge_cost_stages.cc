@@ -62,9 +62,9 @@ absl::Status MakeEdgeCosts(SolveState& state, bool lazy) {
   context.cache = state.problem.leg_cache;
   state.lazy = lazy;
   if (lazy) {
-    state.edge_costs = std::make_unique<roadmap::LazyEdgeCosts>(std::move(context));
+    state.edge_costs = std::make_unique<roadmap::LazyEdgeCosts>(context);
   } else {
-    state.edge_costs = std::make_unique<roadmap::EagerEdgeCosts>(std::move(context));
+    state.edge_costs = std::make_unique<roadmap::EagerEdgeCosts>(context);
   }
   return absl::OkStatus();
 }

@@ -12,7 +12,7 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path FreshDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("taskseq_disk_cache_test_" + name);
+  fs::path dir = fs::temp_directory_path() / ("taskseq_disk_cache_test_" + name);
   fs::remove_all(dir);
   return dir;
 }
