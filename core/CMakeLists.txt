@@ -56,7 +56,7 @@ taskseq_add_module(sequencing
           sequencing/leg_cache.cc sequencing/solve_state.cc sequencing/configurations.cc
           sequencing/edge_cost_stages.cc sequencing/task_space_tour.cc sequencing/gtsp_stage.cc
           sequencing/refinement_stages.cc sequencing/take_result.cc sequencing/robotsp.cc
-          sequencing/pipeline.cc
+          sequencing/torus_lift.cc sequencing/pipeline.cc
   DEPS taskseq_roadmap taskseq_refine taskseq_gtsp)
 
 add_library(taskseq_core STATIC taskseq_core.cc)

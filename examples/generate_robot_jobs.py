@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Writes the robot example jobs (ur5_table.json, kr5_panel.json, panda_table.json).
+"""Writes the robot example jobs (ur5_table.json, ur5_shelf.json, ur5_shelf_2pi.json,
+kr5_panel.json, panda_table.json).
 
 Each is a taskseq.v1.SolveJob in JSON: a URDF robot from examples/robots, box obstacles for
 the cell, and a grid of task poses on a work surface with the tool axis normal to it and
@@ -58,6 +59,61 @@ def ur5_table(n_x=11, n_y=10, name="ur5_table", robots="robots"):
     }
 
 
+def quaternion_product(a, b):
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
+
+
+def tilted(base, tilt_y, tilt_z):
+    # `base` turned by tilt_y about the world y axis and tilt_z about the world z axis [rad].
+    about_y = (0.0, math.sin(tilt_y / 2), 0.0, math.cos(tilt_y / 2))
+    about_z = (0.0, 0.0, math.sin(tilt_z / 2), math.cos(tilt_z / 2))
+    q = quaternion_product(about_z, quaternion_product(about_y, base))
+    return dict(zip("xyzw", q))
+
+
+def ur5_shelf(limit=None, name="ur5_shelf"):
+    # The table cell's UR5 reaches into a three-board shelf in front of it, with boxes
+    # standing on the boards between the targets. Tool orientations vary: the approach axis
+    # points into the shelf, tilted up to 0.3 rad up or down and to either side (a fixed
+    # pattern, so the job is the same every time); no free tool axis.
+    boards = [0.80, 1.08, 1.36]
+    into_shelf = (0.0, S, 0.0, S)  # tool z axis along world +x
+    jobs = []
+    i = 0
+    for level, z in enumerate(boards):
+        for depth, x in enumerate([0.50, 0.58]):
+            for y in linspace(-0.32, 0.32, 17):
+                tilt_y = 0.3 * math.sin(1.7 * i + 0.4 * level)
+                tilt_z = 0.3 * math.sin(2.3 * i + 1.1 * depth)
+                jobs.append({"id": f"slot{i:03d}",
+                             "pose": {"position": {"x": x, "y": y, "z": z + 0.10},
+                                      "orientation": tilted(into_shelf, tilt_y, tilt_z)}})
+                i += 1
+    obstacles = [box("pedestal", (0, 0, 0.45), (0.2, 0.2, 0.9)),
+                 box("shelf_back", (0.86, 0, 1.1), (0.02, 0.9, 0.9)),
+                 box("shelf_left", (0.72, 0.44, 1.1), (0.3, 0.02, 0.9)),
+                 box("shelf_right", (0.72, -0.44, 1.1), (0.3, 0.02, 0.9))]
+    for level, z in enumerate(boards):
+        obstacles.append(box(f"board_{level}", (0.72, 0, z - 0.015), (0.3, 0.9, 0.03)))
+        for k, y in enumerate([-0.36, 0.0, 0.36]):
+            obstacles.append(box(f"object_{level}_{k}", (0.80, y, z + 0.06), (0.08, 0.06, 0.12)))
+    job = {
+        "name": name,
+        "robot": {"urdf": {"path": "robots/ur5/ur5.urdf",
+                           "srdf_path": "robots/ur5/ur5.srdf",
+                           "base_link": "base_link", "tip_link": "tool0",
+                           "tcp": {"position": {"z": 0.20}}}},
+        "obstacles": obstacles,
+        "tasks": jobs,
+    }
+    if limit is not None:
+        job["joint_limits"] = [{"lower": -limit, "upper": limit} for _ in range(6)]
+    return job
+
+
 def kr5_panel():
     # A KR5 sixx R650 drills a vertical panel in front of it. Its URDF (from DART) is y-up:
     # root_pose turns it z-up with the base at the origin. The TCP is a 0.1 m drill along
@@ -107,6 +163,8 @@ def write(job, file):
 
 if __name__ == "__main__":
     write(ur5_table(), "ur5_table.json")
+    write(ur5_shelf(), "ur5_shelf.json")
+    write(ur5_shelf(2 * math.pi, "ur5_shelf_2pi"), "ur5_shelf_2pi.json")
     write(kr5_panel(), "kr5_panel.json")
     write(panda_table(), "panda_table.json")
     # The benchmark's job sizes.

@@ -1,5 +1,6 @@
 #include "core/refine/fresh_plan.h"
 
+#include <algorithm>
 #include <chrono>
 #include <memory>
 

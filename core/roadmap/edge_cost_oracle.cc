@@ -20,8 +20,13 @@ double WaypointBytes(int dof) {
 
 std::string EdgeCostOracle::tag() const {
   const EdgeCostOptions& o = context_.options;
+  // The joint types: a pair's estimate on the torus is not its estimate within the limits.
+  std::string types;
+  for (const kinematics::JointLimit& j : context_.motion->space().joints()) {
+    types += static_cast<char>('0' + static_cast<int>(j.type));
+  }
   return absl::StrCat("e", context_.motion->resolution(), "/", o.attach_neighbours, "/",
-                      o.attach_radius_factor, "/", o.try_straight, "/", o.shortcut);
+                      o.attach_radius_factor, "/", o.try_straight, "/", o.shortcut, "/", types);
 }
 
 double EdgeCostOracle::StoredEstimateBytes() {

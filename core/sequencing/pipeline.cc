@@ -1,5 +1,6 @@
 #include "core/sequencing/pipeline.h"
 
+#include <algorithm>
 #include <set>
 
 #include "absl/strings/str_cat.h"
@@ -7,6 +8,7 @@
 #include "core/common/stop_status.h"
 #include "core/sequencing/robotsp.h"
 #include "core/sequencing/stages.h"
+#include "core/sequencing/torus_lift.h"
 
 namespace taskseq::sequencing {
 
@@ -53,6 +55,74 @@ absl::Status RunTaskseq(SolveState& state) {
   return ConfirmRefinedTour(state);
 }
 
+// The stages of one method in the problem's joint space.
+absl::StatusOr<SequencingResult> SolveStages(const Problem& problem,
+                                             const SequencingOptions& options,
+                                             const common::Termination& stop,
+                                             const common::ProgressSink& progress) {
+  SolveState state(problem, options, stop, progress);
+  const absl::Status status =
+      options.method == Method::kRoboTsp ? RunRoboTsp(state) : RunTaskseq(state);
+  if (status.ok()) return TakeResult(state);
+  // A spent time budget after a refined tour exists returns that tour, marked.
+  if (absl::IsDeadlineExceeded(status) && state.tour_refined) {
+    state.result.stop_reason = common::StopReason::kBudget;
+    return TakeResult(state);
+  }
+  return status;
+}
+
+// Adds `earlier`'s stage times and collision checks to `result`'s: the work both took.
+void AddWork(const SequencingResult& earlier, SequencingResult& result) {
+  for (const StageTiming& t : earlier.timings) {
+    const auto it = std::find_if(result.timings.begin(), result.timings.end(),
+                                 [&](const StageTiming& r) { return r.stage == t.stage; });
+    if (it != result.timings.end()) {
+      it->seconds += t.seconds;
+    } else {
+      result.timings.push_back(t);
+    }
+  }
+  result.stats.collision_checks += earlier.stats.collision_checks;
+}
+
+// Torus C-space: first the solve in a 2pi window of the limits (every configuration has a
+// copy there), then the solve on the torus seeded with its order, its tour lifted into the
+// limits. The cheaper of the two is the answer, so a wider range never costs more; a torus
+// tour that does not lift (it winds round a joint, or sweeps more than the joint's range)
+// leaves the window's.
+absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
+                                                 const SequencingOptions& options,
+                                                 const common::Termination& stop,
+                                                 const common::ProgressSink& progress,
+                                                 kinematics::JointSpace torus) {
+  const kinematics::JointSpace& limits = problem.cell->joint_space();
+  const CellInSpace window_cell(*problem.cell, WindowSpace(limits, problem.q_home));
+  Problem in_window = problem;
+  in_window.cell = &window_cell;
+  absl::StatusOr<SequencingResult> window = SolveStages(in_window, options, stop, progress);
+  if (!window.ok() && !absl::IsNotFound(window.status())) return window.status();
+  const CellInSpace torus_cell(*problem.cell, torus);
+  Problem on_torus = problem;
+  on_torus.cell = &torus_cell;
+  if (problem.q_home) on_torus.q_home = torus.Normalize(*problem.q_home);
+  if (window.ok() && on_torus.warm_start_order.empty()) {
+    for (const TourStop& s : window->stops) on_torus.warm_start_order.push_back(s.task_id);
+  }
+  absl::StatusOr<SequencingResult> lifted = SolveStages(on_torus, options, stop, progress);
+  if (lifted.ok() && !LiftIntoLimits(limits, problem.q_home, *lifted)) {
+    common::Report(progress, {"lift", 1, 1, lifted->cost, "the torus tour winds round a joint"});
+    lifted = absl::NotFoundError("no collision-free tour: the torus tour does not lift");
+  }
+  if (!window.ok()) return lifted;
+  if (!lifted.ok() || lifted->cost >= window->cost) {
+    if (lifted.ok()) AddWork(*lifted, *window);
+    return window;
+  }
+  AddWork(*window, *lifted);
+  return lifted;
+}
+
 }  // namespace
 
 absl::Status ValidateProblem(const Problem& problem) {
@@ -84,16 +154,13 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
                                        const common::Termination& stop,
                                        const common::ProgressSink& progress) {
   TASKSEQ_RETURN_IF_ERROR(ValidateProblem(problem));
-  SolveState state(problem, options, stop, progress);
-  const absl::Status status =
-      options.method == Method::kRoboTsp ? RunRoboTsp(state) : RunTaskseq(state);
-  if (status.ok()) return TakeResult(state);
-  // A spent time budget after a refined tour exists returns that tour, marked.
-  if (absl::IsDeadlineExceeded(status) && state.tour_refined) {
-    state.result.stop_reason = common::StopReason::kBudget;
-    return TakeResult(state);
+  const kinematics::JointSpace& limits = problem.cell->joint_space();
+  if (options.method == Method::kTaskseq && UsesLazyCosts(options, limits)) {
+    if (std::optional<kinematics::JointSpace> torus = TorusSpace(limits)) {
+      return SolveOnTheTorus(problem, options, stop, progress, *std::move(torus));
+    }
   }
-  return status;
+  return SolveStages(problem, options, stop, progress);
 }
 
 }  // namespace taskseq::sequencing

@@ -1,0 +1,57 @@
+#pragma once
+
+/// @file
+/// Torus C-space without the explosion of copies. A revolute joint whose range exceeds 2pi
+/// gives every IK solution copies 2pi apart (up to 64 per solution on a 6-joint arm at
+/// +-2pi), and materialising the configuration pairs of every copy costs tens of GiB. Instead
+/// the solve runs on the torus itself, with such joints continuous (one configuration per IK
+/// solution, distances the short way round), and its tour is then lifted into the limits:
+/// every leg unwrapped from the copy of the first stop that keeps the whole tour inside
+/// them. For a tour that does not wind round a joint and sweeps less than its range this is
+/// exact: the lifted tour has the torus tour's cost and collisions, as copies share them.
+
+#include <optional>
+
+#include <Eigen/Core>
+
+#include "core/kinematics/joint_space.h"
+#include "core/sequencing/problem.h"
+#include "core/sequencing/result.h"
+
+namespace taskseq::sequencing {
+
+/// `limits` with every revolute joint whose range exceeds 2pi made continuous; nullopt when
+/// no joint's does.
+std::optional<kinematics::JointSpace> TorusSpace(const kinematics::JointSpace& limits);
+
+/// `limits` with every revolute joint whose range exceeds 2pi cut to a 2pi window inside it:
+/// about `q_centre` when given (its value then lies in the window), else the range's middle.
+/// Every angle has a copy in such a window, so no task becomes unreachable.
+kinematics::JointSpace WindowSpace(const kinematics::JointSpace& limits,
+                                   const std::optional<Eigen::VectorXd>& q_centre);
+
+/// A cell as `cell` is, in another joint space with the same joints. Does not own `cell`.
+class CellInSpace final : public RobotCell {
+ public:
+  CellInSpace(const RobotCell& cell, kinematics::JointSpace space)
+      : cell_(cell), space_(std::move(space)) {}
+  const kinematics::JointSpace& joint_space() const override { return space_; }
+  kinematics::IkSolutions SolveIk(const Task& task) const override { return cell_.SolveIk(task); }
+  geometry::Pose CalcToolPose(const Eigen::VectorXd& q) const override {
+    return cell_.CalcToolPose(q);
+  }
+  const collision::ConfigurationChecker& checker() const override { return cell_.checker(); }
+
+ private:
+  const RobotCell& cell_;
+  kinematics::JointSpace space_;
+};
+
+/// Lifts `result`, a tour solved in TorusSpace(limits), into `limits`: stops and legs
+/// unwrapped from the copy of the first stop (home's own value, with a home) that keeps the
+/// tour inside the limits. False, with `result` untouched, when the tour winds round a joint
+/// or no copy keeps it inside.
+bool LiftIntoLimits(const kinematics::JointSpace& limits,
+                    const std::optional<Eigen::VectorXd>& q_home, SequencingResult& result);
+
+}  // namespace taskseq::sequencing
