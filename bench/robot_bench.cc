@@ -1,6 +1,7 @@
 // Real robots: collision checks per second (UR5 meshes against its sphere approximation),
 // IK solves per second per family (closed forms against the numeric solver on the same
-// arm), and the UR5 table job at 25-200 tasks, ours against RoboTSP in the same run.
+// arm), the UR5 table job at 25-200 tasks and the UR5 in cluttered cells at +-pi and +-2pi,
+// ours against RoboTSP in the same run.
 //   build/bench/robot_bench [--reps 3] [--sizes 25,50,100,200] [--skip-jobs]
 
 #include <algorithm>
@@ -195,9 +196,18 @@ struct JobRun {
   int invalid_legs = 0;
 };
 
-JobRun SolveJob(const fs::path& file, v1::Method method, bool validate) {
+// `limit` > 0 replaces every joint's limits by [-limit, limit].
+JobRun SolveJob(const fs::path& file, v1::Method method, bool validate, double limit) {
   auto proto = OrDie(server::ReadJobFile(file.string()), "job");
   proto.mutable_options()->set_method(method);
+  if (limit > 0.0) {
+    proto.clear_joint_limits();
+    for (int i = 0; i < 6; ++i) {
+      v1::JointLimit* l = proto.add_joint_limits();
+      l->set_lower(-limit);
+      l->set_upper(limit);
+    }
+  }
   auto job = OrDie(server::LoadJob(proto, file.parent_path()), "job");
   const auto t0 = Clock::now();
   auto result = OrDie(sequencing::Solve(job.problem, job.options), file.string().c_str());
@@ -220,35 +230,42 @@ JobRun SolveJob(const fs::path& file, v1::Method method, bool validate) {
   return run;
 }
 
-void JobTable(const std::vector<int>& sizes, int reps) {
-  std::printf(
-      "\n== UR5 table job (meshes, SRDF, free tool axis every pi/4): taskseq vs RoboTSP ==\n");
-  std::printf("%6s | %9s %8s %7s | %9s %8s %7s | %10s %10s | %s\n", "tasks", "ours rad", "time s",
+// One row: ours and RoboTSP on `file`, `reps` times each (legs validated on the first).
+void JobRow(const std::string& label, const fs::path& file, double limit, int reps) {
+  std::vector<double> ours_t, base_t;
+  JobRun ours, base;
+  int invalid[2] = {0, 0};
+  for (int r = 0; r < reps; ++r) {
+    ours = SolveJob(file, v1::METHOD_TASKSEQ, r == 0, limit);
+    base = SolveJob(file, v1::METHOD_ROBOTSP, r == 0, limit);
+    ours_t.push_back(ours.time_s);
+    base_t.push_back(base.time_s);
+    if (r == 0) invalid[0] = ours.invalid_legs, invalid[1] = base.invalid_legs;
+  }
+  std::printf("%-14s | %9.3f %8.2f %3d/%-3d | %9.3f %8.2f %3d/%-3d | %10.3f %10.2f | %d, %d\n",
+              label.c_str(), ours.cost, Median(ours_t), ours.reached, ours.tasks, base.cost,
+              Median(base_t), base.reached, base.tasks, ours.cost / base.cost,
+              Median(ours_t) / Median(base_t), invalid[0], invalid[1]);
+}
+
+void JobHeader(const char* title) {
+  std::printf("\n== %s: taskseq vs RoboTSP ==\n", title);
+  std::printf("%-14s | %9s %8s %7s | %9s %8s %7s | %10s %10s | %s\n", "job", "ours rad", "time s",
               "reached", "rtsp rad", "time s", "reached", "cost ratio", "time ratio",
               "legs invalid at 1 mrad (ours, rtsp)");
+}
+
+void JobTables(const std::vector<int>& sizes, int reps) {
+  constexpr double kTwoPi = 2.0 * 3.14159265358979323846;
+  JobHeader("UR5 table job (meshes, SRDF, free tool axis every pi/4)");
   for (int size : sizes) {
     const fs::path file = kSource / "bench/data" / ("ur5_table_" + std::to_string(size) + ".json");
-    std::vector<double> ours_t, base_t;
-    JobRun ours, base;
-    for (int r = 0; r < reps; ++r) {
-      ours = SolveJob(file, v1::METHOD_TASKSEQ, r == 0);
-      base = SolveJob(file, v1::METHOD_ROBOTSP, r == 0);
-      if (r == 0) {
-        ours_t.clear();
-        base_t.clear();
-      }
-      ours_t.push_back(ours.time_s);
-      base_t.push_back(base.time_s);
-      static int invalid[2];
-      if (r == 0) invalid[0] = ours.invalid_legs, invalid[1] = base.invalid_legs;
-      ours.invalid_legs = invalid[0];
-      base.invalid_legs = invalid[1];
-    }
-    std::printf("%6d | %9.3f %8.2f %3d/%-3d | %9.3f %8.2f %3d/%-3d | %10.3f %10.2f | %d, %d\n",
-                ours.tasks, ours.cost, Median(ours_t), ours.reached, ours.tasks, base.cost,
-                Median(base_t), base.reached, base.tasks, ours.cost / base.cost,
-                Median(ours_t) / Median(base_t), ours.invalid_legs, base.invalid_legs);
+    JobRow(std::to_string(size) + " tasks", file, 0.0, reps);
   }
+  JobHeader("UR5 cluttered cells (102 varied tool orientations), at +-pi and the real +-2pi");
+  JobRow("shelf +-pi", kSource / "examples/ur5_shelf.json", 0.0, reps);
+  JobRow("shelf +-2pi", kSource / "examples/ur5_shelf.json", kTwoPi, reps);
+  JobRow("table96 +-2pi", kSource / "bench/data/ur5_table_100.json", kTwoPi, reps);
   std::printf(
       "(times: medians over %d runs; costs are deterministic for the seed; cost ratio = "
       "ours / RoboTSP)\n",
@@ -279,6 +296,6 @@ int main(int argc, char** argv) {
   }
   CollisionTable(reps);
   IkTable(reps);
-  if (jobs) JobTable(sizes, reps);
+  if (jobs) JobTables(sizes, reps);
   return 0;
 }

@@ -155,7 +155,7 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
                                        const common::ProgressSink& progress) {
   TASKSEQ_RETURN_IF_ERROR(ValidateProblem(problem));
   const kinematics::JointSpace& limits = problem.cell->joint_space();
-  if (options.method == Method::kTaskseq && UsesLazyCosts(options, limits)) {
+  if (UsesLazyCosts(options, limits)) {
     if (std::optional<kinematics::JointSpace> torus = TorusSpace(limits)) {
       return SolveOnTheTorus(problem, options, stop, progress, *std::move(torus));
     }

@@ -5,6 +5,7 @@
 /// SolveState, reports its own progress and timing, and returns an error only for what
 /// ends the solve (bad input, a stop before a refined tour exists, memory, no tour).
 
+#include <set>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -44,6 +45,15 @@ absl::StatusOr<gtsp::GtspTour> RunGtsp(SolveState& state, const gtsp::GtspInstan
 /// refined), from `warm`. A re-solve (`resolve`, after a few costs changed) is brief.
 absl::StatusOr<gtsp::GtspTour> SolveGtsp(SolveState& state, const std::vector<int>& warm,
                                          bool resolve);
+
+/// The clusters in the order of the task-space TSP tour (RoboTSP's), or of the problem's
+/// warm-start order with `use_warm_start`.
+absl::StatusOr<std::vector<int>> TaskSpaceClusterOrder(SolveState& state, bool use_warm_start);
+
+/// The best configuration per cluster for a fixed cyclic cluster order, by joint distance,
+/// never joining a `blocked` pair (a layered shortest path); empty when no choice avoids them.
+std::vector<int> BestConfigurationsForOrder(const SolveState& state, const std::vector<int>& order,
+                                            const std::set<roadmap::PairKey>& blocked);
 
 /// The task-space tour (RoboTSP's order, or the problem's warm-start order) with the best
 /// configuration per cluster for it: a tour of configuration indices.

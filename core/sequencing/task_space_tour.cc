@@ -1,5 +1,6 @@
 // RoboTSP's tour: a TSP over the task positions, then the best configuration per task for
 // that order. It is the baseline's answer, and the seed of ours.
+#include <functional>
 #include <map>
 
 #include "absl/strings/str_cat.h"
@@ -9,6 +10,8 @@
 namespace taskseq::sequencing {
 
 namespace {
+
+using LegCost = std::function<double(int, int)>;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -46,10 +49,10 @@ std::vector<int> WarmClusterOrder(const std::vector<std::string>& ids,
   return order;
 }
 
-// The shortest path through the layers from configuration s in layers[start] back to it.
+// The shortest path through the layers from configuration s in layers[start] back to it;
+// infinite (and no choice) when every path has a blocked step.
 double LayeredPathFrom(int s, size_t start, const std::vector<std::vector<int>>& layers,
-                       const std::vector<Eigen::VectorXd>& qs, const kinematics::JointSpace& space,
-                       std::vector<int>& choice) {
+                       const LegCost& leg_cost, std::vector<int>& choice) {
   const size_t m = layers.size();
   std::vector<std::vector<double>> cost(m);
   std::vector<std::vector<int>> parent(m);
@@ -61,7 +64,7 @@ double LayeredPathFrom(int s, size_t start, const std::vector<std::vector<int>>&
     parent[k].assign(layer.size(), -1);
     for (size_t j = 0; j < layer.size(); ++j) {
       for (size_t i = 0; i < prev_layer.size(); ++i) {
-        const double c = cost[k - 1][i] + space.Distance(qs[prev_layer[i]], qs[layer[j]]);
+        const double c = cost[k - 1][i] + leg_cost(prev_layer[i], layer[j]);
         if (c < cost[k][j]) {
           cost[k][j] = c;
           parent[k][j] = static_cast<int>(i);
@@ -73,12 +76,14 @@ double LayeredPathFrom(int s, size_t start, const std::vector<std::vector<int>>&
   double best = kInf;
   int best_end = -1;
   for (size_t j = 0; j < prev_layer.size(); ++j) {
-    const double c = cost[m - 1][j] + space.Distance(qs[prev_layer[j]], qs[s]);
+    const double c = cost[m - 1][j] + leg_cost(prev_layer[j], s);
     if (c < best) {
       best = c;
       best_end = static_cast<int>(j);
     }
   }
+  choice.clear();
+  if (best_end < 0) return kInf;
   choice.assign(m, -1);
   int at = best_end;
   for (size_t k = m - 1; k >= 1; --k) {
@@ -90,10 +95,10 @@ double LayeredPathFrom(int s, size_t start, const std::vector<std::vector<int>>&
 }
 
 // The best configuration per layer for a fixed cyclic order of layers (a layered shortest
-// path, from each configuration of the smallest layer).
-std::vector<int> BestConfigurationsForOrder(const std::vector<std::vector<int>>& layers,
-                                            const std::vector<Eigen::VectorXd>& qs,
-                                            const kinematics::JointSpace& space) {
+// path, from each configuration of the smallest layer); empty when every choice has a leg
+// of infinite cost.
+std::vector<int> BestForLayers(const std::vector<std::vector<int>>& layers,
+                               const LegCost& leg_cost) {
   const size_t m = layers.size();
   if (m == 0) return {};
   if (m == 1) return {layers[0][0]};
@@ -105,7 +110,7 @@ std::vector<int> BestConfigurationsForOrder(const std::vector<std::vector<int>>&
   std::vector<int> best_choice;
   std::vector<int> choice;
   for (int s : layers[start]) {
-    const double c = LayeredPathFrom(s, start, layers, qs, space, choice);
+    const double c = LayeredPathFrom(s, start, layers, leg_cost, choice);
     if (c < best) {
       best = c;
       best_choice = choice;
@@ -140,25 +145,34 @@ absl::StatusOr<std::vector<int>> TaskSpaceOrder(SolveState& state,
 
 }  // namespace
 
-absl::StatusOr<std::vector<int>> TaskSpaceTour(SolveState& state, bool use_warm_start) {
+absl::StatusOr<std::vector<int>> TaskSpaceClusterOrder(SolveState& state, bool use_warm_start) {
   const Problem& problem = state.problem;
   std::vector<Eigen::Vector3d> points;
   for (int t : state.configs.reachable) points.push_back(problem.tasks[t].X_WK.translation());
   if (state.configs.home >= 0) {
     points.push_back(problem.cell->CalcToolPose(*problem.q_home).translation());
   }
-  std::vector<int> order;
-  if (use_warm_start && !problem.warm_start_order.empty()) {
-    std::vector<std::string> ids;
-    for (int t : state.configs.reachable) ids.push_back(problem.tasks[t].id);
-    if (state.configs.home >= 0) ids.emplace_back("home");
-    order = WarmClusterOrder(ids, points, problem.warm_start_order);
-  } else {
-    TASKSEQ_ASSIGN_OR_RETURN(order, TaskSpaceOrder(state, points));
-  }
+  if (!use_warm_start || problem.warm_start_order.empty()) return TaskSpaceOrder(state, points);
+  std::vector<std::string> ids;
+  for (int t : state.configs.reachable) ids.push_back(problem.tasks[t].id);
+  if (state.configs.home >= 0) ids.emplace_back("home");
+  return WarmClusterOrder(ids, points, problem.warm_start_order);
+}
+
+std::vector<int> BestConfigurationsForOrder(const SolveState& state, const std::vector<int>& order,
+                                            const std::set<roadmap::PairKey>& blocked) {
   std::vector<std::vector<int>> layers;
   for (int cluster : order) layers.push_back(state.clusters[cluster]);
-  return BestConfigurationsForOrder(layers, state.configs.qs, state.space);
+  const std::vector<Eigen::VectorXd>& qs = state.configs.qs;
+  return BestForLayers(layers, [&](int a, int b) {
+    return blocked.count(roadmap::MakePairKey(a, b)) ? kInf : state.space.Distance(qs[a], qs[b]);
+  });
+}
+
+absl::StatusOr<std::vector<int>> TaskSpaceTour(SolveState& state, bool use_warm_start) {
+  TASKSEQ_ASSIGN_OR_RETURN(const std::vector<int> order,
+                           TaskSpaceClusterOrder(state, use_warm_start));
+  return BestConfigurationsForOrder(state, order, {});
 }
 
 }  // namespace taskseq::sequencing

@@ -65,6 +65,14 @@ TEST(StagesTest, TheTaskSpaceTourTakesOneConfigurationPerCluster) {
   std::set<int> tasks;
   for (int v : *tour) tasks.insert(state.configs.task_of[v]);
   EXPECT_EQ(tasks.size(), state.clusters.size());
+  // RoboTSP's re-choice: a blocked pair is never chosen again for the same order.
+  const auto order = TaskSpaceClusterOrder(state, false);
+  ASSERT_TRUE(order.ok());
+  EXPECT_EQ(BestConfigurationsForOrder(state, *order, {}), *tour);
+  const std::set<roadmap::PairKey> blocked = {LegKeys(*tour).front()};
+  const std::vector<int> rechosen = BestConfigurationsForOrder(state, *order, blocked);
+  ASSERT_EQ(rechosen.size(), tour->size());
+  for (const roadmap::PairKey& key : LegKeys(rechosen)) EXPECT_FALSE(blocked.count(key));
 }
 
 TEST(StagesTest, LazyConfirmationLeavesATourOfCheckedLegsThatRefinementKeepsValid) {

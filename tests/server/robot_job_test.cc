@@ -50,6 +50,33 @@ void ExpectValidTour(const LoadedJob& job, const sequencing::SequencingResult& r
   }
 }
 
+// At the UR5's real +-2pi limits the solve runs on the torus and lifts its tour: every leg
+// valid inside the limits, every stop on its task, and never dearer than at +-pi. The
+// baseline answers too.
+TEST(RobotJobTest, Ur5ShelfAtPlusMinusTwoPiLiftsATourNoDearerThanAtPlusMinusPi) {
+  v1::SolveJob narrow = ReadExample("ur5_shelf.json", 16);
+  v1::SolveJob wide = narrow;
+  for (int i = 0; i < 6; ++i) {
+    v1::JointLimit* l = wide.add_joint_limits();
+    l->set_lower(-2 * std::numbers::pi);
+    l->set_upper(2 * std::numbers::pi);
+  }
+  auto narrow_job = LoadJob(narrow, kExamples);
+  auto wide_job = LoadJob(wide, kExamples);
+  ASSERT_TRUE(narrow_job.ok() && wide_job.ok());
+  auto at_pi = sequencing::Solve(narrow_job->problem, narrow_job->options);
+  auto at_two_pi = sequencing::Solve(wide_job->problem, wide_job->options);
+  ASSERT_TRUE(at_pi.ok()) << at_pi.status();
+  ASSERT_TRUE(at_two_pi.ok()) << at_two_pi.status();
+  EXPECT_EQ(at_two_pi->stops.size(), 16u);
+  ExpectValidTour(*wide_job, *at_two_pi);
+  EXPECT_LE(at_two_pi->cost, at_pi->cost * (1 + 1e-9));
+  wide_job->options.method = sequencing::Method::kRoboTsp;
+  auto baseline = sequencing::Solve(wide_job->problem, wide_job->options);
+  ASSERT_TRUE(baseline.ok()) << baseline.status();
+  ExpectValidTour(*wide_job, *baseline);
+}
+
 TEST(RobotJobTest, Ur5TableSolvesWithValidLegs) {
   const v1::SolveJob proto = ReadExample("ur5_table.json", 16);
   auto job = LoadJob(proto, kExamples);
