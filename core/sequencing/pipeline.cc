@@ -95,7 +95,7 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
                                                  const SequencingOptions& options,
                                                  const common::Termination& stop,
                                                  const common::ProgressSink& progress,
-                                                 kinematics::JointSpace torus) {
+                                                 const kinematics::JointSpace& torus) {
   const kinematics::JointSpace& limits = problem.cell->joint_space();
   const CellInSpace window_cell(*problem.cell, WindowSpace(limits, problem.q_home));
   Problem in_window = problem;
@@ -157,7 +157,7 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
   const kinematics::JointSpace& limits = problem.cell->joint_space();
   if (UsesLazyCosts(options, limits)) {
     if (std::optional<kinematics::JointSpace> torus = TorusSpace(limits)) {
-      return SolveOnTheTorus(problem, options, stop, progress, *std::move(torus));
+      return SolveOnTheTorus(problem, options, stop, progress, *torus);
     }
   }
   return SolveStages(problem, options, stop, progress);
