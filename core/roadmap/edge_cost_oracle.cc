@@ -20,13 +20,14 @@ double WaypointBytes(int dof) {
 
 std::string EdgeCostOracle::tag() const {
   const EdgeCostOptions& o = context_.options;
-  // The joint types: a pair's estimate on the torus is not its estimate within the limits.
-  std::string types;
+  // The joint space: a pair's estimate on the torus, or in a window of the limits, is not
+  // its estimate within the limits.
+  std::string joints;
   for (const kinematics::JointLimit& j : context_.motion->space().joints()) {
-    types += static_cast<char>('0' + static_cast<int>(j.type));
+    absl::StrAppend(&joints, static_cast<int>(j.type), ":", j.lower, ":", j.upper, ";");
   }
   return absl::StrCat("e", context_.motion->resolution(), "/", o.attach_neighbours, "/",
-                      o.attach_radius_factor, "/", o.try_straight, "/", o.shortcut, "/", types);
+                      o.attach_radius_factor, "/", o.try_straight, "/", o.shortcut, "/", joints);
 }
 
 double EdgeCostOracle::StoredEstimateBytes() {

@@ -100,6 +100,7 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
   const CellInSpace window_cell(*problem.cell, WindowSpace(limits, problem.q_home));
   Problem in_window = problem;
   in_window.cell = &window_cell;
+  in_window.roadmap = nullptr;  // A shared roadmap spans the limits: its paths leave the window.
   absl::StatusOr<SequencingResult> window = SolveStages(in_window, options, stop, progress);
   if (!window.ok() && !absl::IsNotFound(window.status())) return window.status();
   const CellInSpace torus_cell(*problem.cell, torus);
