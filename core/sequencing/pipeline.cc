@@ -74,15 +74,7 @@ absl::StatusOr<SequencingResult> SolveStages(const Problem& problem,
 
 // Adds `earlier`'s stage times and collision checks to `result`'s: the work both took.
 void AddWork(const SequencingResult& earlier, SequencingResult& result) {
-  for (const StageTiming& t : earlier.timings) {
-    const auto it = std::find_if(result.timings.begin(), result.timings.end(),
-                                 [&](const StageTiming& r) { return r.stage == t.stage; });
-    if (it != result.timings.end()) {
-      it->seconds += t.seconds;
-    } else {
-      result.timings.push_back(t);
-    }
-  }
+  for (const StageTiming& t : earlier.timings) AddStageTime(result.timings, t.stage, t.seconds);
   result.stats.collision_checks += earlier.stats.collision_checks;
 }
 

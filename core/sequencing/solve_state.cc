@@ -17,17 +17,20 @@ refine::LegRefineOptions RefineOptionsOf(const SequencingOptions& options) {
 
 }  // namespace
 
+void AddStageTime(std::vector<StageTiming>& timings, const std::string& stage, double seconds) {
+  const auto it = std::find_if(timings.begin(), timings.end(),
+                               [&](const StageTiming& t) { return t.stage == stage; });
+  if (it != timings.end()) {
+    it->seconds += seconds;
+  } else {
+    timings.push_back({stage, seconds});
+  }
+}
+
 void StageClock::Next(const std::string& stage) {
   const auto now = std::chrono::steady_clock::now();
   if (!current_.empty()) {
-    const double seconds = std::chrono::duration<double>(now - start_).count();
-    const auto it = std::find_if(timings_.begin(), timings_.end(),
-                                 [&](const StageTiming& t) { return t.stage == current_; });
-    if (it != timings_.end()) {
-      it->seconds += seconds;
-    } else {
-      timings_.push_back({current_, seconds});
-    }
+    AddStageTime(timings_, current_, std::chrono::duration<double>(now - start_).count());
   }
   current_ = stage;
   start_ = now;
