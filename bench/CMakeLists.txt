@@ -18,7 +18,7 @@ target_include_directories(roadmap_bench PRIVATE ${OMPL_INCLUDE_DIRS})
 target_compile_definitions(roadmap_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                  TASKSEQ_BINARY_DIR="${CMAKE_BINARY_DIR}")
 
-taskseq_add_bench(collision_bench taskseq_collision nlohmann_json::nlohmann_json)
+taskseq_add_bench(collision_bench taskseq_model nlohmann_json::nlohmann_json)
 target_compile_definitions(collision_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 taskseq_add_bench(planar_bench taskseq_client)

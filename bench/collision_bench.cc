@@ -1,23 +1,31 @@
-// Collision checks per second: FCL's dynamic AABB tree (ours) against all pairs (baseline),
-// for the planar scenario and for a 6-DOF arm of primitives (UR5 DH geometry, capsule
-// links) among 10 boxes. Configurations are uniform random, the same for both.
+// Collision checks per second: ours (conservative spheres first, the exact FCL check only where
+// spheres touch) against FCL alone (its dynamic AABB tree over the obstacles: the checker
+// before the spheres), with the same verdicts. Worlds: the planar scenario; a 6-DOF arm of
+// capsules (UR5 DH geometry) among 10 boxes; the UR5 of examples/robots/ur5 (its collision
+// meshes and SRDF) in the shelf of examples/ur5_shelf.json. "Ur5Shelf/spheres" is the sphere
+// stage alone (FclWorld::SpheresClear), the rate of a sphere-model checker.
+// Configurations are uniform random within +-pi, the same for all.
 //   build/bench/collision_bench --benchmark_repetitions=5
 
 #include <benchmark/benchmark.h>
 
+#include <fstream>
 #include <numbers>
+
+#include <nlohmann/json.hpp>
 
 #include "bench/planar_scenario.h"
 #include "bench/ratio_table.h"
 #include "core/collision/fcl_world.h"
 #include "core/common/random.h"
+#include "core/model/urdf_model.h"
 
 namespace taskseq::bench {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-std::unique_ptr<collision::FclWorld> PlanarWorld(bool broadphase) {
+std::unique_ptr<collision::FclWorld> PlanarWorld(bool spheres) {
   const PlanarScenario s = LoadPlanarScenario(2 * kPi);
   const auto chain = kinematics::SerialChain::Planar(s.link_lengths, -2 * kPi, 2 * kPi);
   std::vector<collision::LinkGeometry> links;
@@ -36,14 +44,14 @@ std::unique_ptr<collision::FclWorld> PlanarWorld(bool broadphase) {
     obstacles.push_back(o);
   }
   collision::FclWorldOptions options;
-  options.use_broadphase = broadphase;
+  options.sphere_prefilter = spheres;
   return *collision::FclWorld::Create(chain, Eigen::Isometry3d::Identity(), links, obstacles,
                                       options);
 }
 
 // UR5 by its DH constants (../shared/data/robots/SOURCES.md), a capsule per link, ten
 // boxes on and around a table.
-std::unique_ptr<collision::FclWorld> ArmWorld(bool broadphase) {
+std::unique_ptr<collision::FclWorld> ArmWorld(bool spheres) {
   const double d[6] = {0.089159, 0, 0, 0.10915, 0.09465, 0.0823};
   const double a[6] = {0, -0.425, -0.39225, 0, 0, 0};
   const double alpha[6] = {kPi / 2, 0, 0, kPi / 2, -kPi / 2, 0};
@@ -79,35 +87,88 @@ std::unique_ptr<collision::FclWorld> ArmWorld(bool broadphase) {
     obstacles.push_back(o);
   }
   collision::FclWorldOptions options;
-  options.use_broadphase = broadphase;
+  options.sphere_prefilter = spheres;
   return *collision::FclWorld::Create(chain, Eigen::Isometry3d::Identity(), links, obstacles,
                                       options);
 }
 
-void Run(benchmark::State& state, const collision::FclWorld& world, int dof) {
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// The UR5 with its meshes and SRDF among the boxes of examples/ur5_shelf.json.
+std::unique_ptr<collision::FclWorld> Ur5ShelfWorld(bool spheres) {
+  const std::string dir = std::string(TASKSEQ_SOURCE_DIR) + "/examples/";
+  auto model = model::LoadUrdfFile(dir + "robots/ur5/ur5.urdf",
+                                   {"base_link", "tool0", ReadText(dir + "robots/ur5/ur5.srdf")});
+  if (!model.ok()) std::abort();
+  std::vector<collision::Obstacle> obstacles;
+  for (const auto& o : nlohmann::json::parse(ReadText(dir + "ur5_shelf.json"))["obstacles"]) {
+    const auto& size = o["box"]["size"];
+    const auto& p = o["pose"]["position"];
+    const Eigen::Vector3d box_size(size["x"].get<double>(), size["y"].get<double>(),
+                                   size["z"].get<double>());
+    collision::Obstacle box{o["name"], collision::Shape::Box(box_size),
+                            Eigen::Isometry3d::Identity()};
+    box.X_WG.translation() =
+        Eigen::Vector3d(p.value("x", 0.0), p.value("y", 0.0), p.value("z", 0.0));
+    obstacles.push_back(box);
+  }
+  collision::FclWorldOptions options;
+  options.disabled_pairs = model->disabled_pairs;
+  options.sphere_prefilter = spheres;
+  return *collision::FclWorld::Create(model->chain, model->X_WB, model->geometry, obstacles,
+                                      options);
+}
+
+// Runs `check` (true: free, or clear) over the same 1,024 uniform configurations in turn;
+// `fraction` names the share of trues.
+template <typename Check>
+void Run(benchmark::State& state, int dof, const char* fraction, Check check) {
   common::Rng rng(3);
   std::vector<Eigen::VectorXd> qs(1024, Eigen::VectorXd::Zero(dof));
   for (auto& q : qs) {
     for (int i = 0; i < dof; ++i) q[i] = rng.Uniform(-kPi, kPi);
   }
   size_t i = 0;
-  long free = 0;
+  long yes = 0;
   for (auto _ : state) {
-    free += world.IsFree(qs[i++ & 1023]);
+    yes += check(qs[i++ & 1023]);
   }
   state.SetItemsProcessed(state.iterations());
-  state.counters["free_fraction"] = static_cast<double>(free) / state.iterations();
+  state.counters[fraction] = static_cast<double>(yes) / state.iterations();
+}
+
+void Run(benchmark::State& state, const collision::FclWorld& world, int dof) {
+  Run(state, dof, "free_fraction", [&](const Eigen::VectorXd& q) { return world.IsFree(q); });
+  state.counters["exact_fraction"] =
+      static_cast<double>(world.num_exact_checks()) / static_cast<double>(world.num_checks());
+}
+
+void RunSpheresAlone(benchmark::State& state, const collision::FclWorld& world, int dof) {
+  Run(state, dof, "clear_fraction",
+      [&](const Eigen::VectorXd& q) { return world.SpheresClear(q); });
 }
 
 void BM_Planar_ours(benchmark::State& state) { Run(state, *PlanarWorld(true), 2); }
 void BM_Planar_baseline(benchmark::State& state) { Run(state, *PlanarWorld(false), 2); }
 void BM_Arm6_ours(benchmark::State& state) { Run(state, *ArmWorld(true), 6); }
 void BM_Arm6_baseline(benchmark::State& state) { Run(state, *ArmWorld(false), 6); }
+void BM_Ur5Shelf_ours(benchmark::State& state) { Run(state, *Ur5ShelfWorld(true), 6); }
+void BM_Ur5Shelf_baseline(benchmark::State& state) { Run(state, *Ur5ShelfWorld(false), 6); }
+void BM_Ur5Shelf_spheres(benchmark::State& state) {
+  RunSpheresAlone(state, *Ur5ShelfWorld(true), 6);
+}
 
 BENCHMARK(BM_Planar_ours)->Name("Planar/ours");
 BENCHMARK(BM_Planar_baseline)->Name("Planar/baseline");
 BENCHMARK(BM_Arm6_ours)->Name("Arm6Boxes10/ours");
 BENCHMARK(BM_Arm6_baseline)->Name("Arm6Boxes10/baseline");
+BENCHMARK(BM_Ur5Shelf_ours)->Name("Ur5Shelf/ours");
+BENCHMARK(BM_Ur5Shelf_baseline)->Name("Ur5Shelf/baseline");
+BENCHMARK(BM_Ur5Shelf_spheres)->Name("Ur5ShelfSpheres/ours");
+BENCHMARK(BM_Ur5Shelf_baseline)->Name("Ur5ShelfSpheres/baseline");
 
 }  // namespace
 }  // namespace taskseq::bench

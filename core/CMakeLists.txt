@@ -18,7 +18,7 @@ taskseq_add_module(kinematics
 
 find_package(fcl REQUIRED)
 taskseq_add_module(collision
-  SOURCES collision/motion_checker.cc collision/fcl_world.cc collision/planar_scene.cc
+  SOURCES collision/motion_checker.cc collision/sphere_model.cc collision/fcl_world.cc collision/planar_scene.cc
   DEPS taskseq_kinematics
   PRIVATE_DEPS fcl)
 

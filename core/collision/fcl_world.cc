@@ -15,6 +15,7 @@
 #include <fcl/narrowphase/collision.h>
 
 #include "absl/strings/str_cat.h"
+#include "core/collision/sphere_model.h"
 #include "core/common/status_macros.h"
 
 namespace taskseq::collision {
@@ -65,6 +66,29 @@ absl::StatusOr<Geometry> MeshBvh(const std::shared_ptr<const TriangleMesh>& shar
   }
   cache[shared.get()] = {shared, model};
   return Geometry(model);
+}
+
+// The bounding spheres of a shape, fitted once per mesh object and count (fitting a large
+// mesh takes milliseconds, and every world of a robot shares its meshes).
+SphereSet CachedSpheres(const Shape& shape, int max_spheres) {
+  if (shape.kind != ShapeKind::kMesh) return EnclosingSpheres(shape, max_spheres);
+  static std::mutex mutex;
+  static std::map<std::pair<const TriangleMesh*, int>,
+                  std::pair<std::weak_ptr<const TriangleMesh>, SphereSet>>
+      cache;
+  const auto key = std::pair(shape.mesh.get(), max_spheres);
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    auto it = cache.find(key);
+    if (it != cache.end() && it->second.first.lock() == shape.mesh) return it->second.second;
+  }
+  SphereSet spheres = EnclosingSpheres(shape, max_spheres);
+  const std::lock_guard<std::mutex> lock(mutex);
+  for (auto it = cache.begin(); it != cache.end();) {
+    it = it->second.first.expired() ? cache.erase(it) : std::next(it);
+  }
+  cache[key] = {shape.mesh, spheres};
+  return spheres;
 }
 
 absl::StatusOr<Geometry> ToFcl(const Shape& shape, const std::string& field) {
@@ -134,6 +158,10 @@ bool BroadphaseCallback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, vo
 std::atomic<uint64_t> next_world_id{1};
 
 struct FclWorld::Impl {
+  Impl(uint64_t id, const kinematics::SerialChain& chain, const Eigen::Isometry3d& X_WB,
+       FclWorldOptions options)
+      : id(id), chain(chain), X_WB(X_WB), options(std::move(options)) {}
+
   uint64_t id;
   kinematics::SerialChain chain;
   Eigen::Isometry3d X_WB;
@@ -144,7 +172,236 @@ struct FclWorld::Impl {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacle_objects;
   std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager;
   std::vector<std::pair<int, int>> self_pairs;  // indices into links
+  // The sphere prefilter (empty sphere_begin: off). Centres are in each geometry's frame G,
+  // concatenated: geometry i owns columns [sphere_begin[i], sphere_begin[i + 1]) and the
+  // ball outer_*[i] around them all.
+  Eigen::Matrix3Xd outer_centers_G;
+  Eigen::ArrayXd outer_radii;
+  // One ball per chain link around its geometries' outer balls (a gripper's dozen meshes ride
+  // on one link), tested before them: centre in the frame G of the link's first geometry.
+  std::vector<int> link_ball_of;               // geometry -> its link's ball
+  std::vector<int> ball_geometry;              // ball -> the geometry whose frame holds its centre
+  std::vector<std::vector<int>> ball_members;  // ball -> its geometries
+  Eigen::Matrix3Xd ball_centers_G;
+  Eigen::ArrayXd ball_radii;
+  // Self pairs grouped by their links' balls: pairs [begin, end) of self_pairs.
+  struct BallPair {
+    int a;
+    int b;
+    size_t begin;
+    size_t end;
+  };
+  std::vector<BallPair> ball_pairs;
+  Eigen::Matrix3Xd sphere_centers_G;
+  Eigen::ArrayXd sphere_radii;
+  std::vector<Eigen::Index> sphere_begin;
+  std::vector<ObstacleBound> obstacle_bounds;
+  bool base_blocked = false;  // geometry on the base (link 0) touches an obstacle
+  mutable std::atomic<long> exact_checks{0};
+
+  void BuildSpheres(const std::vector<LinkGeometry>& geometry,
+                    const std::vector<Obstacle>& obstacles);
+  bool ExactIsFree(const std::vector<Eigen::Isometry3d>& X_WG) const;
+  // A pair whose spheres touch: robot geometry a with obstacle b, or with geometry b (self).
+  struct Candidate {
+    int a;
+    int b;
+    bool self;
+  };
+  void SpherePass(const std::vector<Eigen::Isometry3d>& X_WG,
+                  std::vector<Candidate>& candidates) const;
+  bool FilteredIsFree(const std::vector<Eigen::Isometry3d>& X_WG) const;
+  void BuildLinkBalls();
+  void CalcGeometryPoses(const Eigen::VectorXd& q, std::vector<Eigen::Isometry3d>& X_WG) const;
 };
+
+void FclWorld::Impl::BuildSpheres(const std::vector<LinkGeometry>& geometry,
+                                  const std::vector<Obstacle>& obstacles) {
+  std::vector<SphereSet> sets;
+  Eigen::Index total = 0;
+  const auto n = static_cast<Eigen::Index>(geometry.size());
+  outer_centers_G.resize(3, n);
+  outer_radii.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const SphereSet outer = CachedSpheres(geometry[i].shape, 1);
+    sets.push_back(CachedSpheres(geometry[i].shape, options.spheres_per_geometry));
+    if (outer.size() != 1 || sets.back().size() == 0) return;  // no bound: check exactly
+    outer_centers_G.col(i) = outer.centers.col(0);
+    outer_radii[i] = outer.radii[0];
+    total += sets.back().size();
+  }
+  sphere_centers_G.resize(3, total);
+  sphere_radii.resize(total);
+  sphere_begin = {0};
+  for (const SphereSet& set : sets) {
+    sphere_centers_G.middleCols(sphere_begin.back(), set.size()) = set.centers;
+    sphere_radii.segment(sphere_begin.back(), set.size()) = set.radii;
+    sphere_begin.push_back(sphere_begin.back() + set.size());
+  }
+  BuildLinkBalls();
+  for (const Obstacle& o : obstacles) obstacle_bounds.push_back(ObstacleBound::Of(o));
+  // Geometry on the base never moves: its verdict against the obstacles is decided here, once.
+  for (size_t i = 0; i < links.size() && !base_blocked; ++i) {
+    if (links[i].link != 0) continue;
+    const Eigen::Isometry3d X_WG = X_WB * links[i].X_LG;
+    for (size_t o = 0; o < obstacle_geometry.size() && !base_blocked; ++o) {
+      base_blocked = Collides(links[i].geometry.get(), X_WG, obstacle_geometry[o].get(), X_WO[o]);
+    }
+  }
+}
+
+void FclWorld::Impl::BuildLinkBalls() {
+  std::map<int, int> ball_of_link;
+  for (size_t i = 0; i < links.size(); ++i) {
+    auto [it, added] =
+        ball_of_link.try_emplace(links[i].link, static_cast<int>(ball_members.size()));
+    if (added) {
+      ball_members.emplace_back();
+      ball_geometry.push_back(static_cast<int>(i));
+    }
+    ball_members[it->second].push_back(static_cast<int>(i));
+    link_ball_of.push_back(it->second);
+  }
+  const auto n = static_cast<Eigen::Index>(ball_members.size());
+  ball_centers_G.resize(3, n);
+  ball_radii.resize(n);
+  for (Eigen::Index k = 0; k < n; ++k) {
+    // Outer-ball centres in the first geometry's frame G (every geometry of a link is fixed in
+    // it); the ball around them: their mean, reaching the farthest.
+    const LinkShape& first = links[ball_geometry[k]];
+    std::vector<std::pair<Eigen::Vector3d, double>> balls;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const int g : ball_members[k]) {
+      const Eigen::Isometry3d X_FG = first.X_LG.inverse() * links[g].X_LG;
+      balls.emplace_back(X_FG * outer_centers_G.col(g), outer_radii[g]);
+      mean += balls.back().first;
+    }
+    mean /= static_cast<double>(balls.size());
+    double radius = 0.0;
+    for (const auto& [c, r] : balls) radius = std::max(radius, (c - mean).norm() + r);
+    ball_centers_G.col(k) = mean;
+    ball_radii[k] = radius;
+  }
+  std::stable_sort(self_pairs.begin(), self_pairs.end(), [&](const auto& x, const auto& y) {
+    return std::pair(link_ball_of[x.first], link_ball_of[x.second]) <
+           std::pair(link_ball_of[y.first], link_ball_of[y.second]);
+  });
+  for (size_t p = 0; p < self_pairs.size(); ++p) {
+    const int a = link_ball_of[self_pairs[p].first];
+    const int b = link_ball_of[self_pairs[p].second];
+    if (ball_pairs.empty() || ball_pairs.back().a != a || ball_pairs.back().b != b) {
+      ball_pairs.push_back({a, b, p, p});
+    }
+    ball_pairs.back().end = p + 1;
+  }
+}
+
+bool FclWorld::Impl::ExactIsFree(const std::vector<Eigen::Isometry3d>& X_WG) const {
+  exact_checks.fetch_add(1, std::memory_order_relaxed);
+  // This thread's collision objects for the links of the world it last checked: FCL
+  // objects carry a pose, so they cannot be shared between threads.
+  thread_local uint64_t cached_world = 0;
+  thread_local std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
+  if (cached_world != id) {
+    objects.clear();
+    for (const LinkShape& link : links) {
+      objects.push_back(std::make_unique<fcl::CollisionObjectd>(link.geometry));
+    }
+    cached_world = id;
+  }
+  for (size_t i = 0; i < links.size(); ++i) {
+    const fcl::CollisionGeometryd* g = links[i].geometry.get();
+    if (options.use_broadphase) {
+      fcl::CollisionObjectd& object = *objects[i];
+      object.setTransform(X_WG[i]);
+      object.computeAABB();
+      BroadphaseData data;
+      manager->collide(&object, &data, BroadphaseCallback);
+      if (data.collision) return false;
+    } else {
+      for (size_t o = 0; o < obstacle_geometry.size(); ++o) {
+        if (Collides(g, X_WG[i], obstacle_geometry[o].get(), X_WO[o])) return false;
+      }
+    }
+  }
+  for (const auto& [a, b] : self_pairs) {
+    if (Collides(links[a].geometry.get(), X_WG[a], links[b].geometry.get(), X_WG[b])) {
+      return false;
+    }
+  }
+  return true;
+}
+
+void FclWorld::Impl::SpherePass(const std::vector<Eigen::Isometry3d>& X_WG,
+                                std::vector<Candidate>& candidates) const {
+  thread_local Eigen::Matrix3Xd balls_W;
+  thread_local Eigen::Matrix3Xd outer_W;
+  thread_local Eigen::Matrix3Xd centers_W;
+  thread_local Eigen::Array<bool, Eigen::Dynamic, 1> ball_touching;
+  thread_local Eigen::Array<bool, Eigen::Dynamic, 1> outer_touching;
+  thread_local Eigen::Array<bool, Eigen::Dynamic, 1> touching;
+  candidates.clear();
+  const auto n_links = static_cast<Eigen::Index>(links.size());
+  const auto n_balls = static_cast<Eigen::Index>(ball_members.size());
+  balls_W.resize(3, n_balls);
+  for (Eigen::Index k = 0; k < n_balls; ++k) {
+    balls_W.col(k) = X_WG[ball_geometry[k]] * ball_centers_G.col(k);
+  }
+  outer_W.resize(3, n_links);
+  centers_W.resize(3, sphere_centers_G.cols());
+  for (Eigen::Index i = 0; i < n_links; ++i) {
+    outer_W.col(i) = X_WG[i] * outer_centers_G.col(i);
+    auto block = centers_W.middleCols(sphere_begin[i], sphere_begin[i + 1] - sphere_begin[i]);
+    block.noalias() = X_WG[i].linear() * sphere_centers_G.middleCols(sphere_begin[i], block.cols());
+    block.colwise() += X_WG[i].translation();
+  }
+  const auto fine_centers = [&](Eigen::Index i) {
+    return centers_W.middleCols(sphere_begin[i], sphere_begin[i + 1] - sphere_begin[i]);
+  };
+  const auto fine_radii = [&](Eigen::Index i) {
+    return sphere_radii.segment(sphere_begin[i], sphere_begin[i + 1] - sphere_begin[i]);
+  };
+  for (size_t o = 0; o < obstacle_bounds.size(); ++o) {
+    const ObstacleBound& bound = obstacle_bounds[o];
+    bound.Touching(balls_W, ball_radii, ball_touching);
+    if (!ball_touching.any()) continue;
+    bound.Touching(outer_W, outer_radii, outer_touching);
+    for (Eigen::Index i = 0; i < n_links; ++i) {
+      if (!ball_touching[link_ball_of[i]] || !outer_touching[i] || links[i].link == 0) continue;
+      bound.Touching(fine_centers(i), fine_radii(i), touching);
+      if (touching.any()) candidates.push_back({static_cast<int>(i), static_cast<int>(o), false});
+    }
+  }
+  for (const BallPair& group : ball_pairs) {
+    if ((balls_W.col(group.a) - balls_W.col(group.b)).norm() >=
+        ball_radii[group.a] + ball_radii[group.b]) {
+      continue;
+    }
+    for (size_t p = group.begin; p < group.end; ++p) {
+      const auto [a, b] = self_pairs[p];
+      if ((outer_W.col(a) - outer_W.col(b)).norm() >= outer_radii[a] + outer_radii[b]) continue;
+      if (SpheresOverlap(fine_centers(a), fine_radii(a), fine_centers(b), fine_radii(b))) {
+        candidates.push_back({a, b, true});
+      }
+    }
+  }
+}
+
+bool FclWorld::Impl::FilteredIsFree(const std::vector<Eigen::Isometry3d>& X_WG) const {
+  if (base_blocked) return false;
+  thread_local std::vector<Candidate> candidates;
+  SpherePass(X_WG, candidates);
+  if (candidates.empty()) return true;
+  exact_checks.fetch_add(1, std::memory_order_relaxed);
+  for (const Candidate& c : candidates) {
+    const bool collides = c.self ? Collides(links[c.a].geometry.get(), X_WG[c.a],
+                                            links[c.b].geometry.get(), X_WG[c.b])
+                                 : Collides(links[c.a].geometry.get(), X_WG[c.a],
+                                            obstacle_geometry[c.b].get(), X_WO[c.b]);
+    if (collides) return false;
+  }
+  return true;
+}
 
 FclWorld::FclWorld(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 FclWorld::~FclWorld() = default;
@@ -155,8 +412,7 @@ absl::StatusOr<std::unique_ptr<FclWorld>> FclWorld::Create(const kinematics::Ser
                                                            std::vector<Obstacle> obstacles,
                                                            FclWorldOptions options) {
   try {
-    auto impl = std::make_unique<Impl>(
-        Impl{next_world_id.fetch_add(1), chain, X_WB, std::move(options), {}, {}, {}, {}, {}, {}});
+    auto impl = std::make_unique<Impl>(next_world_id.fetch_add(1), chain, X_WB, std::move(options));
     for (size_t i = 0; i < links.size(); ++i) {
       const std::string field = absl::StrCat("links[", i, "]");
       if (links[i].link < 0 || links[i].link >= chain.num_links()) {
@@ -195,59 +451,44 @@ absl::StatusOr<std::unique_ptr<FclWorld>> FclWorld::Create(const kinematics::Ser
         }
       }
     }
+    if (impl->options.sphere_prefilter) impl->BuildSpheres(links, obstacles);
     return std::unique_ptr<FclWorld>(new FclWorld(std::move(impl)));
   } catch (const std::exception& e) {
     return absl::InternalError(absl::StrCat("collision world: FCL failed: ", e.what()));
   }
 }
 
+void FclWorld::Impl::CalcGeometryPoses(const Eigen::VectorXd& q,
+                                       std::vector<Eigen::Isometry3d>& X_WG) const {
+  thread_local std::vector<Eigen::Isometry3d> X_BL;
+  chain.CalcLinkPoses(q, X_BL);
+  X_WG.resize(links.size());
+  for (size_t i = 0; i < links.size(); ++i) X_WG[i] = X_WB * X_BL[links[i].link] * links[i].X_LG;
+}
+
 bool FclWorld::IsFree(const Eigen::VectorXd& q) const {
   CountCheck();
-  thread_local std::vector<Eigen::Isometry3d> X_BL;
   thread_local std::vector<Eigen::Isometry3d> X_WG;
-  // This thread's collision objects for the links of the world it last checked: FCL
-  // objects carry a pose, so they cannot be shared between threads.
-  thread_local uint64_t cached_world = 0;
-  thread_local std::vector<std::unique_ptr<fcl::CollisionObjectd>> objects;
-  const Impl& w = *impl_;
-  if (cached_world != w.id) {
-    objects.clear();
-    for (const LinkShape& link : w.links) {
-      objects.push_back(std::make_unique<fcl::CollisionObjectd>(link.geometry));
-    }
-    cached_world = w.id;
-  }
-  w.chain.CalcLinkPoses(q, X_BL);
-  X_WG.resize(w.links.size());
-  for (size_t i = 0; i < w.links.size(); ++i) {
-    X_WG[i] = w.X_WB * X_BL[w.links[i].link] * w.links[i].X_LG;
-  }
-  for (size_t i = 0; i < w.links.size(); ++i) {
-    const fcl::CollisionGeometryd* g = w.links[i].geometry.get();
-    if (w.options.use_broadphase) {
-      fcl::CollisionObjectd& object = *objects[i];
-      object.setTransform(X_WG[i]);
-      object.computeAABB();
-      BroadphaseData data;
-      w.manager->collide(&object, &data, BroadphaseCallback);
-      if (data.collision) return false;
-    } else {
-      for (size_t o = 0; o < w.obstacle_geometry.size(); ++o) {
-        if (Collides(g, X_WG[i], w.obstacle_geometry[o].get(), w.X_WO[o])) return false;
-      }
-    }
-  }
-  for (const auto& [a, b] : w.self_pairs) {
-    if (Collides(w.links[a].geometry.get(), X_WG[a], w.links[b].geometry.get(), X_WG[b])) {
-      return false;
-    }
-  }
-  return true;
+  impl_->CalcGeometryPoses(q, X_WG);
+  return impl_->sphere_begin.empty() ? impl_->ExactIsFree(X_WG) : impl_->FilteredIsFree(X_WG);
+}
+
+bool FclWorld::SpheresClear(const Eigen::VectorXd& q) const {
+  if (impl_->sphere_begin.empty() || impl_->base_blocked) return false;
+  thread_local std::vector<Eigen::Isometry3d> X_WG;
+  thread_local std::vector<Impl::Candidate> candidates;
+  impl_->CalcGeometryPoses(q, X_WG);
+  impl_->SpherePass(X_WG, candidates);
+  return candidates.empty();
 }
 
 const kinematics::SerialChain& FclWorld::chain() const { return impl_->chain; }
 int FclWorld::num_link_geometries() const { return static_cast<int>(impl_->links.size()); }
 int FclWorld::num_obstacles() const { return static_cast<int>(impl_->obstacle_geometry.size()); }
 int FclWorld::num_self_pairs() const { return static_cast<int>(impl_->self_pairs.size()); }
+int FclWorld::num_spheres() const { return static_cast<int>(impl_->sphere_radii.size()); }
+long FclWorld::num_exact_checks() const {
+  return impl_->exact_checks.load(std::memory_order_relaxed);
+}
 
 }  // namespace taskseq::collision

@@ -25,6 +25,13 @@ struct FclWorldOptions {
   bool self_collision = true;
   /// Link pairs (link indices, 0 = base) never checked, as in an SRDF's disabled pairs.
   std::vector<std::pair<int, int>> disabled_pairs;
+  /// Bound every robot geometry by spheres (EnclosingSpheres) and run the exact check only on
+  /// the pairs whose bounds touch. Verdicts are the same either way; false checks every pair
+  /// exactly (the baseline the spheres are measured against).
+  bool sphere_prefilter = true;
+  /// Spheres per robot geometry when the prefilter is on (each geometry also has one ball
+  /// around it all, tested first).
+  int spheres_per_geometry = 16;
 };
 
 /// The robot's links posed by forward kinematics, tested against obstacles and each other.
@@ -44,6 +51,10 @@ class FclWorld final : public ConfigurationChecker {
 
   bool IsFree(const Eigen::VectorXd& q) const override;
 
+  /// True if no bounding sphere touches an obstacle's bound or another geometry's spheres: q
+  /// is free without an exact check (false also means "ask IsFree"). Not counted as a check.
+  bool SpheresClear(const Eigen::VectorXd& q) const;
+
   /// The chain this world poses.
   const kinematics::SerialChain& chain() const;
 
@@ -51,6 +62,12 @@ class FclWorld final : public ConfigurationChecker {
   int num_link_geometries() const;
   int num_obstacles() const;
   int num_self_pairs() const;
+
+  /// Number of bounding spheres over all robot geometries (0 without the prefilter).
+  int num_spheres() const;
+
+  /// Number of IsFree calls that reached an exact check (every call without the prefilter).
+  long num_exact_checks() const;
 
  private:
   struct Impl;

@@ -1,6 +1,7 @@
 // MotionBenchMaker's UR5 problems (shared/data/robots/ur5/problems.tar.bz2): real MoveIt
 // scenes whose requests' start and goal states were generated collision-free. Our checker,
 // with the UR5's meshes and SRDF, must agree.
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "core/collision/fcl_world.h"
+#include "core/common/random.h"
 #include "core/model/moveit_scene.h"
 #include "core/model/urdf_model.h"
 
@@ -25,14 +27,22 @@ std::string ReadText(const fs::path& path) {
   return s.str();
 }
 
-TEST(MotionBenchMakerTest, Ur5StartAndGoalStatesAreCollisionFree) {
-  const fs::path archive = fs::path(TASKSEQ_SHARED_DIR) / "data/robots/ur5/problems.tar.bz2";
-  if (!fs::exists(archive)) GTEST_SKIP() << archive << " is not here";
-  const fs::path dir = fs::temp_directory_path() / "taskseq_mbm_ur5";
+// Unpacks `robot`'s problem archive into a fresh temporary folder; empty if it is not here.
+fs::path ExtractProblems(const std::string& robot) {
+  const fs::path archive =
+      fs::path(TASKSEQ_SHARED_DIR) / "data/robots" / robot / "problems.tar.bz2";
+  if (!fs::exists(archive)) return {};
+  fs::path dir = fs::temp_directory_path() / ("taskseq_mbm_" + robot);
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string command = "tar xjf '" + archive.string() + "' -C '" + dir.string() + "'";
-  ASSERT_EQ(std::system(command.c_str()), 0);
+  if (std::system(command.c_str()) != 0) return {};
+  return dir;
+}
+
+TEST(MotionBenchMakerTest, Ur5StartAndGoalStatesAreCollisionFree) {
+  const fs::path dir = ExtractProblems("ur5");
+  if (dir.empty()) GTEST_SKIP() << "the UR5's problem archive is not here";
 
   const fs::path robot = fs::path(TASKSEQ_SOURCE_DIR) / "examples/robots/ur5";
   UrdfOptions options{"base_link", "tool0", ReadText(robot / "ur5.srdf")};
@@ -40,6 +50,7 @@ TEST(MotionBenchMakerTest, Ur5StartAndGoalStatesAreCollisionFree) {
   ASSERT_TRUE(model.ok()) << model.status();
   collision::FclWorldOptions world_options;
   world_options.disabled_pairs = model->disabled_pairs;
+  world_options.sphere_prefilter = false;  // the meshes alone; the spheres are tested below
 
   std::map<std::string, std::pair<int, int>> valid;  // scenario -> (valid states, states)
   std::vector<std::string> invalid;
@@ -100,6 +111,84 @@ TEST(MotionBenchMakerTest, Ur5StartAndGoalStatesAreCollisionFree) {
   EXPECT_EQ(valid.size(), 7u);
   EXPECT_EQ(total_all, 1400);
   EXPECT_EQ(ok_all, total_all);
+}
+
+// The sphere prefilter decides no configuration differently from the meshes alone, in every
+// MotionBenchMaker scene of `robot`: uniform configurations within the limits, and
+// configurations near each problem's start and goal (which sit close to obstacles).
+// `spheres_decide_some`: some configurations are decided by the spheres alone.
+void ExpectSpheresKeepMeshVerdicts(const std::string& robot, const std::string& tip,
+                                   bool spheres_decide_some) {
+  const fs::path dir = ExtractProblems(robot);
+  if (dir.empty()) GTEST_SKIP() << "the " << robot << " problem archive is not here";
+  const fs::path files = fs::path(TASKSEQ_SOURCE_DIR) / "examples/robots" / robot;
+  auto model =
+      LoadUrdfFile(files / (robot + ".urdf"), {"", tip, ReadText(files / (robot + ".srdf"))});
+  ASSERT_TRUE(model.ok()) << model.status();
+  collision::FclWorldOptions exact_options;
+  exact_options.disabled_pairs = model->disabled_pairs;
+  exact_options.sphere_prefilter = false;
+  collision::FclWorldOptions sphere_options = exact_options;
+  sphere_options.sphere_prefilter = true;
+  const kinematics::JointSpace& space = model->chain.joint_space();
+  common::Rng rng(17);
+  long checks = 0;
+  long colliding = 0;
+  long exact_after_spheres = 0;
+  for (const auto& scenario : fs::directory_iterator(dir / "problems")) {
+    for (int i = 1; i <= 100; i += 4) {
+      char id[8];
+      std::snprintf(id, sizeof(id), "%04d", i);
+      const fs::path scene_path = scenario.path() / ("scene" + std::string(id) + ".yaml");
+      if (!fs::exists(scene_path)) continue;
+      auto obstacles = ParseMoveItScene(ReadText(scene_path));
+      ASSERT_TRUE(obstacles.ok()) << scene_path;
+      auto request =
+          ParseMoveItRequest(ReadText(scenario.path() / ("request" + std::string(id) + ".yaml")));
+      ASSERT_TRUE(request.ok()) << scene_path;
+      auto exact = collision::FclWorld::Create(model->chain, model->X_WB, model->geometry,
+                                               *obstacles, exact_options);
+      auto spheres = collision::FclWorld::Create(model->chain, model->X_WB, model->geometry,
+                                                 *obstacles, sphere_options);
+      ASSERT_TRUE(exact.ok() && spheres.ok());
+      ASSERT_GT((*spheres)->num_spheres(), 0);
+      Eigen::VectorXd start(model->chain.dof());
+      for (int j = 0; j < start.size(); ++j) {
+        start[j] = request->start.at(model->chain.joints()[j].name);
+      }
+      for (int k = 0; k < 40; ++k) {
+        Eigen::VectorXd q = start;
+        for (int j = 0; j < q.size(); ++j) {
+          q[j] = k < 20 ? rng.Uniform(space.lower()[j], space.upper()[j])
+                        : std::clamp(start[j] + rng.Uniform(-0.3, 0.3), space.lower()[j],
+                                     space.upper()[j]);
+        }
+        const long before = (*spheres)->num_exact_checks();
+        const bool free = (*exact)->IsFree(q);
+        ASSERT_EQ((*spheres)->IsFree(q), free) << scene_path << " q = " << q.transpose();
+        exact_after_spheres += (*spheres)->num_exact_checks() - before;
+        colliding += !free;
+        ++checks;
+      }
+    }
+  }
+  fs::remove_all(dir);
+  std::printf("%s: %ld configurations, %ld in collision, %ld needed an exact check\n",
+              robot.c_str(), checks, colliding, exact_after_spheres);
+  EXPECT_GT(checks, 5000);
+  EXPECT_GT(colliding, checks / 20);  // the scenes are cluttered enough to mean something
+  if (spheres_decide_some) EXPECT_LT(exact_after_spheres, checks);
+}
+
+// The UR5's SRDF leaves base_link against upper_arm_link enabled, and those meshes stay
+// within millimetres of each other at every configuration, so every UR5 check ends in at least
+// that one exact pair; the spheres still spare the others.
+TEST(MotionBenchMakerTest, Ur5SpheresKeepTheMeshVerdicts) {
+  ExpectSpheresKeepMeshVerdicts("ur5", "tool0", false);
+}
+
+TEST(MotionBenchMakerTest, PandaSpheresKeepTheMeshVerdicts) {
+  ExpectSpheresKeepMeshVerdicts("panda", "panda_hand", true);
 }
 
 }  // namespace

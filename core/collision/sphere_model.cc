@@ -1,0 +1,336 @@
+#include "core/collision/sphere_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+#include <utility>
+#include <vector>
+
+namespace taskseq::collision {
+
+namespace {
+
+// Added to every radius so that a sphere grazing a surface the exact check calls touching
+// is never called clear by rounding.
+constexpr double kMargin = 1e-6;
+
+SphereSet FromLists(const std::vector<Eigen::Vector3d>& centers, const std::vector<double>& radii) {
+  SphereSet set;
+  set.centers.resize(3, static_cast<Eigen::Index>(centers.size()));
+  set.radii.resize(static_cast<Eigen::Index>(radii.size()));
+  for (size_t i = 0; i < centers.size(); ++i) {
+    set.centers.col(static_cast<Eigen::Index>(i)) = centers[i];
+    set.radii[static_cast<Eigen::Index>(i)] = radii[i] + kMargin;
+  }
+  return set;
+}
+
+// Spheres over k equal slabs of [-half_length, half_length] along `axis`, each of radius
+// sqrt(cross_radius^2 + (slab/2)^2): the slab's bounding sphere when every cross-section lies
+// within cross_radius of the axis.
+void AxisSlabs(const Eigen::Vector3d& axis, double half_length, double cross_radius, int k,
+               std::vector<Eigen::Vector3d>& centers, std::vector<double>& radii) {
+  const double slab = 2.0 * half_length / k;
+  for (int j = 0; j < k; ++j) {
+    centers.emplace_back(axis * (-half_length + (j + 0.5) * slab));
+    radii.push_back(std::hypot(cross_radius, slab / 2.0));
+  }
+}
+
+int SlabCount(double length, double width, int max_spheres) {
+  const double k = width > 0.0 ? std::ceil(length / width) : 1.0;
+  return static_cast<int>(std::clamp(k, 1.0, static_cast<double>(std::max(1, max_spheres))));
+}
+
+SphereSet BoxSpheres(const Eigen::Vector3d& size, int max_spheres) {
+  int a = 0;
+  size.maxCoeff(&a);
+  const double b = size[(a + 1) % 3];
+  const double c = size[(a + 2) % 3];
+  std::vector<Eigen::Vector3d> centers;
+  std::vector<double> radii;
+  AxisSlabs(Eigen::Vector3d::Unit(a), size[a] / 2.0, std::hypot(b, c) / 2.0,
+            SlabCount(size[a], std::max(b, c), max_spheres), centers, radii);
+  return FromLists(centers, radii);
+}
+
+// A cylinder (or a capsule's side) by slabs along z; a capsule's end caps by spheres of its
+// radius when there is room for them, or else by widening every slab's sphere to hold them.
+SphereSet CapsuleSpheres(double radius, double length, bool capsule, int max_spheres) {
+  std::vector<Eigen::Vector3d> centers;
+  std::vector<double> radii;
+  const bool caps = capsule && max_spheres >= 3;
+  const int slabs = SlabCount(length, radius, caps ? max_spheres - 2 : max_spheres);
+  AxisSlabs(Eigen::Vector3d::UnitZ(), length / 2.0, radius, slabs, centers, radii);
+  if (caps) {
+    for (const double z : {-length / 2.0, length / 2.0}) {
+      centers.emplace_back(0.0, 0.0, z);
+      radii.push_back(radius);
+    }
+  } else if (capsule) {
+    for (double& r : radii) r = radius + length / (2.0 * slabs);
+  }
+  return FromLists(centers, radii);
+}
+
+// A cluster of a mesh's triangles and the sphere that holds all their vertices.
+struct TriangleCluster {
+  std::vector<int> triangles;
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+};
+
+// A small ball around the cluster's vertices: the better of its box's centre and a
+// Badoiu-Clarkson walk towards the farthest vertex (a (1 + 1/sqrt(steps)) approximation of
+// the smallest ball). Either way every vertex is inside.
+void FitBall(const TriangleMesh& mesh, TriangleCluster& cluster) {
+  std::vector<int> vertices;
+  for (const int t : cluster.triangles) {
+    for (const int v : mesh.triangles[t]) vertices.push_back(v);
+  }
+  std::sort(vertices.begin(), vertices.end());
+  vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+  const auto farthest = [&](const Eigen::Vector3d& c) {
+    int far = vertices.front();
+    double d2 = -1.0;
+    for (const int v : vertices) {
+      const double e2 = (mesh.vertices[v] - c).squaredNorm();
+      if (e2 > d2) std::tie(far, d2) = std::pair(v, e2);
+    }
+    return std::pair(far, std::sqrt(d2));
+  };
+  Eigen::AlignedBox3d box;
+  for (const int v : vertices) box.extend(mesh.vertices[v]);
+  cluster.center = box.center();
+  cluster.radius = farthest(cluster.center).second;
+  Eigen::Vector3d c = cluster.center;
+  constexpr int kSteps = 64;
+  for (int step = 1; step <= kSteps; ++step) {
+    const auto [far, r] = farthest(c);
+    if (r < cluster.radius) std::tie(cluster.center, cluster.radius) = std::pair(c, r);
+    c += (mesh.vertices[far] - c) / (step + 1.0);
+  }
+}
+
+// Splits a cluster in two at the median of its triangles' centroids along its widest axis;
+// false if it cannot be split.
+bool Split(const TriangleMesh& mesh, const TriangleCluster& cluster, TriangleCluster& a,
+           TriangleCluster& b) {
+  if (cluster.triangles.size() < 2) return false;
+  std::vector<std::pair<Eigen::Vector3d, int>> centroids;
+  Eigen::AlignedBox3d box;
+  for (const int t : cluster.triangles) {
+    const auto& tri = mesh.triangles[t];
+    centroids.emplace_back(
+        (mesh.vertices[tri[0]] + mesh.vertices[tri[1]] + mesh.vertices[tri[2]]) / 3.0, t);
+    box.extend(centroids.back().first);
+  }
+  int axis = 0;
+  box.sizes().maxCoeff(&axis);
+  if (!(box.sizes()[axis] > 0.0)) return false;
+  const auto middle = centroids.begin() + static_cast<std::ptrdiff_t>(centroids.size() / 2);
+  std::nth_element(centroids.begin(), middle, centroids.end(),
+                   [&](const auto& x, const auto& y) { return x.first[axis] < y.first[axis]; });
+  a = {};
+  b = {};
+  for (auto it = centroids.begin(); it != centroids.end(); ++it) {
+    (it < middle ? a : b).triangles.push_back(it->second);
+  }
+  FitBall(mesh, a);
+  FitBall(mesh, b);
+  return true;
+}
+
+// The mesh with every triangle bisected across its longest edge until no edge is longer than
+// `max_edge` (or the triangle budget is spent): the same surface, in pieces small enough for
+// tight balls. Long thin triangles are common in low-polygon collision meshes, and no ball
+// that holds one is smaller than half its length.
+TriangleMesh Subdivided(const TriangleMesh& mesh, double max_edge) {
+  constexpr size_t kMaxTriangles = 50000;
+  TriangleMesh fine{mesh.vertices, {}};
+  std::vector<std::array<int, 3>> pending(mesh.triangles.rbegin(), mesh.triangles.rend());
+  while (!pending.empty()) {
+    const std::array<int, 3> tri = pending.back();
+    pending.pop_back();
+    int longest = 0;
+    double length = 0.0;
+    for (int e = 0; e < 3; ++e) {
+      const double l = (fine.vertices[tri[e]] - fine.vertices[tri[(e + 1) % 3]]).norm();
+      if (l > length) std::tie(longest, length) = std::pair(e, l);
+    }
+    if (length <= max_edge || fine.triangles.size() + pending.size() >= kMaxTriangles) {
+      fine.triangles.push_back(tri);
+      continue;
+    }
+    const int a = tri[longest];
+    const int b = tri[(longest + 1) % 3];
+    const int c = tri[(longest + 2) % 3];
+    const Eigen::Vector3d middle = (fine.vertices[a] + fine.vertices[b]) / 2.0;
+    fine.vertices.push_back(middle);
+    const int m = static_cast<int>(fine.vertices.size()) - 1;
+    pending.push_back({a, m, c});
+    pending.push_back({m, b, c});
+  }
+  return fine;
+}
+
+// Top-down: the cluster with the largest ball is split until there are max_spheres of them
+// or none can be split. Each triangle stays in exactly one cluster, whose ball holds it.
+SphereSet MeshSpheres(const TriangleMesh& coarse, int max_spheres) {
+  Eigen::AlignedBox3d extent;
+  for (const auto& v : coarse.vertices) extent.extend(v);
+  const TriangleMesh mesh = Subdivided(coarse, std::max(extent.diagonal().norm() / 50.0, 0.005));
+  std::vector<TriangleCluster> clusters(1);
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    clusters[0].triangles.push_back(static_cast<int>(t));
+  }
+  FitBall(mesh, clusters[0]);
+  std::vector<bool> splittable(1, true);
+  while (static_cast<int>(clusters.size()) < max_spheres) {
+    int widest = -1;
+    for (size_t i = 0; i < clusters.size(); ++i) {
+      if (splittable[i] && (widest < 0 || clusters[i].radius > clusters[widest].radius)) {
+        widest = static_cast<int>(i);
+      }
+    }
+    if (widest < 0) break;
+    TriangleCluster a;
+    TriangleCluster b;
+    if (!Split(mesh, clusters[widest], a, b)) {
+      splittable[widest] = false;
+      continue;
+    }
+    clusters[widest] = std::move(a);
+    clusters.push_back(std::move(b));
+    splittable.push_back(true);
+  }
+  std::vector<Eigen::Vector3d> centers;
+  std::vector<double> radii;
+  for (const TriangleCluster& c : clusters) {
+    centers.push_back(c.center);
+    radii.push_back(c.radius);
+  }
+  return FromLists(centers, radii);
+}
+
+}  // namespace
+
+SphereSet EnclosingSpheres(const Shape& shape, int max_spheres) {
+  switch (shape.kind) {
+    case ShapeKind::kSphere:
+      return FromLists({Eigen::Vector3d::Zero()}, {shape.radius});
+    case ShapeKind::kBox:
+      return BoxSpheres(shape.box_size, max_spheres);
+    case ShapeKind::kCylinder:
+      return CapsuleSpheres(shape.radius, shape.length, false, max_spheres);
+    case ShapeKind::kCapsule:
+      return CapsuleSpheres(shape.radius, shape.length, true, max_spheres);
+    case ShapeKind::kMesh:
+      if (shape.mesh && !shape.mesh->triangles.empty())
+        return MeshSpheres(*shape.mesh, max_spheres);
+      break;
+  }
+  return {};
+}
+
+ObstacleBound::ObstacleBound(Kind kind, const Eigen::Isometry3d& X_WG,
+                             const Eigen::Vector3d& half_size, double radius)
+    : kind_(kind),
+      R_GW_(X_WG.linear().transpose()),
+      p_GW_(-(X_WG.linear().transpose() * X_WG.translation())),
+      half_size_(half_size),
+      radius_(radius) {}
+
+ObstacleBound ObstacleBound::Of(const Obstacle& obstacle) {
+  const Shape& s = obstacle.shape;
+  switch (s.kind) {
+    case ShapeKind::kSphere:
+      return {Kind::kSphere, obstacle.X_WG, Eigen::Vector3d::Zero(), s.radius};
+    case ShapeKind::kCylinder:
+      return {Kind::kCylinder, obstacle.X_WG, Eigen::Vector3d(0, 0, s.length / 2), s.radius};
+    case ShapeKind::kCapsule:
+      return {Kind::kCapsule, obstacle.X_WG, Eigen::Vector3d(0, 0, s.length / 2), s.radius};
+    case ShapeKind::kBox:
+      return {Kind::kBox, obstacle.X_WG, s.box_size / 2, 0.0};
+    case ShapeKind::kMesh:
+      break;
+  }
+  Eigen::AlignedBox3d box;
+  if (s.mesh) {
+    for (const auto& v : s.mesh->vertices) box.extend(v);
+  }
+  if (box.isEmpty()) box.extend(Eigen::Vector3d::Zero());
+  const Eigen::Isometry3d X_WBox = obstacle.X_WG * Eigen::Translation3d(box.center());
+  return {Kind::kBox, X_WBox, box.sizes() / 2, 0.0};
+}
+
+void ObstacleBound::Touching(const Eigen::Ref<const Eigen::Matrix3Xd>& centers_W,
+                             const Eigen::Ref<const Eigen::ArrayXd>& radii,
+                             Eigen::Array<bool, Eigen::Dynamic, 1>& touching) const {
+  thread_local Eigen::Matrix3Xd p_G;
+  thread_local Eigen::ArrayXd d2;
+  p_G.noalias() = R_GW_ * centers_W;
+  p_G.colwise() += p_GW_;
+  const auto x = p_G.row(0).array().transpose();
+  const auto y = p_G.row(1).array().transpose();
+  const auto z = p_G.row(2).array().transpose();
+  switch (kind_) {
+    case Kind::kBox:
+      d2 = (x.abs() - half_size_.x()).max(0.0).square() +
+           (y.abs() - half_size_.y()).max(0.0).square() +
+           (z.abs() - half_size_.z()).max(0.0).square();
+      touching = d2 < radii.square();
+      return;
+    case Kind::kSphere:
+      d2 = x.square() + y.square() + z.square();
+      break;
+    case Kind::kCylinder:
+      d2 = ((x.square() + y.square()).sqrt() - radius_).max(0.0).square() +
+           (z.abs() - half_size_.z()).max(0.0).square();
+      touching = d2 < radii.square();
+      return;
+    case Kind::kCapsule:
+      d2 = x.square() + y.square() + (z - z.max(-half_size_.z()).min(half_size_.z())).square();
+      break;
+  }
+  touching = d2 < (radii + radius_).square();
+}
+
+bool SpheresOverlap(const Eigen::Ref<const Eigen::Matrix3Xd>& centers_a,
+                    const Eigen::Ref<const Eigen::ArrayXd>& radii_a,
+                    const Eigen::Ref<const Eigen::Matrix3Xd>& centers_b,
+                    const Eigen::Ref<const Eigen::ArrayXd>& radii_b) {
+  // Only spheres that reach the other set's box can overlap one of its spheres: cull both
+  // sides first, then test the survivors pairwise.
+  const auto box_of = [](const auto& centers, const auto& radii) {
+    return std::pair<Eigen::Vector3d, Eigen::Vector3d>(
+        (centers.array().rowwise() - radii.transpose()).rowwise().minCoeff(),
+        (centers.array().rowwise() + radii.transpose()).rowwise().maxCoeff());
+  };
+  const auto reaching = [](const auto& centers, const auto& radii,
+                           const std::pair<Eigen::Vector3d, Eigen::Vector3d>& box,
+                           std::vector<Eigen::Index>& out) {
+    out.clear();
+    for (Eigen::Index i = 0; i < centers.cols(); ++i) {
+      const Eigen::Array3d c = centers.col(i).array();
+      if (((c + radii[i]) > box.first.array()).all() &&
+          ((c - radii[i]) < box.second.array()).all()) {
+        out.push_back(i);
+      }
+    }
+  };
+  thread_local std::vector<Eigen::Index> near_a;
+  thread_local std::vector<Eigen::Index> near_b;
+  reaching(centers_a, radii_a, box_of(centers_b, radii_b), near_a);
+  if (near_a.empty()) return false;
+  reaching(centers_b, radii_b, box_of(centers_a, radii_a), near_b);
+  for (const Eigen::Index i : near_a) {
+    for (const Eigen::Index j : near_b) {
+      const double r = radii_a[i] + radii_b[j];
+      if ((centers_a.col(i) - centers_b.col(j)).squaredNorm() < r * r) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace taskseq::collision
