@@ -20,19 +20,21 @@ constexpr double kRepairTimeFactor = 25.0;
 
 std::string LegRefiner::cache_tag() const {
   return absl::StrCat("r", fine_.resolution(), "/", options_.smooth, "/",
-                      options_.fresh_plan_iterations, "/", options_.stomp.iterations, "/",
-                      options_.stomp.smoothness_weight, "/", options_.shortcut.seed);
+                      options_.fresh_plan_iterations, "@", search_.resolution(), "/",
+                      options_.stomp.iterations, "/", options_.stomp.smoothness_weight, "/",
+                      options_.shortcut.seed);
 }
 
 std::vector<Eigen::VectorXd> LegRefiner::Plan(const Eigen::VectorXd& q_a,
-                                              const Eigen::VectorXd& q_b, long iterations,
-                                              double time_limit_s, uint64_t seed,
+                                              const Eigen::VectorXd& q_b,
+                                              const collision::MotionChecker& motion,
+                                              long iterations, double time_limit_s, uint64_t seed,
                                               const common::Termination& stop) const {
   FreshPlanOptions o;
   o.max_iterations = iterations;
   o.time_limit_s = time_limit_s;
   o.seed = seed;
-  FreshPlan plan = PlanFresh(q_a, q_b, fine_, o, stop);
+  FreshPlan plan = PlanFresh(q_a, q_b, motion, o, stop);
   if (plan.time_limit_hit) time_limits_hit_.fetch_add(1, std::memory_order_relaxed);
   return std::move(plan.path);
 }
@@ -50,14 +52,32 @@ std::vector<Eigen::VectorXd> LegRefiner::Repair(const std::vector<Eigen::VectorX
       continue;
     }
     const std::vector<Eigen::VectorXd> detour =
-        Plan(rough[i - 1], rough[i], kSegmentRepairIterations, repair_time, seed + i, stop);
+        Plan(rough[i - 1], rough[i], fine_, kSegmentRepairIterations, repair_time, seed + i, stop);
     if (!detour.empty()) {
       path.insert(path.end(), detour.begin() + 1, detour.end());
       continue;
     }
-    return Plan(rough.front(), rough.back(), kLegRepairIterations, 4.0 * repair_time, seed, stop);
+    return Plan(rough.front(), rough.back(), fine_, kLegRepairIterations, 4.0 * repair_time, seed,
+                stop);
   }
   return path;
+}
+
+// Searching and shortening at the coarser resolution costs a fraction of the checks (most of
+// the fresh plan's, which rarely wins); a shorter candidate must then pass the fine one.
+std::vector<Eigen::VectorXd> LegRefiner::FreshCandidate(const std::vector<Eigen::VectorXd>& path,
+                                                        uint64_t seed,
+                                                        const common::Termination& stop) const {
+  const std::vector<Eigen::VectorXd> fresh =
+      Plan(path.front(), path.back(), search_, options_.fresh_plan_iterations,
+           options_.fresh_plan_time_limit_s, seed ^ 0x5bd1e995u, stop);
+  if (fresh.empty()) return {};
+  ShortcutOptions shortcut = options_.shortcut;
+  shortcut.seed = seed;
+  std::vector<Eigen::VectorXd> shorter = ShortenPath(fresh, search_, shortcut, stop);
+  if (fine_.space().PathLength(shorter) >= fine_.space().PathLength(path) - 1e-9) return {};
+  if (!WhyPathInvalid(shorter, fine_).empty()) return {};
+  return shorter;
 }
 
 absl::StatusOr<RefinedLeg> LegRefiner::Refine(const std::vector<Eigen::VectorXd>& rough,
@@ -83,15 +103,8 @@ absl::StatusOr<RefinedLeg> LegRefiner::Refine(const std::vector<Eigen::VectorXd>
   // A fresh plan, shortened, replaces the leg when it is shorter (a roadmap path can sit
   // in the wrong homotopy class of a narrow passage).
   if (options_.fresh_plan_iterations > 0 && path.size() > 2) {
-    const std::vector<Eigen::VectorXd> fresh =
-        Plan(path.front(), path.back(), options_.fresh_plan_iterations,
-             options_.fresh_plan_time_limit_s, seed ^ 0x5bd1e995u, stop);
-    if (!fresh.empty()) {
-      std::vector<Eigen::VectorXd> shorter = ShortenPath(fresh, fine_, shortcut, stop);
-      if (fine_.space().PathLength(shorter) < fine_.space().PathLength(path) - 1e-9) {
-        path = std::move(shorter);
-      }
-    }
+    std::vector<Eigen::VectorXd> fresh = FreshCandidate(path, seed, stop);
+    if (!fresh.empty()) path = std::move(fresh);
   }
   TASKSEQ_RETURN_IF_ERROR(common::StopStatus(stop, "refine"));
   const std::string why = WhyPathInvalid(path, fine_);

@@ -5,6 +5,7 @@
 /// resolution, shortened, smoothed by STOMP, and replaced by a fresh RRTConnect plan when
 /// that is shorter; the result validated at the fine resolution.
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <string>
@@ -35,13 +36,19 @@ struct LegRefineOptions {
   long fresh_plan_iterations = 200;
   /// Outer safety stop [s] of each fresh plan (repairs get 25x): reported when it binds.
   double fresh_plan_time_limit_s = 0.2;
+  /// Motion resolution [rad] the fresh plan searches and is shortened at (no finer than the
+  /// fine one): it is only a candidate, used when it is shorter and passes the fine resolution.
+  double fresh_plan_resolution = collision::MotionChecker::kDefaultResolution;
 };
 
 /// Refines legs at one fine resolution. Immutable, so thread-safe.
 class LegRefiner {
  public:
   LegRefiner(const collision::MotionChecker& fine, const LegRefineOptions& options)
-      : fine_(fine), options_(options) {}
+      : fine_(fine),
+        options_(options),
+        search_(fine.space(), fine.checker(),
+                std::max(fine.resolution(), options.fresh_plan_resolution)) {}
 
   /// The refined leg from `rough` (a path valid at a coarser resolution); `seed` decides
   /// every random choice. NotFound when no valid leg was found (Internal for an empty
@@ -60,11 +67,15 @@ class LegRefiner {
   std::vector<Eigen::VectorXd> Repair(const std::vector<Eigen::VectorXd>& rough, uint64_t seed,
                                       const common::Termination& stop) const;
   std::vector<Eigen::VectorXd> Plan(const Eigen::VectorXd& q_a, const Eigen::VectorXd& q_b,
-                                    long iterations, double time_limit_s, uint64_t seed,
+                                    const collision::MotionChecker& motion, long iterations,
+                                    double time_limit_s, uint64_t seed,
                                     const common::Termination& stop) const;
+  std::vector<Eigen::VectorXd> FreshCandidate(const std::vector<Eigen::VectorXd>& path,
+                                              uint64_t seed, const common::Termination& stop) const;
 
   const collision::MotionChecker& fine_;
   const LegRefineOptions options_;
+  const collision::MotionChecker search_;  // the fresh plan's resolution
   mutable std::atomic<long> time_limits_hit_{0};
 };
 

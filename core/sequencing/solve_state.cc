@@ -12,6 +12,7 @@ refine::LegRefineOptions RefineOptionsOf(const SequencingOptions& options) {
   o.stomp = options.stomp;
   o.smooth = options.smooth;
   o.fresh_plan_iterations = options.fresh_plan_iterations;
+  o.fresh_plan_resolution = options.resolution;  // the roadmap's: a candidate, checked finely
   return o;
 }
 
