@@ -59,5 +59,24 @@ TEST(LegRefinerTest, StopsAreErrorsAndTagsFollowTheOptions) {
   EXPECT_NE(LegRefiner(cell.fine, other).cache_tag(), refiner.cache_tag());
 }
 
+// The fresh plan searches at a coarse resolution that steps over a pin on the straight line;
+// its candidate fails the fine resolution and is not taken, so the leg stays valid.
+TEST(LegRefinerTest, AFreshPlanThatOnlyPassesTheCoarseResolutionIsNotUsed) {
+  const kinematics::JointSpace space = kinematics::JointSpace::Symmetric(2, 2.0);
+  const DiskWorld world{{{Eigen::Vector2d(0.23, 0), 0.01}}};
+  const collision::MotionChecker fine{space, world, 0.002};
+  LegRefineOptions options;
+  options.smooth = false;
+  options.shortcut.random_attempts = 0;
+  options.fresh_plan_resolution = 0.5;
+  const std::vector<Eigen::VectorXd> around = {Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 0.2),
+                                               Eigen::Vector2d(1, 0)};
+  const auto leg = LegRefiner(fine, options).Refine(around, 3, {});
+  ASSERT_TRUE(leg.ok()) << leg.status();
+  EXPECT_EQ(WhyPathInvalid(leg->path, fine), "");
+  EXPECT_GT(leg->cost, 2.0 + 1e-3);  // not the straight line through the pin
+  EXPECT_NE(LegRefiner(fine, options).cache_tag(), LegRefiner(fine, {}).cache_tag());
+}
+
 }  // namespace
 }  // namespace taskseq::refine
