@@ -177,7 +177,9 @@ void ExpectSpheresKeepMeshVerdicts(const std::string& robot, const std::string& 
               robot.c_str(), checks, colliding, exact_after_spheres);
   EXPECT_GT(checks, 5000);
   EXPECT_GT(colliding, checks / 20);  // the scenes are cluttered enough to mean something
-  if (spheres_decide_some) EXPECT_LT(exact_after_spheres, checks);
+  if (spheres_decide_some) {
+    EXPECT_LT(exact_after_spheres, checks);
+  }
 }
 
 // The UR5's SRDF leaves base_link against upper_arm_link enabled, and those meshes stay
