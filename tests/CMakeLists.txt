@@ -20,7 +20,7 @@ taskseq_add_test(sequencing_test
   DEPS taskseq_sequencing nlohmann_json::nlohmann_json)
 
 taskseq_add_test(gtsp_test
-  SOURCES gtsp/gtsplib_io_test.cc gtsp/solver_test.cc
+  SOURCES gtsp/gtsplib_io_test.cc gtsp/instance_test.cc gtsp/solver_test.cc
   DEPS taskseq_gtsp)
 
 taskseq_add_test(collision_test

@@ -96,8 +96,13 @@ absl::StatusOr<GtspInstance> GtspInstance::FromEdges(std::vector<std::vector<int
     all.push_back(e);
     if (symmetric) all.push_back({e.to, e.from, e.cost});
   }
-  std::sort(all.begin(), all.end(), [](const GtspEdge& a, const GtspEdge& b) {
-    return a.from != b.from ? a.from < b.from : a.to != b.to ? a.to < b.to : a.cost < b.cost;
+  // Rows grouped by the target's cluster, ascending within it: each row's edges into one
+  // cluster are one run, found through the row's cluster directory.
+  const std::vector<int>& cluster_of = inst.cluster_of_;
+  std::sort(all.begin(), all.end(), [&](const GtspEdge& a, const GtspEdge& b) {
+    if (a.from != b.from) return a.from < b.from;
+    if (cluster_of[a.to] != cluster_of[b.to]) return cluster_of[a.to] < cluster_of[b.to];
+    return a.to != b.to ? a.to < b.to : a.cost < b.cost;
   });
   inst.row_start_.assign(n + 1, 0);
   for (size_t i = 0; i < all.size(); ++i) {
@@ -112,6 +117,7 @@ absl::StatusOr<GtspInstance> GtspInstance::FromEdges(std::vector<std::vector<int
   inst.clusters_ = std::move(clusters);
   for (auto& cl : inst.clusters_) std::sort(cl.begin(), cl.end());
   inst.storage_ = CostStorage::kSparse;
+  inst.BuildClusterDirectory();
   inst.symmetric_ = true;
   for (int u = 0; u < n && inst.symmetric_; ++u) {
     for (size_t k = inst.row_start_[u]; k < inst.row_start_[u + 1]; ++k) {
@@ -151,12 +157,42 @@ absl::StatusOr<GtspInstance> GtspInstance::FromCallback(std::vector<std::vector<
   return inst;
 }
 
+void GtspInstance::BuildClusterDirectory() {
+  rank_.assign(num_vertices_, 0);
+  for (const auto& cl : clusters_) {
+    for (size_t i = 0; i < cl.size(); ++i) rank_[cl[i]] = static_cast<int>(i);
+  }
+  dir_start_.assign(num_vertices_ + 1, 0);
+  dir_cluster_.clear();
+  dir_begin_.clear();
+  for (int u = 0; u < num_vertices_; ++u) {
+    for (size_t k = row_start_[u]; k < row_start_[u + 1]; ++k) {
+      const int c = cluster_of_[col_[k]];
+      if (k == row_start_[u] || c != dir_cluster_.back()) {
+        dir_cluster_.push_back(c);
+        dir_begin_.push_back(k);
+      }
+    }
+    dir_start_[u + 1] = dir_cluster_.size();
+  }
+  dir_begin_.push_back(col_.size());
+}
+
 double GtspInstance::SparseCost(int u, int v) const {
   if (u == v) return 0.0;
-  const int* begin = col_.data() + row_start_[u];
-  const int* end = col_.data() + row_start_[u + 1];
-  const int* it = std::lower_bound(begin, end, v);
-  if (it == end || *it != v) return kNoEdge;
+  // The run of u's edges into v's cluster, then v in it: directly when the run holds the
+  // whole cluster (the common case of robot instances), else by bisection.
+  const int c = cluster_of_[v];
+  const int* first = dir_cluster_.data() + dir_start_[u];
+  const int* last = dir_cluster_.data() + dir_start_[u + 1];
+  const int* run = std::lower_bound(first, last, c);
+  if (run == last || *run != c) return kNoEdge;
+  const auto r = static_cast<size_t>(run - dir_cluster_.data());
+  const size_t begin = dir_begin_[r];
+  const size_t end = dir_begin_[r + 1];
+  if (end - begin == clusters_[c].size()) return val_[begin + rank_[v]];
+  const int* it = std::lower_bound(col_.data() + begin, col_.data() + end, v);
+  if (it == col_.data() + end || *it != v) return kNoEdge;
   return val_[static_cast<size_t>(it - col_.data())];
 }
 
@@ -168,7 +204,9 @@ std::pair<const int*, const int*> GtspInstance::OutNeighbours(int u) const {
 size_t GtspInstance::memory_bytes() const {
   size_t bytes = dense_.capacity() * sizeof(double) + row_start_.capacity() * sizeof(size_t) +
                  col_.capacity() * sizeof(int) + val_.capacity() * sizeof(double) +
-                 cluster_of_.capacity() * sizeof(int);
+                 cluster_of_.capacity() * sizeof(int) +
+                 (rank_.capacity() + dir_cluster_.capacity()) * sizeof(int) +
+                 (dir_start_.capacity() + dir_begin_.capacity()) * sizeof(size_t);
   for (const auto& cl : clusters_) bytes += cl.capacity() * sizeof(int);
   return bytes;
 }

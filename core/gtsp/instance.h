@@ -106,6 +106,7 @@ class GtspInstance {
   GtspInstance() = default;
   static absl::Status ValidateClusters(const std::vector<std::vector<int>>& clusters,
                                        int num_vertices, std::vector<int>& cluster_of);
+  void BuildClusterDirectory();
   double SparseCost(int u, int v) const;
 
   int num_vertices_ = 0;
@@ -115,10 +116,17 @@ class GtspInstance {
   bool symmetric_ = false;
   double max_finite_cost_ = 0.0;
   std::vector<double> dense_;
-  // CSR adjacency for sparse storage, targets ascending within each row.
+  // CSR adjacency for sparse storage; within each row, targets by cluster, then ascending.
   std::vector<size_t> row_start_;
   std::vector<int> col_;
   std::vector<double> val_;
+  // Each row's directory of runs (one per target cluster, clusters ascending): run r holds
+  // the edges col_[dir_begin_[r] .. dir_begin_[r + 1]) into cluster dir_cluster_[r]; row u's
+  // runs are dir_start_[u] .. dir_start_[u + 1]. rank_[v] is v's index in its cluster.
+  std::vector<size_t> dir_start_;
+  std::vector<int> dir_cluster_;
+  std::vector<size_t> dir_begin_;
+  std::vector<int> rank_;
   std::function<double(int, int)> callback_;
 };
 
