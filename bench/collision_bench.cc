@@ -4,7 +4,9 @@
 // capsules (UR5 DH geometry) among 10 boxes; the UR5 of examples/robots/ur5 (its collision
 // meshes and SRDF) in the shelf of examples/ur5_shelf.json. "Ur5Shelf/spheres" is the sphere
 // stage alone (FclWorld::SpheresClear), the rate of a sphere-model checker.
-// Configurations are uniform random within +-pi, the same for all.
+// Configurations are uniform random within +-pi, the same for all. "Ur5ShelfWorld" is the
+// cost of making that world from its files (the URDF and meshes loaded anew each time, so no
+// mesh cache helps), with the spheres fitted (ours) and without (baseline).
 //   build/bench/collision_bench --benchmark_repetitions=5
 
 #include <benchmark/benchmark.h>
@@ -97,7 +99,8 @@ std::string ReadText(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-// The UR5 with its meshes and SRDF among the boxes of examples/ur5_shelf.json.
+// The UR5 with its meshes and SRDF among the boxes of examples/ur5_shelf.json, loaded from
+// its files.
 std::unique_ptr<collision::FclWorld> Ur5ShelfWorld(bool spheres) {
   const std::string dir = std::string(TASKSEQ_SOURCE_DIR) + "/examples/";
   auto model = model::LoadUrdfFile(dir + "robots/ur5/ur5.urdf",
@@ -161,6 +164,10 @@ void BM_Ur5Shelf_spheres(benchmark::State& state) {
   RunSpheresAlone(state, *Ur5ShelfWorld(true), 6);
 }
 
+void BM_Ur5ShelfWorld(benchmark::State& state, bool spheres) {
+  for (auto _ : state) benchmark::DoNotOptimize(Ur5ShelfWorld(spheres));
+}
+
 BENCHMARK(BM_Planar_ours)->Name("Planar/ours");
 BENCHMARK(BM_Planar_baseline)->Name("Planar/baseline");
 BENCHMARK(BM_Arm6_ours)->Name("Arm6Boxes10/ours");
@@ -169,6 +176,12 @@ BENCHMARK(BM_Ur5Shelf_ours)->Name("Ur5Shelf/ours");
 BENCHMARK(BM_Ur5Shelf_baseline)->Name("Ur5Shelf/baseline");
 BENCHMARK(BM_Ur5Shelf_spheres)->Name("Ur5ShelfSpheres/ours");
 BENCHMARK(BM_Ur5Shelf_baseline)->Name("Ur5ShelfSpheres/baseline");
+BENCHMARK_CAPTURE(BM_Ur5ShelfWorld, ours, true)
+    ->Name("Ur5ShelfWorld/ours")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Ur5ShelfWorld, baseline, false)
+    ->Name("Ur5ShelfWorld/baseline")
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace taskseq::bench

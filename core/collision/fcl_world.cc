@@ -16,6 +16,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/collision/sphere_model.h"
+#include "core/common/parallel_for.h"
 #include "core/common/status_macros.h"
 
 namespace taskseq::collision {
@@ -217,18 +218,27 @@ struct FclWorld::Impl {
 
 void FclWorld::Impl::BuildSpheres(const std::vector<LinkGeometry>& geometry,
                                   const std::vector<Obstacle>& obstacles) {
-  std::vector<SphereSet> sets;
-  Eigen::Index total = 0;
   const auto n = static_cast<Eigen::Index>(geometry.size());
+  // Fitting dominates a robot world's creation: the geometries are fitted side by side.
+  std::vector<SphereSet> outers(geometry.size());
+  std::vector<SphereSet> sets(geometry.size());
+  common::ParallelFor(static_cast<int>(2 * n), 0, [&](int k, int /*worker*/) {
+    const Shape& shape = geometry[k / 2].shape;
+    if (k % 2 == 0) {
+      outers[k / 2] = CachedSpheres(shape, 1);
+    } else {
+      sets[k / 2] = CachedSpheres(shape, options.spheres_per_geometry);
+    }
+  });
+  Eigen::Index total = 0;
   outer_centers_G.resize(3, n);
   outer_radii.resize(n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const SphereSet outer = CachedSpheres(geometry[i].shape, 1);
-    sets.push_back(CachedSpheres(geometry[i].shape, options.spheres_per_geometry));
-    if (outer.size() != 1 || sets.back().size() == 0) return;  // no bound: check exactly
+    const SphereSet& outer = outers[i];
+    if (outer.size() != 1 || sets[i].size() == 0) return;  // no bound: check exactly
     outer_centers_G.col(i) = outer.centers.col(0);
     outer_radii[i] = outer.radii[0];
-    total += sets.back().size();
+    total += sets[i].size();
   }
   sphere_centers_G.resize(3, total);
   sphere_radii.resize(total);

@@ -82,7 +82,8 @@ struct TriangleCluster {
 
 // A small ball around the cluster's vertices: the better of its box's centre and a
 // Badoiu-Clarkson walk towards the farthest vertex (a (1 + 1/sqrt(steps)) approximation of
-// the smallest ball). Either way every vertex is inside.
+// the smallest ball). Either way every vertex is inside. The vertices are gathered into
+// columns first, so that each farthest-vertex scan is one vectorised pass.
 void FitBall(const TriangleMesh& mesh, TriangleCluster& cluster) {
   std::vector<int> vertices;
   for (const int t : cluster.triangles) {
@@ -90,25 +91,23 @@ void FitBall(const TriangleMesh& mesh, TriangleCluster& cluster) {
   }
   std::sort(vertices.begin(), vertices.end());
   vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+  Eigen::Matrix3Xd points(3, static_cast<Eigen::Index>(vertices.size()));
+  for (size_t i = 0; i < vertices.size(); ++i) {
+    points.col(static_cast<Eigen::Index>(i)) = mesh.vertices[vertices[i]];
+  }
   const auto farthest = [&](const Eigen::Vector3d& c) {
-    int far = vertices.front();
-    double d2 = -1.0;
-    for (const int v : vertices) {
-      const double e2 = (mesh.vertices[v] - c).squaredNorm();
-      if (e2 > d2) std::tie(far, d2) = std::pair(v, e2);
-    }
+    Eigen::Index far = 0;
+    const double d2 = (points.colwise() - c).colwise().squaredNorm().maxCoeff(&far);
     return std::pair(far, std::sqrt(d2));
   };
-  Eigen::AlignedBox3d box;
-  for (const int v : vertices) box.extend(mesh.vertices[v]);
-  cluster.center = box.center();
+  cluster.center = (points.rowwise().minCoeff() + points.rowwise().maxCoeff()) / 2.0;
   cluster.radius = farthest(cluster.center).second;
   Eigen::Vector3d c = cluster.center;
   constexpr int kSteps = 64;
   for (int step = 1; step <= kSteps; ++step) {
     const auto [far, r] = farthest(c);
     if (r < cluster.radius) std::tie(cluster.center, cluster.radius) = std::pair(c, r);
-    c += (mesh.vertices[far] - c) / (step + 1.0);
+    c += (points.col(far) - c) / (step + 1.0);
   }
 }
 
