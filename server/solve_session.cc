@@ -1,5 +1,6 @@
 #include "server/solve_session.h"
 
+#include <chrono>
 #include <set>
 #include <utility>
 
@@ -16,6 +17,17 @@ namespace {
 
 // Progress events are throttled to this period per stage.
 constexpr auto kProgressPeriod = std::chrono::milliseconds(50);
+
+// Wall time since construction.
+class Seconds {
+ public:
+  double Elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
 
 common::Termination TerminationOf(const grpc::CallbackServerContext& context) {
   const auto deadline = context.deadline();
@@ -113,7 +125,11 @@ absl::Status SolveSession::RunSolves() {
     job = job_;
     early.swap(early_);
   }
+  // Loading the robot and building its cell, and the roadmap below, are part of the first
+  // result's timings: they are what a cold job spends before the method's stages.
+  const Seconds model_clock;
   TASKSEQ_ASSIGN_OR_RETURN(PreparedJob prepared, service_.PrepareJob(std::move(job)));
+  const double model_s = model_clock.Elapsed();
   {
     const std::lock_guard<std::mutex> lock(mutex_);
     job_ = prepared.job;
@@ -150,8 +166,10 @@ absl::Status SolveSession::RunSolves() {
     Send(std::move(event), true);
   };
   bool roadmap_cached = false;
+  const Seconds roadmap_clock;
   TASKSEQ_RETURN_IF_ERROR(service_.ExplainLimit(
       service_.cache().EnsureRoadmap(workspace, job_stop, progress, &roadmap_cached), stop_));
+  const double roadmap_s = roadmap_clock.Elapsed();
 
   std::vector<std::string> warm_order;
   for (int revision = 1;; ++revision) {
@@ -166,6 +184,10 @@ absl::Status SolveSession::RunSolves() {
     problem.warm_start_order = warm_order;
     auto result = sequencing::Solve(problem, prepared.options, job_stop, progress);
     if (!result.ok()) return service_.ExplainLimit(result.status(), stop_);
+    if (revision == 1) {
+      result->timings.insert(result->timings.begin(), {"model", model_s});
+      sequencing::AddStageTime(result->timings, "roadmap", roadmap_s);
+    }
     v1::SolveResult out = ToProtoResult(current.name().empty() ? "job" : current.name(),
                                         prepared.options.method, *result);
     out.set_revision(revision);

@@ -3,6 +3,7 @@
 /// @file
 /// What a sequencing solve returns.
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,18 @@ struct StageTiming {
   std::string stage;
   double seconds = 0.0;
 };
+
+/// Adds `seconds` to `stage`'s entry of `timings`, appending one when it has none.
+inline void AddStageTime(std::vector<StageTiming>& timings, const std::string& stage,
+                         double seconds) {
+  const auto it = std::find_if(timings.begin(), timings.end(),
+                               [&](const StageTiming& t) { return t.stage == stage; });
+  if (it != timings.end()) {
+    it->seconds += seconds;
+  } else {
+    timings.push_back({stage, seconds});
+  }
+}
 
 /// Sizes and counts of one solve.
 struct SequencingStats {

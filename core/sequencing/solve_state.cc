@@ -18,16 +18,6 @@ refine::LegRefineOptions RefineOptionsOf(const SequencingOptions& options) {
 
 }  // namespace
 
-void AddStageTime(std::vector<StageTiming>& timings, const std::string& stage, double seconds) {
-  const auto it = std::find_if(timings.begin(), timings.end(),
-                               [&](const StageTiming& t) { return t.stage == stage; });
-  if (it != timings.end()) {
-    it->seconds += seconds;
-  } else {
-    timings.push_back({stage, seconds});
-  }
-}
-
 void StageClock::Next(const std::string& stage) {
   const auto now = std::chrono::steady_clock::now();
   if (!current_.empty()) {

@@ -34,9 +34,6 @@ struct Configurations {
   int home = -1;                          ///< Index into qs; -1: no home.
 };
 
-/// Adds `seconds` to `stage`'s entry of `timings`, appending one when it has none.
-void AddStageTime(std::vector<StageTiming>& timings, const std::string& stage, double seconds);
-
 /// Wall time per stage into a timing list; a stage entered again adds to its first entry.
 class StageClock {
  public:

@@ -92,6 +92,24 @@ TEST(PlannerServiceTest, SolvesThePlanarJobLikeTheCoreDoes) {
   EXPECT_EQ(StopIds(*again), StopIds(*result));
 }
 
+// A cold solve's timings hold what it spent before the method's stages (loading the robot,
+// building the cell and the roadmap), so they add up to nearly all of its wall time.
+TEST(PlannerServiceTest, ColdTimingsCoverModelAndRoadmap) {
+  TestServer server({});
+  auto client = server.Client();
+  const auto start = std::chrono::steady_clock::now();
+  auto result = client->Solve(PlanarJob(), {});
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(result.ok()) << result.status();
+  ASSERT_GT(result->timings_size(), 2);
+  EXPECT_EQ(result->timings(0).stage(), "model");
+  double total = 0.0;
+  for (const auto& t : result->timings()) total += t.seconds();
+  EXPECT_LE(total, wall);
+  EXPECT_GE(total, 0.9 * wall) << "timings " << total << " s of a " << wall << " s solve";
+}
+
 TEST(PlannerServiceTest, AJobStreamedInBatchesGivesTheSameTour) {
   TestServer server({});
   auto client = server.Client();
