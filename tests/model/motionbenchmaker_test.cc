@@ -7,6 +7,9 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <string>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -27,12 +30,15 @@ std::string ReadText(const fs::path& path) {
   return s.str();
 }
 
-// Unpacks `robot`'s problem archive into a fresh temporary folder; empty if it is not here.
+// Unpacks `robot`'s problem archive into a fresh temporary folder of this test and process
+// (ctest runs tests side by side); empty if the archive is not here.
 fs::path ExtractProblems(const std::string& robot) {
   const fs::path archive =
       fs::path(TASKSEQ_SHARED_DIR) / "data/robots" / robot / "problems.tar.bz2";
   if (!fs::exists(archive)) return {};
-  fs::path dir = fs::temp_directory_path() / ("taskseq_mbm_" + robot);
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  fs::path dir = fs::temp_directory_path() /
+                 ("taskseq_mbm_" + robot + "_" + test + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string command = "tar xjf '" + archive.string() + "' -C '" + dir.string() + "'";
