@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/check.h"
 #include "core/common/stop_status.h"
 
 namespace taskseq::roadmap {
@@ -30,18 +33,35 @@ std::string EdgeCostOracle::tag() const {
                       o.attach_radius_factor, "/", o.try_straight, "/", o.shortcut, "/", joints);
 }
 
-double EdgeCostOracle::StoredEstimateBytes() {
+double EdgeCostOracle::PairListBytes() { return 2.0 * sizeof(Pair); }
+
+double EdgeCostOracle::CheckedEstimateBytes() {
   return 64.0 + sizeof(PairKey) + sizeof(CostEstimate);
 }
 
+const EdgeCostOracle::Pair& EdgeCostOracle::Find(const PairKey& key) const {
+  const auto it = std::lower_bound(pairs_.begin(), pairs_.end(), key,
+                                   [](const Pair& p, const PairKey& k) { return p.key < k; });
+  TASKSEQ_DEMAND(it != pairs_.end() && it->key == key);  // an added pair
+  return *it;
+}
+
+EdgeCostOracle::Pair& EdgeCostOracle::Find(const PairKey& key) {
+  return const_cast<Pair&>(std::as_const(*this).Find(key));
+}
+
 std::vector<PairKey> EdgeCostOracle::NewPairs(const std::vector<PairKey>& pairs) const {
-  std::vector<PairKey> fresh;
-  for (const PairKey& key : pairs) {
-    if (!estimates_.count(key)) fresh.push_back(key);
-  }
+  std::vector<PairKey> fresh = pairs;
   std::sort(fresh.begin(), fresh.end());
   fresh.erase(std::unique(fresh.begin(), fresh.end()), fresh.end());
-  return fresh;
+  // Both sorted: one merge-like pass drops the pairs already added.
+  std::vector<PairKey> out;
+  auto known = pairs_.begin();
+  for (const PairKey& key : fresh) {
+    while (known != pairs_.end() && known->key < key) ++known;
+    if (known == pairs_.end() || known->key != key) out.push_back(key);
+  }
+  return out;
 }
 
 absl::Status EdgeCostOracle::Estimate(const std::vector<PairKey>& pairs,
@@ -58,8 +78,7 @@ absl::Status EdgeCostOracle::Estimate(const std::vector<PairKey>& pairs,
       todo.push_back(key);
       continue;
     }
-    estimates_[key] = *std::move(known);
-    unchecked_.erase(key);
+    Store(key, *std::move(known));
   }
   auto costs = EstimateEdgeCosts(*context_.roadmap, *context_.motion, qs, todo, context_.options,
                                  stop, progress);
@@ -70,11 +89,18 @@ absl::Status EdgeCostOracle::Estimate(const std::vector<PairKey>& pairs,
       context_.cache->PutEstimate(qs[todo[p].first], qs[todo[p].second], cache_tag,
                                   costs->estimates[p]);
     }
-    estimates_[todo[p]] = std::move(costs->estimates[p]);
-    unchecked_.erase(todo[p]);
+    Store(todo[p], std::move(costs->estimates[p]));
   }
   stats_.legs_checked += static_cast<long>(pairs.size());
   return common::StopStatus(stop, "edge costs");
+}
+
+void EdgeCostOracle::Store(const PairKey& key, CostEstimate estimate) {
+  Pair& pair = Find(key);
+  if (!pair.checked) --num_unchecked_;
+  pair.checked = true;
+  pair.cost = estimate.cost;
+  checked_[key] = std::move(estimate);
 }
 
 absl::StatusOr<bool> EdgeCostOracle::CheckLegs(const std::vector<PairKey>& legs,
@@ -82,7 +108,7 @@ absl::StatusOr<bool> EdgeCostOracle::CheckLegs(const std::vector<PairKey>& legs,
                                                const common::ProgressSink& progress) {
   std::vector<PairKey> todo;
   for (const PairKey& key : legs) {
-    if (unchecked_.count(key)) todo.push_back(key);
+    if (!IsChecked(key)) todo.push_back(key);
   }
   std::sort(todo.begin(), todo.end());
   todo.erase(std::unique(todo.begin(), todo.end()), todo.end());
@@ -91,19 +117,20 @@ absl::StatusOr<bool> EdgeCostOracle::CheckLegs(const std::vector<PairKey>& legs,
     if (!status.ok()) return status;
   }
   return std::all_of(legs.begin(), legs.end(),
-                     [&](const PairKey& key) { return std::isfinite(estimates_.at(key).cost); });
+                     [&](const PairKey& key) { return std::isfinite(cost(key)); });
 }
 
 absl::Status EagerEdgeCosts::AddPairs(const std::vector<PairKey>& pairs,
                                       const common::Termination& stop,
                                       const common::ProgressSink& progress) {
   const std::vector<PairKey> fresh = NewPairs(pairs);
-  stats_.pairs += static_cast<long>(fresh.size());
+  AddUnchecked(fresh, [](const PairKey&) { return std::numeric_limits<double>::infinity(); });
   return Estimate(fresh, stop, progress);
 }
 
 double EagerEdgeCosts::BytesPerPair() const {
-  return StoredEstimateBytes() + kPathWaypoints * WaypointBytes(context_.motion->space().dof());
+  return PairListBytes() + CheckedEstimateBytes() +
+         kPathWaypoints * WaypointBytes(context_.motion->space().dof());
 }
 
 absl::Status LazyEdgeCosts::AddPairs(const std::vector<PairKey>& pairs,
@@ -111,18 +138,12 @@ absl::Status LazyEdgeCosts::AddPairs(const std::vector<PairKey>& pairs,
                                      const common::ProgressSink& /*progress*/) {
   const std::vector<Eigen::VectorXd>& qs = *context_.configs;
   const kinematics::JointSpace& space = context_.motion->space();
-  for (const PairKey& key : NewPairs(pairs)) {
-    CostEstimate bound;
-    bound.cost = space.Distance(qs[key.first], qs[key.second]);
-    estimates_[key] = std::move(bound);
-    unchecked_.insert(key);
-    ++stats_.pairs;
-  }
+  AddUnchecked(NewPairs(pairs),
+               [&](const PairKey& key) { return space.Distance(qs[key.first], qs[key.second]); });
   return absl::OkStatus();
 }
 
-double LazyEdgeCosts::BytesPerPair() const {
-  return StoredEstimateBytes() + 64.0 + sizeof(PairKey);
-}
+// Checked pairs are few (a tour's legs and their re-solves'): they are not charged per pair.
+double LazyEdgeCosts::BytesPerPair() const { return PairListBytes(); }
 
 }  // namespace taskseq::roadmap

@@ -6,10 +6,10 @@
 /// (the seed paper); lazy costs start every pair at its joint distance, a lower bound, and
 /// estimate only the legs a tour uses. The pipeline sees only this interface.
 
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <optional>
-#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -77,17 +77,23 @@ class EdgeCostOracle {
   absl::StatusOr<bool> CheckLegs(const std::vector<PairKey>& legs, const common::Termination& stop,
                                  const common::ProgressSink& progress);
 
-  /// True when the pair's cost is its roadmap estimate, not a bound.
-  bool IsChecked(const PairKey& key) const { return unchecked_.count(key) == 0; }
+  /// True when the pair's cost is its roadmap estimate, not a bound. The pair must be added.
+  bool IsChecked(const PairKey& key) const { return Find(key).checked; }
 
   /// Pairs still at their lower bound.
-  long num_unchecked() const { return static_cast<long>(unchecked_.size()); }
+  long num_unchecked() const { return num_unchecked_; }
 
-  /// The estimate of an added pair.
-  const CostEstimate& estimate(const PairKey& key) const { return estimates_.at(key); }
+  /// The cost of an added pair: its estimate, or its lower bound while unchecked [rad].
+  double cost(const PairKey& key) const { return Find(key).cost; }
 
-  /// Every added pair and its estimate, by key.
-  const std::map<PairKey, CostEstimate>& estimates() const { return estimates_; }
+  /// The estimate of a checked pair, with its path (see IsChecked).
+  const CostEstimate& estimate(const PairKey& key) const { return checked_.at(key); }
+
+  /// Calls visit(key, cost) for every added pair, by key.
+  template <typename Visit>
+  void ForEachPair(Visit&& visit) const {
+    for (const Pair& p : pairs_) visit(p.key, p.cost);
+  }
 
   /// The tag of everything but the two configurations an estimate depends on.
   std::string tag() const;
@@ -104,13 +110,43 @@ class EdgeCostOracle {
   /// The pairs of `pairs` not yet added, each once, sorted.
   std::vector<PairKey> NewPairs(const std::vector<PairKey>& pairs) const;
 
-  /// Bytes of a stored estimate: its map node and key.
-  static double StoredEstimateBytes();
+  /// Stores a pair's roadmap estimate: the pair is checked.
+  void Store(const PairKey& key, CostEstimate estimate);
+
+  /// Adds `fresh` (sorted, none added yet) unchecked, at the costs `bound` gives.
+  template <typename Bound>
+  void AddUnchecked(const std::vector<PairKey>& fresh, Bound&& bound) {
+    const auto old_size = static_cast<std::ptrdiff_t>(pairs_.size());
+    for (const PairKey& key : fresh) pairs_.push_back({key, bound(key), false});
+    std::inplace_merge(pairs_.begin(), pairs_.begin() + old_size, pairs_.end(),
+                       [](const Pair& a, const Pair& b) { return a.key < b.key; });
+    num_unchecked_ += static_cast<long>(fresh.size());
+    stats_.pairs += static_cast<long>(fresh.size());
+  }
+
+  /// Bytes a pair holds in the sorted list (its entry, and the list's spare capacity).
+  static double PairListBytes();
+
+  /// Bytes of a checked pair's estimate without its path: its map node and key.
+  static double CheckedEstimateBytes();
 
   EdgeCostContext context_;
-  std::map<PairKey, CostEstimate> estimates_;
-  std::set<PairKey> unchecked_;
   EdgeCostOracleStats stats_;
+
+ private:
+  // Every added pair, by key: a flat list, since a lazy solve holds millions of pairs and
+  // checks a few thousand of them.
+  struct Pair {
+    PairKey key;
+    double cost;
+    bool checked;
+  };
+  const Pair& Find(const PairKey& key) const;
+  Pair& Find(const PairKey& key);
+
+  std::vector<Pair> pairs_;
+  long num_unchecked_ = 0;
+  std::map<PairKey, CostEstimate> checked_;  // with their paths
 };
 
 /// Every pair estimated on the roadmap when it is added.

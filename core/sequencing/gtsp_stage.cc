@@ -12,12 +12,11 @@ namespace {
 // The GTSP's edges: refined costs where a leg has been refined, estimates elsewhere.
 std::vector<gtsp::GtspEdge> EdgeList(const SolveState& state) {
   std::vector<gtsp::GtspEdge> edges;
-  for (const auto& [key, estimate] : state.edge_costs->estimates()) {
-    if (!std::isfinite(estimate.cost)) continue;
+  state.edge_costs->ForEachPair([&](const roadmap::PairKey& key, double cost) {
+    if (!std::isfinite(cost)) return;
     const auto it = state.refined.find(key);
-    edges.push_back(
-        {key.first, key.second, it != state.refined.end() ? it->second.cost : estimate.cost});
-  }
+    edges.push_back({key.first, key.second, it != state.refined.end() ? it->second.cost : cost});
+  });
   return edges;
 }
 

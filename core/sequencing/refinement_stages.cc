@@ -15,7 +15,7 @@ namespace {
 // A tour's cost by the current edge costs.
 double EstimatedCost(const SolveState& state, const std::vector<int>& tour) {
   double total = 0.0;
-  for (const roadmap::PairKey& key : LegKeys(tour)) total += state.edge_costs->estimate(key).cost;
+  for (const roadmap::PairKey& key : LegKeys(tour)) total += state.edge_costs->cost(key);
   return total;
 }
 

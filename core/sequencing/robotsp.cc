@@ -41,7 +41,7 @@ absl::Status RunRoboTsp(SolveState& state) {
     const size_t before = blocked.size();
     double estimated = 0.0;
     for (const roadmap::PairKey& key : legs) {
-      const double cost = state.edge_costs->estimate(key).cost;
+      const double cost = state.edge_costs->cost(key);
       if (!std::isfinite(cost)) blocked.insert(key);
       estimated += cost;
     }

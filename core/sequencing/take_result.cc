@@ -27,7 +27,7 @@ SequencingResult TakeResult(SolveState& state) {
         refine::Densify(state.refined.at(keys[i]).path, state.space, state.options.output_step);
     if (tour[i] != keys[i].first) std::reverse(leg.path.begin(), leg.path.end());
     leg.cost = state.space.PathLength(leg.path);
-    leg.estimated_cost = state.edge_costs->estimate(keys[i]).cost;
+    leg.estimated_cost = state.edge_costs->cost(keys[i]);
     result.cost += leg.cost;
     result.legs.push_back(std::move(leg));
   }

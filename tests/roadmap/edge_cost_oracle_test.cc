@@ -73,8 +73,8 @@ TEST(EdgeCostOracleTest, EagerEstimatesWhenAddedLazyStartsAtTheJointDistance) {
   EXPECT_EQ(eager.num_unchecked(), 0);
   EXPECT_EQ(lazy.num_unchecked(), 2);
   EXPECT_FALSE(lazy.IsChecked({2, 3}));
-  EXPECT_DOUBLE_EQ(lazy.estimate({2, 3}).cost, 1.6);  // A lower bound: the disk is between.
-  EXPECT_GT(eager.estimate({2, 3}).cost, 1.6 + 1e-3);
+  EXPECT_DOUBLE_EQ(lazy.cost({2, 3}), 1.6);  // A lower bound: the disk is between.
+  EXPECT_GT(eager.cost({2, 3}), 1.6 + 1e-3);
   EXPECT_GT(lazy.BytesPerPair(), 0.0);
   EXPECT_GT(eager.BytesPerPair(), lazy.BytesPerPair());  // Eager keeps paths.
 }
@@ -93,9 +93,34 @@ TEST(EdgeCostOracleTest, CheckedLegsCostWhatEagerCostsSays) {
   EXPECT_EQ(lazy.stats().legs_checked, 2);
   EXPECT_EQ(lazy.stats().pairs, 3);  // Checking counts no pair twice.
   for (const PairKey& key : {PairKey{2, 3}, PairKey{0, 2}}) {
-    EXPECT_EQ(lazy.estimate(key).cost, eager.estimate(key).cost);
+    EXPECT_EQ(lazy.cost(key), eager.cost(key));
   }
   EXPECT_EQ(eager.CheckLegs({{2, 3}}, {}, {}).value(), true);
+}
+
+// Pairs added over several calls (as widened correlation adds them) are each held once, in
+// key order, and a checked pair stays checked, with its path, when more are added around it.
+TEST(EdgeCostOracleTest, PairsAddedInBatchesAreHeldOnceAndKeepTheirVerdicts) {
+  const DiskCell cell;
+  LazyEdgeCosts lazy(cell.Context());
+  ASSERT_TRUE(lazy.AddPairs({{2, 3}, {0, 3}}, {}, {}).ok());
+  ASSERT_TRUE(lazy.CheckLegs({{2, 3}}, {}, {}).ok());
+  const double checked = lazy.cost({2, 3});
+  ASSERT_TRUE(lazy.AddPairs({{1, 3}, {0, 1}, {2, 3}, {0, 3}, {1, 2}}, {}, {}).ok());
+  ASSERT_TRUE(lazy.AddPairs({{0, 2}, {1, 2}}, {}, {}).ok());
+  std::vector<PairKey> visited;
+  lazy.ForEachPair([&](const PairKey& key, double cost) {
+    visited.push_back(key);
+    EXPECT_EQ(cost, lazy.cost(key));
+  });
+  const std::vector<PairKey> expected = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+  EXPECT_EQ(visited, expected);
+  EXPECT_EQ(lazy.stats().pairs, 6);
+  EXPECT_EQ(lazy.num_unchecked(), 5);
+  EXPECT_TRUE(lazy.IsChecked({2, 3}));
+  EXPECT_EQ(lazy.cost({2, 3}), checked);
+  EXPECT_GE(lazy.estimate({2, 3}).path.size(), 2u);
+  EXPECT_DOUBLE_EQ(lazy.cost({0, 1}), 1.6);  // still its bound
 }
 
 TEST(EdgeCostOracleTest, TheCacheIsFilledThenRead) {
@@ -108,7 +133,7 @@ TEST(EdgeCostOracleTest, TheCacheIsFilledThenRead) {
   EagerEdgeCosts second(cell.Context(&cache));
   ASSERT_TRUE(second.AddPairs({{0, 1}, {2, 3}}, {}, {}).ok());
   EXPECT_EQ(cell.world.num_checks(), checks);  // Nothing estimated again.
-  EXPECT_EQ(second.estimate({2, 3}).cost, first.estimate({2, 3}).cost);
+  EXPECT_EQ(second.cost({2, 3}), first.cost({2, 3}));
 }
 
 TEST(EdgeCostOracleTest, AStopIsAnErrorOfItsKind) {
