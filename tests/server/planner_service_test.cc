@@ -276,8 +276,9 @@ TEST(PlannerServiceTest, AJobOverTheMemoryLimitIsRefusedAndTheServerGoesOn) {
   EXPECT_EQ(big.code(), absl::StatusCode::kResourceExhausted) << big;
   EXPECT_THAT(big.message(), HasSubstr("memory: the roadmap (400000 nodes) would need about"));
   EXPECT_THAT(big.message(), HasSubstr("over this job's limit of 64 MiB"));
-  // Within its limit the same server solves, and says what it estimated.
-  auto planar = server.Client()->Solve(PlanarJob(), {}, 30);
+  // Within its limit the same server solves, and says what it estimated (no deadline: under
+  // the sanitizers this solve alone takes about 30 s).
+  auto planar = server.Client()->Solve(PlanarJob(), {});
   ASSERT_TRUE(planar.ok()) << planar.status();
   EXPECT_GT(planar->stats().estimated_peak_memory_mb(), 0.0);
   EXPECT_LT(planar->stats().estimated_peak_memory_mb(), 64.0);
