@@ -20,6 +20,14 @@ SequencingOptions FastOptions() {
   return options;
 }
 
+// For tests of behaviour rather than tour quality: a coarser motion check, a sixth of the
+// collision checks (the planar tour is the same at 0.05 rad).
+SequencingOptions CoarseOptions() {
+  SequencingOptions options = FastOptions();
+  options.resolution = 0.05;
+  return options;
+}
+
 TEST(PipelineTest, PlanarTourIsValidReachesItsTasksAndCostsItsPaths) {
   auto f = testing::LoadPlanar(kTwoPi, false);
   const auto result = Solve(f.problem, FastOptions());
@@ -54,7 +62,7 @@ TEST(PipelineTest, PlanarTourIsValidReachesItsTasksAndCostsItsPaths) {
 
 TEST(PipelineTest, SameSeedSameTour) {
   auto f = testing::LoadPlanar(kTwoPi, true);
-  SequencingOptions options = FastOptions();
+  SequencingOptions options = CoarseOptions();
   options.num_threads = 1;
   const auto a = Solve(f.problem, options);
   options.num_threads = 2;
@@ -110,12 +118,12 @@ TEST(PipelineTest, CancellationStopsTheSolve) {
 
 TEST(PipelineTest, MemoryLimitAtThePeakEstimateSolvesBelowItRefuses) {
   auto f = testing::LoadPlanar(kTwoPi, false);
-  const auto unlimited = Solve(f.problem, FastOptions());
+  const auto unlimited = Solve(f.problem, CoarseOptions());
   ASSERT_TRUE(unlimited.ok()) << unlimited.status();
   const double peak = unlimited->stats.estimated_peak_memory_bytes;
   // Its own roadmap (3,000 nodes) alone is several MiB.
   EXPECT_GT(peak, 1e6);
-  SequencingOptions options = FastOptions();
+  SequencingOptions options = CoarseOptions();
   options.memory_limit_bytes = peak;
   const auto at_peak = Solve(f.problem, options);
   ASSERT_TRUE(at_peak.ok()) << at_peak.status();

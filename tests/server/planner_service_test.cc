@@ -25,9 +25,12 @@ namespace fs = std::filesystem;
 
 const fs::path kExamples = fs::path(TASKSEQ_SOURCE_DIR) / "examples";
 
+// The planar benchmark at a coarser motion-check resolution: these tests are about the
+// service, and its tour is the same at 0.05 rad for a sixth of the collision checks.
 v1::SolveJob PlanarJob() {
   auto job = ReadJobFile((kExamples / "planar_rr.json").string());
   EXPECT_TRUE(job.ok()) << job.status();
+  job->mutable_options()->set_resolution(0.05);
   return *job;
 }
 

@@ -77,6 +77,8 @@ def main():
 
         with open(os.path.join(args.examples, "planar_rr.json")) as f:
             job = json_format.Parse(f.read(), jobs.SolveJob())
+        # A coarser motion-check resolution: the same tour for a sixth of the checks.
+        job.options.resolution = 0.05
         cache = os.path.join(tmp, "cache")
         server, address = start_server(args.server, cache)
         try:

@@ -58,6 +58,8 @@ def main():
 
         with open(os.path.join(args.examples, "planar_rr.json")) as f:
             base = json_format.Parse(f.read(), jobs.SolveJob())
+        # A coarser motion-check resolution: the same tour for a sixth of the checks.
+        base.options.resolution = 0.05
         server = Server(args.server, os.path.join(tmp, "cache"))
         server.start()
 
