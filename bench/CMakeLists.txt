@@ -9,6 +9,7 @@ endfunction()
 
 taskseq_add_bench(correlation_bench taskseq_sequencing)
 taskseq_add_bench(gtsp_bench taskseq_gtsp)
+taskseq_add_bench(point_tour_bench taskseq_geometry taskseq_gtsp)
 target_compile_definitions(gtsp_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 find_package(nlohmann_json 3 REQUIRED)

@@ -7,7 +7,7 @@ taskseq_add_module(common
   DEPS absl::status absl::statusor absl::strings Eigen3::Eigen Threads::Threads)
 
 taskseq_add_module(geometry
-  SOURCES geometry/pose.cc geometry/task_distance.cc
+  SOURCES geometry/pose.cc geometry/task_distance.cc geometry/point_tour.cc
   DEPS taskseq_common)
 
 taskseq_add_module(kinematics

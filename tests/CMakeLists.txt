@@ -5,7 +5,7 @@ taskseq_add_test(common_test
   DEPS taskseq_common)
 
 taskseq_add_test(geometry_test
-  SOURCES geometry/pose_test.cc geometry/task_distance_test.cc
+  SOURCES geometry/pose_test.cc geometry/task_distance_test.cc geometry/point_tour_test.cc
   DEPS taskseq_geometry)
 
 taskseq_add_test(kinematics_test

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/common/point_index.h"
+#include "core/common/status_macros.h"
 #include "core/geometry/task_distance.h"
 
 namespace taskseq::sequencing {
@@ -23,6 +24,14 @@ absl::Status ValidateOptions(const CorrelationOptions& options) {
         absl::StrCat("correlation.lambda: must be finite and >= 0, got ", options.lambda));
   }
   return absl::OkStatus();
+}
+
+// Directed neighbour lists hold each pair once or twice: past 2 * max_pairs entries, the
+// pairs are more than max_pairs.
+absl::Status CheckPairBound(const CorrelationOptions& options, long directed_entries) {
+  if (options.max_pairs <= 0 || directed_entries <= 2 * options.max_pairs) return absl::OkStatus();
+  return absl::ResourceExhaustedError(
+      absl::StrCat("correlation: more than ", options.max_pairs, " correlated task pairs"));
 }
 
 struct Candidate {
@@ -98,6 +107,7 @@ absl::StatusOr<TaskCorrelation> CorrelateTasks(const std::vector<CorrelationTask
   const common::PointIndex index(positions);
 
   std::vector<std::vector<int>> directed(n);
+  long entries = 0;
   std::vector<Candidate> candidates;
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d p = tasks[i].X_WK.translation();
@@ -122,6 +132,8 @@ absl::StatusOr<TaskCorrelation> CorrelateTasks(const std::vector<CorrelationTask
       if (d <= bound) candidates.push_back({d, nb.index});
     }
     SelectNeighbours(candidates, options, directed[i]);
+    entries += static_cast<long>(directed[i].size());
+    TASKSEQ_RETURN_IF_ERROR(CheckPairBound(options, entries));
   }
   return Symmetrize(std::move(directed));
 }
@@ -131,6 +143,7 @@ absl::StatusOr<TaskCorrelation> CorrelateTasksBruteForce(const std::vector<Corre
   if (absl::Status s = ValidateOptions(options); !s.ok()) return s;
   const int n = static_cast<int>(tasks.size());
   std::vector<std::vector<int>> directed(n);
+  long entries = 0;
   std::vector<Candidate> candidates;
   for (int i = 0; i < n; ++i) {
     candidates.clear();
@@ -138,6 +151,8 @@ absl::StatusOr<TaskCorrelation> CorrelateTasksBruteForce(const std::vector<Corre
       if (j != i) candidates.push_back({TaskDistance(tasks[i], tasks[j], options.lambda), j});
     }
     SelectNeighbours(candidates, options, directed[i]);
+    entries += static_cast<long>(directed[i].size());
+    TASKSEQ_RETURN_IF_ERROR(CheckPairBound(options, entries));
   }
   return Symmetrize(std::move(directed));
 }

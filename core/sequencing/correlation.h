@@ -19,6 +19,9 @@ struct CorrelationOptions {
   int k = 8;            ///< k nearest neighbours; k >= n - 1 correlates all pairs.
   double radius = 0.0;  ///< Radius neighbours within d <= radius [m-equivalent]; 0 for none.
   double lambda = 0.0;  ///< Weight of the rotation term in eq. (1) [m^2/rad^2].
+  /// More correlated pairs than this is ResourceExhausted, found before they are all listed
+  /// (a wide radius over thousands of tasks); 0: no bound.
+  long max_pairs = 0;
 };
 
 /// One task as correlation sees it: its target frame and whether its rotation matters.
@@ -44,7 +47,8 @@ struct TaskCorrelation {
 double TaskDistance(const CorrelationTask& a, const CorrelationTask& b, double lambda);
 
 /// Correlates `tasks` with a k-d tree on positions, using e_t <= d to bound the search.
-/// O(n log n) for bounded neighbourhoods. InvalidArgument for negative or non-finite options.
+/// O(n log n) for bounded neighbourhoods. InvalidArgument for negative or non-finite options,
+/// ResourceExhausted past options.max_pairs.
 absl::StatusOr<TaskCorrelation> CorrelateTasks(const std::vector<CorrelationTask>& tasks,
                                                const CorrelationOptions& options);
 

@@ -1,4 +1,6 @@
 // Stages around step 2: the roadmap, the edge-cost oracle, and step 1's correlated pairs.
+#include <algorithm>
+
 #include "absl/strings/str_cat.h"
 #include "core/common/random.h"
 #include "core/common/status_macros.h"
@@ -75,7 +77,23 @@ absl::Status CorrelatePairs(SolveState& state, const CorrelationOptions& correla
   for (int t : state.configs.reachable) {
     tasks.push_back({state.problem.tasks[t].X_WK, state.problem.tasks[t].position_only});
   }
-  TASKSEQ_ASSIGN_OR_RETURN(const TaskCorrelation correlated, CorrelateTasks(tasks, correlation));
+  // Each correlated pair holds at least one configuration pair: under a memory limit, more
+  // pairs than that many could hold are refused while they are listed, not after.
+  const double pair_bytes = 2 * sizeof(int) + state.edge_costs->BytesPerPair() + kPairListBytes;
+  CorrelationOptions bounded = correlation;
+  const double limit = state.memory.limit_bytes();
+  if (limit > 0) {
+    bounded.max_pairs = std::max(
+        1L, static_cast<long>(std::min(1e15, (limit - state.memory.used_bytes()) / pair_bytes)));
+  }
+  absl::StatusOr<TaskCorrelation> listed = CorrelateTasks(tasks, bounded);
+  if (listed.status().code() == absl::StatusCode::kResourceExhausted) {
+    // The budget's own refusal, naming the limit, for one pair more than fits.
+    TASKSEQ_RETURN_IF_ERROR(state.memory.Charge(
+        static_cast<double>(bounded.max_pairs + 1) * pair_bytes,
+        absl::StrCat("correlated task pairs (more than ", bounded.max_pairs, " of them)")));
+  }
+  TASKSEQ_ASSIGN_OR_RETURN(const TaskCorrelation correlated, std::move(listed));
   state.result.stats.correlated_task_pairs = static_cast<long>(correlated.num_pairs());
   state.Report("correlation", 1, 1, kInf,
                absl::StrCat(correlated.num_pairs(), " correlated task pairs"));

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/common/status_macros.h"
+#include "core/geometry/point_tour.h"
 #include "core/sequencing/stages.h"
 
 namespace taskseq::sequencing {
@@ -123,24 +124,15 @@ std::vector<int> BestForLayers(const std::vector<std::vector<int>>& layers,
 absl::StatusOr<std::vector<int>> TaskSpaceOrder(SolveState& state,
                                                 const std::vector<Eigen::Vector3d>& points) {
   const int m = static_cast<int>(points.size());
-  // The TSP's dense distance matrix and the solver's view of it: m^2 doubles, twice.
+  // Neighbour lists, the k-d tree, the tour and its journal: about 200 bytes a task.
   TASKSEQ_ASSIGN_OR_RETURN(
       const common::ScopedCharge charge,
-      common::ScopedCharge::Make(
-          state.memory, 2.0 * static_cast<double>(m) * static_cast<double>(m) * sizeof(double),
-          absl::StrCat("the task-space tour's distance matrix (", m, " tasks)")));
-  std::vector<std::vector<int>> singletons(m);
-  std::vector<double> d(static_cast<size_t>(m) * m);
-  for (int i = 0; i < m; ++i) {
-    singletons[i] = {i};
-    for (int j = 0; j < m; ++j) d[static_cast<size_t>(i) * m + j] = (points[i] - points[j]).norm();
-  }
-  TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspInstance instance,
-                           gtsp::GtspInstance::FromMatrix(std::move(singletons), std::move(d)));
-  gtsp::GtspOptions o = GtspOptionsOf(state);
-  o.start_cluster = state.configs.home >= 0 ? m - 1 : -1;
-  TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspTour tsp, RunGtsp(state, instance, o));
-  return tsp.vertices;
+      common::ScopedCharge::Make(state.memory, 200.0 * m,
+                                 absl::StrCat("the task-space tour (", m, " tasks)")));
+  geometry::PointTourOptions options;
+  options.seed = state.options.seed;
+  return geometry::SolvePointTour(points, state.configs.home >= 0 ? m - 1 : -1, options,
+                                  state.stop);
 }
 
 }  // namespace

@@ -84,6 +84,25 @@ TEST(CorrelationTest, KNearestFindsAnOutlierANeighbour) {
   EXPECT_GE(c->neighbours.back().size(), 1u);
 }
 
+// A bound on the pairs holds for the k-d tree and the all-pairs path alike, and a bound the
+// pairs fit within changes nothing.
+TEST(CorrelationTest, MorePairsThanTheBoundAreRefused) {
+  const auto tasks = RandomTasks(200, 4, false);
+  const auto all = CorrelateTasks(tasks, {8, 10.0, 0.0});
+  ASSERT_TRUE(all.ok());
+  const long pairs = static_cast<long>(all->num_pairs());
+  EXPECT_EQ(pairs, 200L * 199 / 2);
+  for (const int k : {8, 199}) {
+    CorrelationOptions options{k, 10.0, 0.0, pairs - 1};
+    const auto refused = CorrelateTasks(tasks, options);
+    EXPECT_EQ(refused.status().code(), absl::StatusCode::kResourceExhausted) << k;
+    options.max_pairs = pairs;
+    const auto fits = CorrelateTasks(tasks, options);
+    ASSERT_TRUE(fits.ok()) << k;
+    EXPECT_EQ(static_cast<long>(fits->num_pairs()), pairs);
+  }
+}
+
 TEST(CorrelationTest, RejectsBadOptions) {
   const auto tasks = RandomTasks(5, 1, false);
   EXPECT_FALSE(CorrelateTasks(tasks, {-1, 0.0, 0.0}).ok());

@@ -154,29 +154,27 @@ Problem Replicated(const Problem& problem, int copies) {
 TEST(PipelineTest, AJobTooBigForItsMemoryIsRefusedNamingWhat) {
   auto f = testing::LoadPlanar(kTwoPi, false);
   SequencingOptions options = FastOptions();
-  // 30,000 tasks: the task-space tour's matrix alone would be 2 x 7.2 GB.
+  // 30,000 tasks (21,000 reachable): their task-space tour is sparse (a few MiB), and what
+  // does not fit is their configuration pairs, 8 neighbours a task and 64 pairs a neighbour.
   const Problem big = Replicated(f.problem, 1000);
+  options.correlation = {8, 0.0, 0.0};
   options.memory_limit_bytes = 256.0 * (1 << 20);
   auto r = Solve(big, options);
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.status().code(), absl::StatusCode::kResourceExhausted);
-  EXPECT_NE(r.status().message().find("memory: the task-space tour's distance matrix (21000 "),
-            std::string::npos)
-      << r.status();
+  EXPECT_EQ(r.status().message().rfind("memory: configuration pairs (", 0), 0u) << r.status();
   options.memory_limit_bytes = 1.0;
   r = Solve(big, options);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("memory: configurations (IK solutions"), std::string::npos)
       << r.status();
-  // A re-solve has no matrix (it starts from the earlier tour), so its configuration pairs
-  // are what no longer fit: 21,000 clusters of 8, 64 neighbours each.
-  Problem warm = big;
-  warm.warm_start_order = {big.tasks[0].id};
-  options.correlation = {64, 0.0, 0.0};
+  // A correlation radius (2 m) that makes every pair of them neighbours: 220 million pairs,
+  // refused while they are listed, before they could fill memory.
+  options.correlation = {8, 2.0, 0.0};
   options.memory_limit_bytes = 512.0 * (1 << 20);
-  r = Solve(warm, options);
+  r = Solve(big, options);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.status().message().find("memory: configuration pairs ("), std::string::npos)
+  EXPECT_EQ(r.status().message().rfind("memory: correlated task pairs (more than ", 0), 0u)
       << r.status();
 }
 

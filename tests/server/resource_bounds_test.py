@@ -64,8 +64,9 @@ def main():
             job.options.roadmap.nodes = nodes
             return job
 
-        # 40,000 tasks: the benchmark's 30, each 1,334 times, a micrometre apart. Their
-        # task-space tour alone would take a 28,000 x 28,000 matrix (6 GB).
+        # 40,000 tasks: the benchmark's 30, each 1,334 times, a micrometre apart. Its
+        # correlation radius (2 m) makes nearly every pair of the 28,000 reachable ones a
+        # neighbour: 392 million pairs, refused while they are listed.
         many = jobs.SolveJob()
         many.CopyFrom(planar)
         del many.tasks[:]
@@ -83,7 +84,7 @@ def main():
                 ("2,000,000 roadmap nodes", roadmap_job(2_000_000),
                  "memory: the roadmap (2000000 nodes) would need about"),
                 ("40,000 tasks", many,
-                 "memory: the task-space tour's distance matrix (28014 tasks)"),
+                 "memory: correlated task pairs (more than "),
             ]
             for name, job, expected in refused:
                 code, details = solve(address, job)
