@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 #include <memory>
+#include <numeric>
 
 #include "absl/strings/str_cat.h"
 #include "core/common/check.h"
@@ -33,8 +34,7 @@ class TourSearch {
         pos_(tour_.size()),
         queued_(tour_.size(), 0) {
     for (int i = 0; i < size(); ++i) pos_[tour_[i]] = i;
-    length_ = 0.0;
-    for (int i = 0; i < size(); ++i) length_ += Dist(tour_[i], tour_[(i + 1) % size()]);
+    length_ = ClosedTourLength(points_, tour_);
   }
 
   int size() const { return static_cast<int>(tour_.size()); }
@@ -220,6 +220,14 @@ class TourSearch {
   double length_ = 0.0;
 };
 
+// A k-d tree over the points `ids` names; its indices are positions in `ids`.
+common::PointIndex IndexOf(const std::vector<Eigen::Vector3d>& points,
+                           const std::vector<int>& ids) {
+  Eigen::MatrixXd columns(3, ids.size());
+  for (size_t i = 0; i < ids.size(); ++i) columns.col(i) = points[ids[i]];
+  return common::PointIndex(columns);
+}
+
 // Each point's nearest other points, nearest first.
 std::vector<std::vector<int>> NeighbourLists(const std::vector<Eigen::Vector3d>& points,
                                              const common::PointIndex& index, int k) {
@@ -259,9 +267,7 @@ std::vector<int> NearestNeighbourTour(const std::vector<Eigen::Vector3d>& points
       for (int c = 0; c < m; ++c) {
         if (!visited[c]) rest_points.push_back(c);
       }
-      Eigen::MatrixXd columns(3, rest_points.size());
-      for (size_t i = 0; i < rest_points.size(); ++i) columns.col(i) = points[rest_points[i]];
-      rest = std::make_unique<common::PointIndex>(columns);
+      rest = std::make_unique<common::PointIndex>(IndexOf(points, rest_points));
       rest_visited = 0;
     }
     const int rest_size = static_cast<int>(rest_points.size());
@@ -297,9 +303,9 @@ absl::StatusOr<std::vector<int>> SolvePointTour(const std::vector<Eigen::Vector3
     for (int i = 0; i < m; ++i) order[i] = (std::max(start, 0) + i) % m;
     return order;
   }
-  Eigen::MatrixXd columns(3, m);
-  for (int i = 0; i < m; ++i) columns.col(i) = points[i];
-  const common::PointIndex index(columns);
+  std::vector<int> all(m);
+  std::iota(all.begin(), all.end(), 0);
+  const common::PointIndex index = IndexOf(points, all);
   std::vector<std::vector<int>> neighbours =
       NeighbourLists(points, index, std::clamp(options.neighbours, 1, m - 1));
   std::vector<int> greedy = NearestNeighbourTour(points, neighbours);
