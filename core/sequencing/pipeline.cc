@@ -22,13 +22,15 @@ bool UsesLazyCosts(const SequencingOptions& options, const kinematics::JointSpac
 // Steps 1-3: correlate, estimate, solve the GTSP from the task-space tour (so ours starts
 // where the classical method ends). A correlated graph that admits no tour is widened.
 absl::Status ChooseTour(SolveState& state) {
-  TASKSEQ_ASSIGN_OR_RETURN(const std::vector<int> seed_tour,
-                           TaskSpaceTour(state, /*use_warm_start=*/true));
   CorrelationOptions correlation = state.options.correlation;
   const int tasks = static_cast<int>(state.configs.reachable.size());
+  // Correlation comes first, so a job whose pairs do not fit in memory is refused before
+  // any tour is searched; the seed is the task-space tour, searched once.
+  TASKSEQ_RETURN_IF_ERROR(CorrelatePairs(state, correlation));
+  state.clock.Next("gtsp");
+  TASKSEQ_ASSIGN_OR_RETURN(const std::vector<int> seed_tour,
+                           TaskSpaceTour(state, /*use_warm_start=*/true));
   while (true) {
-    TASKSEQ_RETURN_IF_ERROR(CorrelatePairs(state, correlation));
-    state.clock.Next("gtsp");
     absl::StatusOr<gtsp::GtspTour> tour = SolveGtsp(state, seed_tour, /*resolve=*/false);
     if (tour.ok()) {
       state.tour = tour->vertices;
@@ -39,6 +41,8 @@ absl::Status ChooseTour(SolveState& state) {
       return tour.status();
     }
     correlation.k = std::max(1, correlation.k * 2);
+    TASKSEQ_RETURN_IF_ERROR(CorrelatePairs(state, correlation));
+    state.clock.Next("gtsp");
   }
 }
 
