@@ -55,7 +55,7 @@ taskseq_add_module(sequencing
   SOURCES sequencing/correlation.cc sequencing/planar_cell.cc sequencing/chain_cell.cc
           sequencing/leg_cache.cc sequencing/solve_state.cc sequencing/configurations.cc
           sequencing/edge_cost_stages.cc sequencing/task_space_tour.cc sequencing/gtsp_stage.cc
-          sequencing/refinement_stages.cc sequencing/take_result.cc sequencing/robotsp.cc
+          sequencing/gtsp_windows.cc sequencing/refinement_stages.cc sequencing/take_result.cc sequencing/robotsp.cc
           sequencing/torus_lift.cc sequencing/pipeline.cc
   DEPS taskseq_roadmap taskseq_refine taskseq_gtsp)
 

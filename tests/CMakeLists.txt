@@ -17,6 +17,7 @@ find_package(nlohmann_json 3 REQUIRED)
 taskseq_add_test(sequencing_test
   SOURCES sequencing/correlation_test.cc sequencing/pipeline_test.cc sequencing/stages_test.cc
           sequencing/leg_cache_test.cc sequencing/torus_lift_test.cc
+          sequencing/gtsp_windows_test.cc
   DEPS taskseq_sequencing nlohmann_json::nlohmann_json)
 
 taskseq_add_test(gtsp_test

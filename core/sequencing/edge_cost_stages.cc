@@ -117,4 +117,32 @@ absl::Status CorrelatePairs(SolveState& state, const CorrelationOptions& correla
   return absl::OkStatus();
 }
 
+absl::Status CorrelateConsecutive(SolveState& state, const std::vector<int>& order) {
+  state.clock.Next("correlation");
+  std::vector<roadmap::PairKey> pairs;
+  double count = 0.0;
+  for (size_t k = 0; k < order.size(); ++k) {
+    const std::vector<int>& from = state.clusters[order[k]];
+    const std::vector<int>& to = state.clusters[order[(k + 1) % order.size()]];
+    count += static_cast<double>(from.size()) * static_cast<double>(to.size());
+  }
+  // Charged as if none were correlated yet: most are, and widening re-counts the others.
+  TASKSEQ_RETURN_IF_ERROR(
+      state.memory.Charge(count * (state.edge_costs->BytesPerPair() + kPairListBytes),
+                          absl::StrCat("configuration pairs of consecutive tasks (",
+                                       static_cast<long>(count), " of them)")));
+  pairs.reserve(static_cast<size_t>(count));
+  for (size_t k = 0; k < order.size(); ++k) {
+    for (int a : state.clusters[order[k]]) {
+      for (int b : state.clusters[order[(k + 1) % order.size()]]) {
+        pairs.push_back(roadmap::MakePairKey(a, b));
+      }
+    }
+  }
+  state.clock.Next("edge costs");
+  TASKSEQ_RETURN_IF_ERROR(state.edge_costs->AddPairs(pairs, state.stop, state.progress));
+  state.result.stats.configuration_pairs = state.edge_costs->stats().pairs;
+  return absl::OkStatus();
+}
+
 }  // namespace taskseq::sequencing

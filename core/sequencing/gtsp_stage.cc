@@ -3,6 +3,7 @@
 
 #include "core/common/status_macros.h"
 #include "core/gtsp/symmetric_instance.h"
+#include "core/sequencing/gtsp_windows.h"
 #include "core/sequencing/stages.h"
 
 namespace taskseq::sequencing {
@@ -18,6 +19,13 @@ std::vector<gtsp::GtspEdge> EdgeList(const SolveState& state) {
     edges.push_back({key.first, key.second, it != state.refined.end() ? it->second.cost : cost});
   });
   return edges;
+}
+
+// The time limit is an outer safety stop: when it ends a search, the result says so.
+void MarkBudgetStop(SolveState& state, const gtsp::GtspTour& tour) {
+  if (tour.stats.stop_reason == common::StopReason::kBudget && !state.stop.ShouldStop()) {
+    state.result.stop_reason = common::StopReason::kBudget;
+  }
 }
 
 }  // namespace
@@ -40,29 +48,47 @@ absl::StatusOr<gtsp::GtspTour> RunGtsp(SolveState& state, const gtsp::GtspInstan
   };
   TASKSEQ_ASSIGN_OR_RETURN(gtsp::GtspTour tour,
                            gtsp::SolveGtsp(instance, options, state.stop, progress));
-  // The time limit is an outer safety stop: when it ends a search, the result says so.
-  if (tour.stats.stop_reason == common::StopReason::kBudget && !state.stop.ShouldStop()) {
-    state.result.stop_reason = common::StopReason::kBudget;
-  }
+  MarkBudgetStop(state, tour);
   return tour;
+}
+
+bool SolvesInWindows(const SolveState& state) {
+  return WantsWindows(state.clusters, static_cast<int>(state.configs.qs.size()),
+                      GtspWindowOptions{});
 }
 
 absl::StatusOr<gtsp::GtspTour> SolveGtsp(SolveState& state, const std::vector<int>& warm,
                                          bool resolve) {
-  TASKSEQ_ASSIGN_OR_RETURN(
-      const gtsp::ChargedInstance charged,
-      gtsp::BuildSymmetricInstance(state.clusters, static_cast<int>(state.configs.qs.size()),
-                                   EdgeList(state), state.memory));
+  const int num_vertices = static_cast<int>(state.configs.qs.size());
   gtsp::GtspOptions o = GtspOptionsOf(state);
-  o.warm_start = warm;
+  GtspWindowOptions windows;
   if (resolve && !warm.empty()) {
     o.mode = gtsp::GtspMode::kFast;
     // Lazy re-solves repeat and change little: one trial from the warm tour, briefly.
     if (state.lazy) {
       o.max_iterations = 40L * static_cast<long>(state.clusters.size());
       o.cold_trials = 1;
+      windows.iterations_per_cluster = 40;
+      windows.max_sweeps = 1;
     }
   }
+  // Hundreds of clusters: their order on the large scale is the warm tour's, and windows
+  // along it cost the same per cluster however long the tour is.
+  if (warm.size() == state.clusters.size() && SolvesInWindows(state)) {
+    o.max_iterations = 0;  // each window is bounded by windows.iterations_per_cluster
+    const auto progress = [&state](const common::ProgressEvent& e) {
+      state.Report("gtsp", e.done, e.total, e.best_cost, e.message);
+    };
+    TASKSEQ_ASSIGN_OR_RETURN(gtsp::GtspTour tour,
+                             SolveGtspInWindows(state.clusters, num_vertices, EdgeList(state), warm,
+                                                o, windows, state.memory, state.stop, progress));
+    MarkBudgetStop(state, tour);
+    return tour;
+  }
+  TASKSEQ_ASSIGN_OR_RETURN(
+      const gtsp::ChargedInstance charged,
+      gtsp::BuildSymmetricInstance(state.clusters, num_vertices, EdgeList(state), state.memory));
+  o.warm_start = warm;
   return RunGtsp(state, charged.instance, o);
 }
 

@@ -25,11 +25,19 @@ absl::Status ChooseTour(SolveState& state) {
   CorrelationOptions correlation = state.options.correlation;
   const int tasks = static_cast<int>(state.configs.reachable.size());
   // Correlation comes first, so a job whose pairs do not fit in memory is refused before
-  // any tour is searched; the seed is the task-space tour, searched once.
+  // any tour is searched; the seed is the task-space tour, searched once. Windows keep the
+  // seed's order on the large scale, so there its legs are made edges: a leg that is none
+  // could stay. (The whole search does better without: from a seed it can keep, it stays
+  // near it; 75.96 against 62.15 rad on examples/ur5_shelf.json.)
   TASKSEQ_RETURN_IF_ERROR(CorrelatePairs(state, correlation));
   state.clock.Next("gtsp");
-  TASKSEQ_ASSIGN_OR_RETURN(const std::vector<int> seed_tour,
-                           TaskSpaceTour(state, /*use_warm_start=*/true));
+  TASKSEQ_ASSIGN_OR_RETURN(const std::vector<int> seed_order,
+                           TaskSpaceClusterOrder(state, /*use_warm_start=*/true));
+  if (SolvesInWindows(state)) {
+    TASKSEQ_RETURN_IF_ERROR(CorrelateConsecutive(state, seed_order));
+    state.clock.Next("gtsp");
+  }
+  const std::vector<int> seed_tour = BestConfigurationsForOrder(state, seed_order, {});
   while (true) {
     absl::StatusOr<gtsp::GtspTour> tour = SolveGtsp(state, seed_tour, /*resolve=*/false);
     if (tour.ok()) {

@@ -34,12 +34,21 @@ absl::Status MakeEdgeCosts(SolveState& state, bool lazy);
 /// (and every configuration with home) to the edge costs, charging them first.
 absl::Status CorrelatePairs(SolveState& state, const CorrelationOptions& correlation);
 
+/// The task pairs consecutive in the cyclic cluster `order` (the seed's) get all their
+/// configuration pairs too, so the GTSP's instance holds the seed tour: a nearest-neighbour
+/// relation need not contain every leg of a TSP tour. Charged first.
+absl::Status CorrelateConsecutive(SolveState& state, const std::vector<int>& order);
+
 /// The GTSP options of this solve (mode, seed, time limit, threads, home first).
 gtsp::GtspOptions GtspOptionsOf(const SolveState& state);
 
 /// Solves `instance`; a time limit that binds (not the solve's own stop) marks the result.
 absl::StatusOr<gtsp::GtspTour> RunGtsp(SolveState& state, const gtsp::GtspInstance& instance,
                                        const gtsp::GtspOptions& options);
+
+/// Whether the GTSP is solved in windows along the warm tour (hundreds of clusters; see
+/// gtsp_windows.h) rather than whole.
+bool SolvesInWindows(const SolveState& state);
 
 /// Step 3: the GTSP over the clusters, on the edge costs (refined costs where a leg has been
 /// refined), from `warm`. A re-solve (`resolve`, after a few costs changed) is brief.
@@ -54,10 +63,6 @@ absl::StatusOr<std::vector<int>> TaskSpaceClusterOrder(SolveState& state, bool u
 /// never joining a `blocked` pair (a layered shortest path); empty when no choice avoids them.
 std::vector<int> BestConfigurationsForOrder(const SolveState& state, const std::vector<int>& order,
                                             const std::set<roadmap::PairKey>& blocked);
-
-/// The task-space tour (RoboTSP's order, or the problem's warm-start order) with the best
-/// configuration per cluster for it: a tour of configuration indices.
-absl::StatusOr<std::vector<int>> TaskSpaceTour(SolveState& state, bool use_warm_start);
 
 /// Lazy confirmation of the GTSP's tour: its unchecked legs are estimated and the GTSP
 /// re-solved on what was learned until its tour uses checked legs only (at most

@@ -161,10 +161,4 @@ std::vector<int> BestConfigurationsForOrder(const SolveState& state, const std::
   });
 }
 
-absl::StatusOr<std::vector<int>> TaskSpaceTour(SolveState& state, bool use_warm_start) {
-  TASKSEQ_ASSIGN_OR_RETURN(const std::vector<int> order,
-                           TaskSpaceClusterOrder(state, use_warm_start));
-  return BestConfigurationsForOrder(state, order, {});
-}
-
 }  // namespace taskseq::sequencing

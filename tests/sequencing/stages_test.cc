@@ -1,5 +1,6 @@
 #include "core/sequencing/stages.h"
 
+#include <cmath>
 #include <numbers>
 #include <set>
 
@@ -59,20 +60,45 @@ TEST(StagesTest, TheTaskSpaceTourTakesOneConfigurationPerCluster) {
   const SequencingOptions options = SmallOptions();
   SolveState state(f.problem, options, {}, {});
   ASSERT_TRUE(ComputeConfigurations(state, true).ok());
-  const auto tour = TaskSpaceTour(state, false);
-  ASSERT_TRUE(tour.ok()) << tour.status();
-  ASSERT_EQ(tour->size(), state.clusters.size());
+  const auto order = TaskSpaceClusterOrder(state, false);
+  ASSERT_TRUE(order.ok()) << order.status();
+  const std::vector<int> tour = BestConfigurationsForOrder(state, *order, {});
+  ASSERT_EQ(tour.size(), state.clusters.size());
   std::set<int> tasks;
-  for (int v : *tour) tasks.insert(state.configs.task_of[v]);
+  for (int v : tour) tasks.insert(state.configs.task_of[v]);
   EXPECT_EQ(tasks.size(), state.clusters.size());
   // RoboTSP's re-choice: a blocked pair is never chosen again for the same order.
-  const auto order = TaskSpaceClusterOrder(state, false);
-  ASSERT_TRUE(order.ok());
-  EXPECT_EQ(BestConfigurationsForOrder(state, *order, {}), *tour);
-  const std::set<roadmap::PairKey> blocked = {LegKeys(*tour).front()};
+  const std::set<roadmap::PairKey> blocked = {LegKeys(tour).front()};
   const std::vector<int> rechosen = BestConfigurationsForOrder(state, *order, blocked);
-  ASSERT_EQ(rechosen.size(), tour->size());
+  ASSERT_EQ(rechosen.size(), tour.size());
   for (const roadmap::PairKey& key : LegKeys(rechosen)) EXPECT_FALSE(blocked.count(key));
+}
+
+TEST(StagesTest, TheSeedsConsecutiveTasksAreCorrelatedSoItsTourIsAGtspTour) {
+  const testing::PlanarFixture f = FirstTasks(10, /*with_home=*/false);
+  SequencingOptions options = SmallOptions();
+  options.correlation.k = 1;  // too few neighbours to hold a tour
+  SolveState state(f.problem, options, {}, {});
+  ASSERT_TRUE(ComputeConfigurations(state, true).ok());
+  ASSERT_TRUE(BuildRoadmap(state).ok());
+  ASSERT_TRUE(MakeEdgeCosts(state, /*lazy=*/true).ok());
+  ASSERT_TRUE(CorrelatePairs(state, options.correlation).ok());
+  const long correlated = state.edge_costs->stats().pairs;
+  const auto order = TaskSpaceClusterOrder(state, false);
+  ASSERT_TRUE(order.ok()) << order.status();
+  ASSERT_TRUE(CorrelateConsecutive(state, *order).ok());
+  EXPECT_GT(state.edge_costs->stats().pairs, correlated);
+  // Every configuration pair of consecutive clusters is an edge, whichever is chosen.
+  for (size_t k = 0; k < order->size(); ++k) {
+    for (int a : state.clusters[(*order)[k]]) {
+      for (int b : state.clusters[(*order)[(k + 1) % order->size()]]) {
+        EXPECT_TRUE(std::isfinite(state.edge_costs->cost(roadmap::MakePairKey(a, b))));
+      }
+    }
+  }
+  const auto tour = SolveGtsp(state, BestConfigurationsForOrder(state, *order, {}), false);
+  ASSERT_TRUE(tour.ok()) << tour.status();
+  EXPECT_EQ(tour->vertices.size(), state.clusters.size());
 }
 
 TEST(StagesTest, LazyConfirmationLeavesATourOfCheckedLegsThatRefinementKeepsValid) {

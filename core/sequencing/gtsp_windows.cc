@@ -1,0 +1,378 @@
+#include "core/sequencing/gtsp_windows.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "core/common/random.h"
+#include "core/common/status_macros.h"
+
+namespace taskseq::sequencing {
+
+namespace {
+
+using gtsp::GtspEdge;
+using gtsp::kNoEdge;
+
+// Every edge both ways, by vertex, so that a window finds its edges from its vertices.
+struct Adjacency {
+  std::vector<size_t> start;  // num_vertices + 1 offsets into `to` and `cost`
+  std::vector<int> to;
+  std::vector<double> cost;
+
+  double Cost(int u, int v) const {
+    for (size_t k = start[u]; k < start[u + 1]; ++k) {
+      if (to[k] == v) return cost[k];
+    }
+    return kNoEdge;
+  }
+};
+
+Adjacency AdjacencyOf(int num_vertices, const std::vector<GtspEdge>& edges) {
+  Adjacency a;
+  a.start.assign(static_cast<size_t>(num_vertices) + 1, 0);
+  for (const GtspEdge& e : edges) {
+    ++a.start[e.from + 1];
+    ++a.start[e.to + 1];
+  }
+  std::partial_sum(a.start.begin(), a.start.end(), a.start.begin());
+  a.to.resize(a.start.back());
+  a.cost.resize(a.start.back());
+  std::vector<size_t> next(a.start.begin(), a.start.end() - 1);
+  const auto put = [&](int u, int v, double cost) {
+    a.to[next[u]] = v;
+    a.cost[next[u]++] = cost;
+  };
+  for (const GtspEdge& e : edges) {
+    put(e.from, e.to, e.cost);
+    put(e.to, e.from, e.cost);
+  }
+  return a;
+}
+
+// The clusters joined by at least one edge, per cluster, ascending: the correlation's
+// neighbourhood, so a ball in it is a compact region of the task space.
+std::vector<std::vector<int>> ClusterGraph(const std::vector<std::vector<int>>& clusters,
+                                           const std::vector<int>& cluster_of,
+                                           const Adjacency& adjacency) {
+  std::vector<std::vector<int>> graph(clusters.size());
+  for (size_t c = 0; c < clusters.size(); ++c) {
+    std::vector<int>& near = graph[c];
+    for (int u : clusters[c]) {
+      for (size_t k = adjacency.start[u]; k < adjacency.start[u + 1]; ++k) {
+        near.push_back(cluster_of[adjacency.to[k]]);
+      }
+      std::sort(near.begin(), near.end());
+      near.erase(std::unique(near.begin(), near.end()), near.end());
+    }
+    near.shrink_to_fit();
+  }
+  return graph;
+}
+
+// The clusters of one window: a breadth-first ball round `centre` in the cluster graph, as
+// many as the options allow. `hub` (the home cluster, joined to all) may be in it but is
+// not expanded, or every ball would take clusters by index.
+std::vector<int> BallOf(const std::vector<std::vector<int>>& graph,
+                        const std::vector<std::vector<int>>& clusters, int centre, int hub,
+                        int max_clusters, int max_vertices, std::vector<char>& taken) {
+  std::vector<int> ball = {centre};
+  taken[centre] = 1;
+  size_t vertices = clusters[centre].size();
+  for (size_t next = 0; next < ball.size() && static_cast<int>(ball.size()) < max_clusters;
+       ++next) {
+    if (ball[next] == hub) continue;
+    for (int c : graph[ball[next]]) {
+      if (taken[c]) continue;
+      if (static_cast<int>(ball.size()) >= max_clusters ||
+          vertices + clusters[c].size() + ball.size() > static_cast<size_t>(max_vertices)) {
+        break;
+      }
+      taken[c] = 1;
+      vertices += clusters[c].size();
+      ball.push_back(c);
+    }
+  }
+  for (int c : ball) taken[c] = 0;
+  return ball;
+}
+
+// A window as a small asymmetric instance. The tour alternates runs of window clusters
+// and runs outside; each outside run is fixed and stands as one vertex (local 0 .. k-1):
+// entering it is entering the run's first vertex, leaving it is leaving its last. Any tour
+// of the small instance, read with the runs put back, is a tour of the whole, and costs
+// the same as it up to the fixed runs' inside legs.
+struct WindowInstance {
+  std::vector<std::vector<int>> runs;  // outside runs, tour vertices in order
+  std::vector<int> global;             // local vertex -> tour vertex (-1 for a run)
+  std::vector<std::vector<int>> clusters;
+  std::vector<double> matrix;
+  std::vector<int> warm;
+};
+
+WindowInstance BuildWindow(const std::vector<std::vector<int>>& clusters,
+                           const std::vector<int>& cluster_of, const Adjacency& adjacency,
+                           const std::vector<int>& tour, const std::vector<char>& in_window,
+                           std::vector<int>& local) {
+  const int m = static_cast<int>(tour.size());
+  const auto inside = [&](int i) { return in_window[cluster_of[tour[(i % m + m) % m]]] != 0; };
+  int first = 0;  // a window vertex right after an outside one
+  while (!(inside(first) && !inside(first - 1))) ++first;
+  WindowInstance out;
+  std::vector<int> window_tour;  // the warm tour, runs as -(run + 1)
+  for (int j = 0; j < m; ++j) {
+    const int v = tour[(first + j) % m];
+    if (inside(first + j)) {
+      window_tour.push_back(v);
+    } else {
+      if (inside(first + j - 1)) {
+        window_tour.push_back(-static_cast<int>(out.runs.size()) - 1);
+        out.runs.emplace_back();
+      }
+      out.runs.back().push_back(v);
+    }
+  }
+  const int k = static_cast<int>(out.runs.size());
+  for (int r = 0; r < k; ++r) {
+    out.global.push_back(-1);
+    out.clusters.push_back({r});
+  }
+  for (int v_tour : window_tour) {
+    if (v_tour < 0) {
+      out.warm.push_back(-v_tour - 1);
+      continue;
+    }
+    std::vector<int>& cluster = out.clusters.emplace_back();
+    for (int v : clusters[cluster_of[v_tour]]) {
+      local[v] = static_cast<int>(out.global.size());
+      if (v == v_tour) out.warm.push_back(local[v]);
+      cluster.push_back(local[v]);
+      out.global.push_back(v);
+    }
+  }
+  const size_t n = out.global.size();
+  out.matrix.assign(n * n, kNoEdge);
+  for (size_t u = 0; u < n; ++u) out.matrix[u * n + u] = 0.0;
+  // Run ends: entering run r is entering runs[r].front(), leaving it is leaving .back().
+  std::vector<std::pair<int, int>> ends;  // (tour vertex, run), sorted
+  for (int r = 0; r < k; ++r) {
+    ends.emplace_back(out.runs[r].front(), r);
+    if (out.runs[r].size() > 1) ends.emplace_back(out.runs[r].back(), r);
+  }
+  std::sort(ends.begin(), ends.end());
+  const auto run_of = [&](int v) {
+    const auto it = std::lower_bound(ends.begin(), ends.end(), std::make_pair(v, -1));
+    return it != ends.end() && it->first == v ? it->second : -1;
+  };
+  for (size_t lu = k; lu < n; ++lu) {
+    const int u = out.global[lu];
+    for (size_t e = adjacency.start[u]; e < adjacency.start[u + 1]; ++e) {
+      const int v = adjacency.to[e];
+      const double cost = adjacency.cost[e];
+      if (local[v] >= k) {
+        out.matrix[lu * n + local[v]] = cost;
+        continue;
+      }
+      const int r = run_of(v);
+      if (r < 0) continue;
+      if (v == out.runs[r].front()) out.matrix[lu * n + r] = cost;  // lu -> run r
+      if (v == out.runs[r].back()) out.matrix[r * n + lu] = cost;   // run r -> lu
+    }
+  }
+  for (int a = 0; a < k; ++a) {
+    for (int b = 0; b < k; ++b) {
+      if (a != b) out.matrix[a * n + b] = adjacency.Cost(out.runs[a].back(), out.runs[b].front());
+    }
+  }
+  for (size_t lu = k; lu < n; ++lu) local[out.global[lu]] = -1;
+  return out;
+}
+
+// The whole tour a window's tour stands for: each run's vertex replaced by the run.
+std::vector<int> WholeTour(const WindowInstance& window, const std::vector<int>& path) {
+  std::vector<int> tour;
+  for (int lv : path) {
+    if (window.global[lv] >= 0) {
+      tour.push_back(window.global[lv]);
+    } else {
+      tour.insert(tour.end(), window.runs[lv].begin(), window.runs[lv].end());
+    }
+  }
+  return tour;
+}
+
+double TourCostOf(const Adjacency& adjacency, const std::vector<int>& tour) {
+  double total = 0.0;
+  for (size_t i = 0; i < tour.size(); ++i) {
+    total += adjacency.Cost(tour[i], tour[(i + 1) % tour.size()]);
+  }
+  return total;
+}
+
+absl::Status ValidateTour(const std::vector<std::vector<int>>& clusters,
+                          const std::vector<int>& cluster_of, const std::vector<int>& tour) {
+  std::vector<char> seen(clusters.size(), 0);
+  for (int v : tour) {
+    if (v < 0 || v >= static_cast<int>(cluster_of.size()) || cluster_of[v] < 0 ||
+        seen[cluster_of[v]]) {
+      return absl::InvalidArgumentError(
+          "gtsp windows: the tour repeats a cluster or a vertex "
+          "is out of range");
+    }
+    seen[cluster_of[v]] = 1;
+  }
+  if (tour.size() != clusters.size() || tour.size() < 4) {
+    return absl::InvalidArgumentError(absl::StrCat("gtsp windows: the tour has ", tour.size(),
+                                                   " of ", clusters.size(),
+                                                   " clusters (at least 4 needed)"));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+bool WantsWindows(const std::vector<std::vector<int>>& clusters, int num_vertices,
+                  const GtspWindowOptions& windows) {
+  return static_cast<long>(clusters.size()) >= 2L * windows.max_clusters &&
+         num_vertices > 2L * windows.max_vertices;
+}
+
+absl::StatusOr<gtsp::GtspTour> SolveGtspInWindows(
+    const std::vector<std::vector<int>>& clusters, int num_vertices,
+    const std::vector<GtspEdge>& edges, const std::vector<int>& tour,
+    const gtsp::GtspOptions& options, const GtspWindowOptions& windows,
+    common::MemoryBudget& memory, const common::Termination& stop,
+    const common::ProgressSink& progress) {
+  const auto started = std::chrono::steady_clock::now();
+  if (windows.max_clusters < 2 || windows.max_vertices < 3 || windows.max_sweeps < 1 ||
+      windows.iterations_per_cluster < 0) {
+    return absl::InvalidArgumentError(
+        "gtsp windows: max_clusters >= 2, max_vertices >= 3, max_sweeps >= 1 and "
+        "iterations_per_cluster >= 0 needed");
+  }
+  std::vector<int> cluster_of(std::max(0, num_vertices), -1);
+  for (size_t c = 0; c < clusters.size(); ++c) {
+    for (int v : clusters[c]) {
+      if (v < 0 || v >= num_vertices || cluster_of[v] >= 0) {
+        return absl::InvalidArgumentError(absl::StrCat("gtsp windows: vertex ", v, " of cluster ",
+                                                       c, " is out of range or in two clusters"));
+      }
+      cluster_of[v] = static_cast<int>(c);
+    }
+  }
+  TASKSEQ_RETURN_IF_ERROR(ValidateTour(clusters, cluster_of, tour));
+  for (const GtspEdge& e : edges) {
+    if (e.from < 0 || e.to < 0 || e.from >= num_vertices || e.to >= num_vertices ||
+        std::isnan(e.cost) || e.cost < 0.0) {
+      return absl::InvalidArgumentError(absl::StrCat("gtsp windows: edge ", e.from, " -> ", e.to,
+                                                     " (cost ", e.cost, ") is not an edge"));
+    }
+  }
+  TASKSEQ_ASSIGN_OR_RETURN(
+      const common::ScopedCharge adjacency_charge,
+      common::ScopedCharge::Make(
+          memory,
+          static_cast<double>(edges.size()) *
+                  (sizeof(GtspEdge) + 2 * (sizeof(int) + sizeof(double))) +
+              static_cast<double>(num_vertices) * (sizeof(size_t) + 2 * sizeof(int)),
+          absl::StrCat("the GTSP's edges and their adjacency (", edges.size(), " edges)")));
+  const Adjacency adjacency = AdjacencyOf(num_vertices, edges);
+  std::vector<int> local(num_vertices, -1);  // tour vertex -> window vertex, while building
+
+  const int m = static_cast<int>(tour.size());
+  const std::vector<std::vector<int>> graph = ClusterGraph(clusters, cluster_of, adjacency);
+  std::vector<char> in_window(clusters.size(), 0);
+  std::vector<int> current = tour;
+  double current_cost = TourCostOf(adjacency, current);
+
+  gtsp::GtspTour out;
+  const int stride = std::max(1, windows.max_clusters / 2);
+  for (int sweep = 0; sweep < windows.max_sweeps; ++sweep) {
+    bool improved = false;
+    // Windows centred on every stride-th cluster of the tour; each sweep shifts them.
+    const int windows_per_sweep = (m + stride - 1) / stride;
+    for (int w = 0; w < windows_per_sweep && out.stats.stop_reason == common::StopReason::kNone;
+         ++w) {
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+      out.stats.stop_reason = stop.Check();
+      if (out.stats.stop_reason == common::StopReason::kNone && elapsed >= options.time_limit_s) {
+        out.stats.stop_reason = common::StopReason::kBudget;
+      }
+      if (out.stats.stop_reason != common::StopReason::kNone) break;
+
+      const int centre = cluster_of[current[(w * stride + sweep * stride / 2) % m]];
+      const std::vector<int> ball =
+          BallOf(graph, clusters, centre, options.start_cluster,
+                 std::min(windows.max_clusters, m - 2), windows.max_vertices, in_window);
+      if (ball.size() < 2) continue;
+      for (int c : ball) in_window[c] = 1;
+      WindowInstance window =
+          BuildWindow(clusters, cluster_of, adjacency, current, in_window, local);
+      for (int c : ball) in_window[c] = 0;
+      const double n = static_cast<double>(window.global.size());
+      TASKSEQ_ASSIGN_OR_RETURN(
+          const common::ScopedCharge window_charge,
+          // The matrix and the solver's copy of it.
+          common::ScopedCharge::Make(
+              memory, 2.0 * n * n * sizeof(double),
+              absl::StrCat("a GTSP window (", window.global.size(), " configurations)")));
+      TASKSEQ_ASSIGN_OR_RETURN(
+          const gtsp::GtspInstance instance,
+          gtsp::GtspInstance::FromMatrix(std::move(window.clusters), std::move(window.matrix)));
+      gtsp::GtspOptions o = options;
+      o.seed = common::DeriveSeed(options.seed, static_cast<uint64_t>(sweep) * 1000003u + w);
+      o.start_cluster = 0;
+      o.warm_start = window.warm;
+      o.time_limit_s = options.time_limit_s - elapsed;
+      if (windows.iterations_per_cluster > 0) {
+        o.max_iterations =
+            static_cast<long>(windows.iterations_per_cluster) * static_cast<long>(ball.size());
+      }
+      absl::StatusOr<gtsp::GtspTour> result = gtsp::SolveGtsp(instance, o, stop);
+      // A window with no tour of finite cost stays as it is: another may mend it.
+      if (absl::IsNotFound(result.status())) continue;
+      TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspTour solved, std::move(result));
+      out.stats.iterations += solved.stats.iterations;
+      out.stats.trials += solved.stats.trials;
+      out.stats.memory_bytes = std::max(out.stats.memory_bytes, solved.stats.memory_bytes);
+      if (solved.stats.stop_reason != common::StopReason::kNone) {
+        out.stats.stop_reason = solved.stats.stop_reason;
+      }
+
+      const double before = instance.TourCost(window.warm);
+      const bool cheaper =
+          solved.cost < before &&
+          !(std::isfinite(before) && before - solved.cost <= 1e-9 * std::max(1.0, before));
+      if (cheaper) {
+        improved = true;
+        current = WholeTour(window, solved.vertices);
+        current_cost = TourCostOf(adjacency, current);
+      }
+      common::Report(progress,
+                     {"gtsp", static_cast<double>(w + 1), static_cast<double>(windows_per_sweep),
+                      current_cost, absl::StrCat("window sweep ", sweep + 1)});
+    }
+    if (!improved || out.stats.stop_reason != common::StopReason::kNone) break;
+  }
+
+  out.cost = current_cost;
+  if (!std::isfinite(out.cost)) {
+    return absl::NotFoundError("gtsp: no tour of finite cost: every window's tour misses an edge");
+  }
+  if (options.start_cluster >= 0) {
+    const auto home = std::find_if(current.begin(), current.end(),
+                                   [&](int v) { return cluster_of[v] == options.start_cluster; });
+    std::rotate(current.begin(), home, current.end());
+  }
+  out.vertices = std::move(current);
+  out.stats.time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  out.stats.time_to_best_s = out.stats.time_s;
+  return out;
+}
+
+}  // namespace taskseq::sequencing

@@ -1,0 +1,57 @@
+#pragma once
+
+/// @file
+/// A large GTSP improved window by window: a window is a ball of clusters in the edge graph
+/// (neighbouring tasks), the tour's runs outside it are fixed, and the small instance that
+/// re-chooses and re-orders the window's clusters between those runs is searched. The
+/// search then costs the same per window however many clusters the tour has. Used for jobs
+/// of hundreds of tasks and more, from the task-space seed.
+
+#include <vector>
+
+#include "absl/status/statusor.h"
+
+#include "core/common/memory_budget.h"
+#include "core/common/progress.h"
+#include "core/common/termination.h"
+#include "core/gtsp/instance.h"
+#include "core/gtsp/solver.h"
+#include "core/gtsp/tour.h"
+
+namespace taskseq::sequencing {
+
+/// How a tour is cut into windows and how often they are swept.
+struct GtspWindowOptions {
+  /// Most clusters in one window.
+  int max_clusters = 100;
+  /// Most vertices in one window: its dense cost matrix holds this many squared.
+  int max_vertices = 2048;
+  /// Sweeps over all windows at most; they stop early when one improves nothing.
+  int max_sweeps = 3;
+  /// Search iterations per cluster of a window; 0 for the mode's own budget.
+  int iterations_per_cluster = 0;
+};
+
+/// Whether `clusters` on `num_vertices` vertices is large enough to be solved in windows:
+/// more clusters than two windows hold, and too many vertices for one dense matrix.
+bool WantsWindows(const std::vector<std::vector<int>>& clusters, int num_vertices,
+                  const GtspWindowOptions& windows);
+
+/// Improves `tour` (one vertex of every cluster, cyclic) on the symmetric `edges` (an edge
+/// not listed is missing), window by window: a window is a breadth-first ball of clusters
+/// joined by edges, centred on every (max_clusters / 2)-th cluster of the tour; its clusters
+/// are re-chosen and re-ordered between the tour's fixed runs outside it (which may be
+/// re-ordered too) by gtsp::SolveGtsp with `options` (its seed derived per window, its time
+/// limit shared by all windows, options.start_cluster never a ball's inner node), and the
+/// result kept when cheaper. The returned tour starts in options.start_cluster when that is
+/// set. The edges (their list and adjacency) and each window's matrix are charged to `memory`.
+/// NotFound when the tour still misses an edge; InvalidArgument when `tour` is not a tour of
+/// `clusters`.
+absl::StatusOr<gtsp::GtspTour> SolveGtspInWindows(
+    const std::vector<std::vector<int>>& clusters, int num_vertices,
+    const std::vector<gtsp::GtspEdge>& edges, const std::vector<int>& tour,
+    const gtsp::GtspOptions& options, const GtspWindowOptions& windows,
+    common::MemoryBudget& memory, const common::Termination& stop,
+    const common::ProgressSink& progress);
+
+}  // namespace taskseq::sequencing
