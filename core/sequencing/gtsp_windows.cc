@@ -296,12 +296,7 @@ absl::StatusOr<gtsp::GtspTour> SolveGtspInWindows(
     const int windows_per_sweep = (m + stride - 1) / stride;
     for (int w = 0; w < windows_per_sweep && out.stats.stop_reason == common::StopReason::kNone;
          ++w) {
-      const double elapsed =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       out.stats.stop_reason = stop.Check();
-      if (out.stats.stop_reason == common::StopReason::kNone && elapsed >= options.time_limit_s) {
-        out.stats.stop_reason = common::StopReason::kBudget;
-      }
       if (out.stats.stop_reason != common::StopReason::kNone) break;
 
       const int centre = cluster_of[current[(w * stride + sweep * stride / 2) % m]];
@@ -327,7 +322,6 @@ absl::StatusOr<gtsp::GtspTour> SolveGtspInWindows(
       o.seed = common::DeriveSeed(options.seed, static_cast<uint64_t>(sweep) * 1000003u + w);
       o.start_cluster = 0;
       o.warm_start = window.warm;
-      o.time_limit_s = options.time_limit_s - elapsed;
       if (windows.iterations_per_cluster > 0) {
         o.max_iterations =
             static_cast<long>(windows.iterations_per_cluster) * static_cast<long>(ball.size());

@@ -42,9 +42,10 @@ bool WantsWindows(const std::vector<std::vector<int>>& clusters, int num_vertice
 /// joined by edges, centred on every (max_clusters / 2)-th cluster of the tour; its clusters
 /// are re-chosen and re-ordered between the tour's fixed runs outside it (which may be
 /// re-ordered too) by gtsp::SolveGtsp with `options` (its seed derived per window, its time
-/// limit shared by all windows, options.start_cluster never a ball's inner node), and the
-/// result kept when cheaper. The returned tour starts in options.start_cluster when that is
-/// set. The edges (their list and adjacency) and each window's matrix are charged to `memory`.
+/// limit a safety stop for each window's search, so that iterations bound the whole; the
+/// start cluster never expanded in a ball), and the result kept when cheaper. `stop` ends
+/// it between windows and within one. The returned tour starts in options.start_cluster when that
+/// is set. The edges (their list and adjacency) and each window's matrix are charged to `memory`.
 /// NotFound when the tour still misses an edge; InvalidArgument when `tour` is not a tour of
 /// `clusters`.
 absl::StatusOr<gtsp::GtspTour> SolveGtspInWindows(
