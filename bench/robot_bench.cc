@@ -3,6 +3,7 @@
 // arm), the UR5 table job at 25-200 tasks and the UR5 in cluttered cells at +-pi and +-2pi,
 // ours against RoboTSP in the same run.
 //   build/bench/robot_bench [--reps 3] [--sizes 25,50,100,200] [--skip-jobs]
+//   build/bench/robot_bench --scale DIR [--reps 1]   (DIR from generate_robot_jobs.py --scale)
 
 #include <algorithm>
 #include <chrono>
@@ -191,13 +192,16 @@ void IkTable(int reps) {
 struct JobRun {
   double cost = 0.0;
   double time_s = 0.0;
+  double peak_mib = 0.0;  // the solve's memory budget at its peak
   int reached = 0;
   int tasks = 0;
   int invalid_legs = 0;
 };
 
-// `limit` > 0 replaces every joint's limits by [-limit, limit].
-JobRun SolveJob(const fs::path& file, v1::Method method, bool validate, double limit) {
+// `limit` > 0 replaces every joint's limits by [-limit, limit]; `memory_mib` > 0 bounds the
+// solve's memory.
+JobRun SolveJob(const fs::path& file, v1::Method method, bool validate, double limit,
+                double memory_mib = 0.0) {
   auto proto = OrDie(server::ReadJobFile(file.string()), "job");
   proto.mutable_options()->set_method(method);
   if (limit > 0.0) {
@@ -209,11 +213,13 @@ JobRun SolveJob(const fs::path& file, v1::Method method, bool validate, double l
     }
   }
   auto job = OrDie(server::LoadJob(proto, file.parent_path()), "job");
+  job.options.memory_limit_bytes = memory_mib * 1048576.0;
   const auto t0 = Clock::now();
   auto result = OrDie(sequencing::Solve(job.problem, job.options), file.string().c_str());
   JobRun run;
   run.time_s = Seconds(t0);
   run.cost = result.cost;
+  run.peak_mib = result.stats.estimated_peak_memory_bytes / 1048576.0;
   run.tasks = static_cast<int>(job.problem.tasks.size());
   run.reached = static_cast<int>(result.stops.size()) - (job.problem.q_home ? 1 : 0);
   if (validate) {
@@ -272,12 +278,45 @@ void JobTables(const std::vector<int>& sizes, int reps) {
       reps);
 }
 
+// The UR5 table job at 261 to 9,913 tasks (examples/generate_robot_jobs.py --scale DIR), ours
+// under a 4 GiB job memory limit, beside RoboTSP.
+void ScaleTable(const fs::path& folder, int reps) {
+  constexpr double kJobMemoryMib = 4096.0;
+  std::vector<fs::path> files;
+  for (const int size : {300, 1000, 3000, 10000}) {
+    const fs::path file = folder / ("ur5_table_" + std::to_string(size) + ".json");
+    if (fs::exists(file)) files.push_back(file);
+  }
+  std::printf("\n== UR5 table job at scale (ours under a %.0f MiB job limit) ==\n", kJobMemoryMib);
+  std::printf("%6s | %9s %8s %9s | %9s %8s | %10s %10s | %s\n", "tasks", "ours rad", "time s",
+              "peak MiB", "rtsp rad", "time s", "cost ratio", "time ratio",
+              "legs invalid at 1 mrad (ours, rtsp)");
+  for (const fs::path& file : files) {
+    std::vector<double> ours_t, base_t;
+    JobRun ours, base;
+    int invalid[2] = {0, 0};
+    for (int r = 0; r < reps; ++r) {
+      ours = SolveJob(file, v1::METHOD_TASKSEQ, r == 0, 0.0, kJobMemoryMib);
+      base = SolveJob(file, v1::METHOD_ROBOTSP, r == 0, 0.0);
+      ours_t.push_back(ours.time_s);
+      base_t.push_back(base.time_s);
+      if (r == 0) invalid[0] = ours.invalid_legs, invalid[1] = base.invalid_legs;
+    }
+    std::printf("%6d | %9.3f %8.1f %9.0f | %9.3f %8.1f | %10.4f %10.2f | %d, %d\n", ours.tasks,
+                ours.cost, Median(ours_t), ours.peak_mib, base.cost, Median(base_t),
+                ours.cost / base.cost, Median(ours_t) / Median(base_t), invalid[0], invalid[1]);
+    std::fflush(stdout);
+  }
+  std::printf("(times: medians over %d runs; peak: the solve's memory budget at its peak)\n", reps);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int reps = 3;
   bool jobs = true;
   std::vector<int> sizes = {25, 50, 100, 200};
+  fs::path scale;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) {
       reps = std::max(1, std::atoi(argv[++i]));
@@ -289,10 +328,17 @@ int main(int argc, char** argv) {
       }
     } else if (!std::strcmp(argv[i], "--skip-jobs")) {
       jobs = false;
+    } else if (!std::strcmp(argv[i], "--scale") && i + 1 < argc) {
+      scale = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: robot_bench [--reps N] [--sizes 25,50] [--skip-jobs]\n");
+      std::fprintf(stderr,
+                   "usage: robot_bench [--reps N] [--sizes 25,50] [--skip-jobs] [--scale DIR]\n");
       return 2;
     }
+  }
+  if (!scale.empty()) {
+    ScaleTable(scale, reps);
+    return 0;
   }
   CollisionTable(reps);
   IkTable(reps);

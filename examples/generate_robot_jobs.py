@@ -5,10 +5,14 @@ kr5_panel.json, panda_table.json).
 Each is a taskseq.v1.SolveJob in JSON: a URDF robot from examples/robots, box obstacles for
 the cell, and a grid of task poses on a work surface with the tool axis normal to it and
 free to turn about that axis. Run from anywhere: python3 examples/generate_robot_jobs.py
+
+With --scale DIR it writes instead the UR5 table job at 261, 842, 2,982 and 9,913 tasks
+(grids of 20 x 15 to 125 x 95, robot paths absolute) into DIR, for robot_bench --scale DIR.
 """
 import json
 import math
 import os
+import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DOWN = {"x": 1.0, "y": 0.0, "z": 0.0, "w": 0.0}  # tool z axis along world -z
@@ -161,7 +165,20 @@ def write(job, file):
         out.write("\n")
 
 
+def write_scale_jobs(folder):
+    os.makedirs(folder, exist_ok=True)
+    robots = os.path.join(HERE, "robots")
+    for n_x, n_y, tag in [(20, 15, 300), (40, 25, 1000), (70, 51, 3000), (125, 95, 10000)]:
+        write(ur5_table(n_x, n_y, f"ur5_table_{tag}", robots),
+              os.path.join(os.path.abspath(folder), f"ur5_table_{tag}.json"))
+
+
 if __name__ == "__main__":
+    if len(sys.argv) == 3 and sys.argv[1] == "--scale":
+        write_scale_jobs(sys.argv[2])
+        sys.exit(0)
+    if len(sys.argv) != 1:
+        sys.exit("usage: generate_robot_jobs.py [--scale DIR]")
     write(ur5_table(), "ur5_table.json")
     write(ur5_shelf(), "ur5_shelf.json")
     write(ur5_shelf(2 * math.pi, "ur5_shelf_2pi"), "ur5_shelf_2pi.json")

@@ -39,9 +39,19 @@ double EdgeCostOracle::CheckedEstimateBytes() {
   return 64.0 + sizeof(PairKey) + sizeof(CostEstimate);
 }
 
+std::vector<EdgeCostOracle::Pair>::const_iterator EdgeCostOracle::LowerBound(
+    const PairKey& key) const {
+  return std::lower_bound(pairs_.begin(), pairs_.end(), key,
+                          [](const Pair& p, const PairKey& k) { return p.key < k; });
+}
+
+bool EdgeCostOracle::Contains(const PairKey& key) const {
+  const auto it = LowerBound(key);
+  return it != pairs_.end() && it->key == key;
+}
+
 const EdgeCostOracle::Pair& EdgeCostOracle::Find(const PairKey& key) const {
-  const auto it = std::lower_bound(pairs_.begin(), pairs_.end(), key,
-                                   [](const Pair& p, const PairKey& k) { return p.key < k; });
+  const auto it = LowerBound(key);
   TASKSEQ_DEMAND(it != pairs_.end() && it->key == key);  // an added pair
   return *it;
 }
@@ -96,11 +106,8 @@ absl::Status EdgeCostOracle::Estimate(const std::vector<PairKey>& pairs,
 }
 
 void EdgeCostOracle::Store(const PairKey& key, CostEstimate estimate) {
-  Pair& pair = Find(key);
-  if (!pair.checked) --num_unchecked_;
-  pair.checked = true;
-  pair.cost = estimate.cost;
-  checked_[key] = std::move(estimate);
+  Find(key).cost = estimate.cost;
+  if (checked_.insert_or_assign(key, std::move(estimate)).second) --num_unchecked_;
 }
 
 absl::StatusOr<bool> EdgeCostOracle::CheckLegs(const std::vector<PairKey>& legs,

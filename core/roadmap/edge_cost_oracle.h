@@ -77,8 +77,11 @@ class EdgeCostOracle {
   absl::StatusOr<bool> CheckLegs(const std::vector<PairKey>& legs, const common::Termination& stop,
                                  const common::ProgressSink& progress);
 
+  /// True when the pair has been added.
+  bool Contains(const PairKey& key) const;
+
   /// True when the pair's cost is its roadmap estimate, not a bound. The pair must be added.
-  bool IsChecked(const PairKey& key) const { return Find(key).checked; }
+  bool IsChecked(const PairKey& key) const { return checked_.count(key) > 0; }
 
   /// Pairs still at their lower bound.
   long num_unchecked() const { return num_unchecked_; }
@@ -117,14 +120,15 @@ class EdgeCostOracle {
   template <typename Bound>
   void AddUnchecked(const std::vector<PairKey>& fresh, Bound&& bound) {
     const auto old_size = static_cast<std::ptrdiff_t>(pairs_.size());
-    for (const PairKey& key : fresh) pairs_.push_back({key, bound(key), false});
+    pairs_.reserve(pairs_.size() + fresh.size());
+    for (const PairKey& key : fresh) pairs_.push_back({key, bound(key)});
     std::inplace_merge(pairs_.begin(), pairs_.begin() + old_size, pairs_.end(),
                        [](const Pair& a, const Pair& b) { return a.key < b.key; });
     num_unchecked_ += static_cast<long>(fresh.size());
     stats_.pairs += static_cast<long>(fresh.size());
   }
 
-  /// Bytes a pair holds in the sorted list (its entry, and the list's spare capacity).
+  /// Bytes a pair holds in the sorted list (its entry, and its copy while the list grows).
   static double PairListBytes();
 
   /// Bytes of a checked pair's estimate without its path: its map node and key.
@@ -135,12 +139,12 @@ class EdgeCostOracle {
 
  private:
   // Every added pair, by key: a flat list, since a lazy solve holds millions of pairs and
-  // checks a few thousand of them.
+  // checks a few thousand of them (those are in checked_).
   struct Pair {
     PairKey key;
     double cost;
-    bool checked;
   };
+  std::vector<Pair>::const_iterator LowerBound(const PairKey& key) const;
   const Pair& Find(const PairKey& key) const;
   Pair& Find(const PairKey& key);
 

@@ -18,16 +18,20 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // pair list and its GTSP edge.
 constexpr double kPairListBytes = sizeof(roadmap::PairKey) + sizeof(gtsp::GtspEdge);
 
+// Appends every configuration pair of clusters i and j to `pairs`.
+void AppendClusterPairs(const SolveState& state, int i, int j,
+                        std::vector<roadmap::PairKey>& pairs) {
+  for (int a : state.clusters[i]) {
+    for (int b : state.clusters[j]) pairs.push_back(roadmap::MakePairKey(a, b));
+  }
+}
+
 // Configuration pairs of the correlated task pairs (clusters by reachable index), and each
 // configuration with home.
 std::vector<roadmap::PairKey> ConfigurationPairs(const SolveState& state,
                                                  const TaskCorrelation& correlated) {
   std::vector<roadmap::PairKey> pairs;
-  for (const auto& [i, j] : correlated.Pairs()) {
-    for (int a : state.clusters[i]) {
-      for (int b : state.clusters[j]) pairs.push_back(roadmap::MakePairKey(a, b));
-    }
-  }
+  for (const auto& [i, j] : correlated.Pairs()) AppendClusterPairs(state, i, j, pairs);
   const int home = state.configs.home;
   if (home >= 0) {
     for (int a = 0; a < static_cast<int>(state.configs.qs.size()); ++a) {
@@ -119,26 +123,29 @@ absl::Status CorrelatePairs(SolveState& state, const CorrelationOptions& correla
 
 absl::Status CorrelateConsecutive(SolveState& state, const std::vector<int>& order) {
   state.clock.Next("correlation");
-  std::vector<roadmap::PairKey> pairs;
+  // Clusters are correlated whole, so one pair tells whether two clusters are; only the
+  // consecutive clusters not correlated yet are added and charged.
+  std::vector<std::pair<int, int>> fresh;
   double count = 0.0;
   for (size_t k = 0; k < order.size(); ++k) {
-    const std::vector<int>& from = state.clusters[order[k]];
-    const std::vector<int>& to = state.clusters[order[(k + 1) % order.size()]];
-    count += static_cast<double>(from.size()) * static_cast<double>(to.size());
+    const int i = order[k];
+    const int j = order[(k + 1) % order.size()];
+    if (state.edge_costs->Contains(
+            roadmap::MakePairKey(state.clusters[i].front(), state.clusters[j].front()))) {
+      continue;
+    }
+    fresh.emplace_back(i, j);
+    count += static_cast<double>(state.clusters[i].size()) *
+             static_cast<double>(state.clusters[j].size());
   }
-  // Charged as if none were correlated yet: most are, and widening re-counts the others.
   TASKSEQ_RETURN_IF_ERROR(
       state.memory.Charge(count * (state.edge_costs->BytesPerPair() + kPairListBytes),
                           absl::StrCat("configuration pairs of consecutive tasks (",
                                        static_cast<long>(count), " of them)")));
+  state.charged_pairs += count;
+  std::vector<roadmap::PairKey> pairs;
   pairs.reserve(static_cast<size_t>(count));
-  for (size_t k = 0; k < order.size(); ++k) {
-    for (int a : state.clusters[order[k]]) {
-      for (int b : state.clusters[order[(k + 1) % order.size()]]) {
-        pairs.push_back(roadmap::MakePairKey(a, b));
-      }
-    }
-  }
+  for (const auto& [i, j] : fresh) AppendClusterPairs(state, i, j, pairs);
   state.clock.Next("edge costs");
   TASKSEQ_RETURN_IF_ERROR(state.edge_costs->AddPairs(pairs, state.stop, state.progress));
   state.result.stats.configuration_pairs = state.edge_costs->stats().pairs;

@@ -10,13 +10,16 @@ namespace taskseq::sequencing {
 
 namespace {
 
-// The GTSP's edges: refined costs where a leg has been refined, estimates elsewhere.
+// The GTSP's edges, one per added pair in key order (a blocked one at +inf): refined costs
+// where a leg has been refined, estimates elsewhere.
 std::vector<gtsp::GtspEdge> EdgeList(const SolveState& state) {
   std::vector<gtsp::GtspEdge> edges;
+  edges.reserve(static_cast<size_t>(state.edge_costs->stats().pairs));
+  auto refined = state.refined.begin();  // both in key order
   state.edge_costs->ForEachPair([&](const roadmap::PairKey& key, double cost) {
-    if (!std::isfinite(cost)) return;
-    const auto it = state.refined.find(key);
-    edges.push_back({key.first, key.second, it != state.refined.end() ? it->second.cost : cost});
+    while (refined != state.refined.end() && refined->first < key) ++refined;
+    const bool is_refined = refined != state.refined.end() && refined->first == key;
+    edges.push_back({key.first, key.second, is_refined ? refined->second.cost : cost});
   });
   return edges;
 }
@@ -58,7 +61,7 @@ bool SolvesInWindows(const SolveState& state) {
 }
 
 absl::StatusOr<gtsp::GtspTour> SolveGtsp(SolveState& state, const std::vector<int>& warm,
-                                         bool resolve) {
+                                         bool resolve, const std::vector<int>& changed) {
   const int num_vertices = static_cast<int>(state.configs.qs.size());
   gtsp::GtspOptions o = GtspOptionsOf(state);
   GtspWindowOptions windows;
@@ -70,6 +73,7 @@ absl::StatusOr<gtsp::GtspTour> SolveGtsp(SolveState& state, const std::vector<in
       o.cold_trials = 1;
       windows.iterations_per_cluster = 40;
       windows.max_sweeps = 1;
+      windows.centres = changed;
     }
   }
   // Hundreds of clusters: their order on the large scale is the warm tour's, and windows
@@ -79,9 +83,15 @@ absl::StatusOr<gtsp::GtspTour> SolveGtsp(SolveState& state, const std::vector<in
     const auto progress = [&state](const common::ProgressEvent& e) {
       state.Report("gtsp", e.done, e.total, e.best_cost, e.message);
     };
+    const std::vector<gtsp::GtspEdge> edges = EdgeList(state);
+    if (!state.window_graph || state.window_graph->num_edges() != edges.size()) {
+      state.window_graph.reset();  // its charge given back first
+      TASKSEQ_ASSIGN_OR_RETURN(state.window_graph, WindowGraph::Build(state.clusters, num_vertices,
+                                                                      edges, state.memory));
+    }
     TASKSEQ_ASSIGN_OR_RETURN(gtsp::GtspTour tour,
-                             SolveGtspInWindows(state.clusters, num_vertices, EdgeList(state), warm,
-                                                o, windows, state.memory, state.stop, progress));
+                             SolveGtspInWindows(*state.window_graph, edges, warm, o, windows,
+                                                state.memory, state.stop, progress));
     MarkBudgetStop(state, tour);
     return tour;
   }

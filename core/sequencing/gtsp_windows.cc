@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <numeric>
 #include <utility>
 
@@ -17,22 +19,41 @@ namespace {
 using gtsp::GtspEdge;
 using gtsp::kNoEdge;
 
-// Every edge both ways, by vertex, so that a window finds its edges from its vertices.
-struct Adjacency {
-  std::vector<size_t> start;  // num_vertices + 1 offsets into `to` and `cost`
-  std::vector<int> to;
-  std::vector<double> cost;
+}  // namespace
 
+// Every edge both ways, by vertex, so that a window finds its edges from its vertices
+// (costs stay in the edge list); the clusters each cluster shares an edge with; the
+// cluster of each vertex.
+struct WindowGraph::Parts {
+  std::vector<size_t> start;  // num_vertices + 1 offsets into `to` and `edge`
+  std::vector<int> to;
+  std::vector<uint32_t> edge;          // index into the edge list
+  std::vector<std::vector<int>> near;  // per cluster, ascending
+  std::vector<int> cluster_of;
+  std::vector<std::vector<int>> clusters;
+  size_t num_edges = 0;
+};
+
+namespace {
+
+// The parts' adjacency read with one edge list's costs.
+struct Adjacency {
+  const WindowGraph::Parts& parts;
+  const std::vector<GtspEdge>& edges;
+
+  size_t begin(int u) const { return parts.start[u]; }
+  size_t end(int u) const { return parts.start[u + 1]; }
+  int to(size_t k) const { return parts.to[k]; }
+  double cost(size_t k) const { return edges[parts.edge[k]].cost; }
   double Cost(int u, int v) const {
-    for (size_t k = start[u]; k < start[u + 1]; ++k) {
-      if (to[k] == v) return cost[k];
+    for (size_t k = begin(u); k < end(u); ++k) {
+      if (to(k) == v) return cost(k);
     }
     return kNoEdge;
   }
 };
 
-Adjacency AdjacencyOf(int num_vertices, const std::vector<GtspEdge>& edges) {
-  Adjacency a;
+void BuildAdjacency(int num_vertices, const std::vector<GtspEdge>& edges, WindowGraph::Parts& a) {
   a.start.assign(static_cast<size_t>(num_vertices) + 1, 0);
   for (const GtspEdge& e : edges) {
     ++a.start[e.from + 1];
@@ -40,37 +61,32 @@ Adjacency AdjacencyOf(int num_vertices, const std::vector<GtspEdge>& edges) {
   }
   std::partial_sum(a.start.begin(), a.start.end(), a.start.begin());
   a.to.resize(a.start.back());
-  a.cost.resize(a.start.back());
+  a.edge.resize(a.start.back());
   std::vector<size_t> next(a.start.begin(), a.start.end() - 1);
-  const auto put = [&](int u, int v, double cost) {
-    a.to[next[u]] = v;
-    a.cost[next[u]++] = cost;
-  };
-  for (const GtspEdge& e : edges) {
-    put(e.from, e.to, e.cost);
-    put(e.to, e.from, e.cost);
+  for (size_t i = 0; i < edges.size(); ++i) {
+    const GtspEdge& e = edges[i];
+    a.to[next[e.from]] = e.to;
+    a.edge[next[e.from]++] = static_cast<uint32_t>(i);
+    a.to[next[e.to]] = e.from;
+    a.edge[next[e.to]++] = static_cast<uint32_t>(i);
   }
-  return a;
 }
 
 // The clusters joined by at least one edge, per cluster, ascending: the correlation's
 // neighbourhood, so a ball in it is a compact region of the task space.
-std::vector<std::vector<int>> ClusterGraph(const std::vector<std::vector<int>>& clusters,
-                                           const std::vector<int>& cluster_of,
-                                           const Adjacency& adjacency) {
-  std::vector<std::vector<int>> graph(clusters.size());
-  for (size_t c = 0; c < clusters.size(); ++c) {
-    std::vector<int>& near = graph[c];
-    for (int u : clusters[c]) {
-      for (size_t k = adjacency.start[u]; k < adjacency.start[u + 1]; ++k) {
-        near.push_back(cluster_of[adjacency.to[k]]);
+void BuildClusterGraph(WindowGraph::Parts& parts) {
+  parts.near.assign(parts.clusters.size(), {});
+  for (size_t c = 0; c < parts.clusters.size(); ++c) {
+    std::vector<int>& near = parts.near[c];
+    for (int u : parts.clusters[c]) {
+      for (size_t k = parts.start[u]; k < parts.start[u + 1]; ++k) {
+        near.push_back(parts.cluster_of[parts.to[k]]);
       }
       std::sort(near.begin(), near.end());
       near.erase(std::unique(near.begin(), near.end()), near.end());
     }
     near.shrink_to_fit();
   }
-  return graph;
 }
 
 // The clusters of one window: a breadth-first ball round `centre` in the cluster graph, as
@@ -113,10 +129,10 @@ struct WindowInstance {
   std::vector<int> warm;
 };
 
-WindowInstance BuildWindow(const std::vector<std::vector<int>>& clusters,
-                           const std::vector<int>& cluster_of, const Adjacency& adjacency,
-                           const std::vector<int>& tour, const std::vector<char>& in_window,
-                           std::vector<int>& local) {
+WindowInstance BuildWindow(const Adjacency& adjacency, const std::vector<int>& tour,
+                           const std::vector<char>& in_window, std::vector<int>& local) {
+  const std::vector<std::vector<int>>& clusters = adjacency.parts.clusters;
+  const std::vector<int>& cluster_of = adjacency.parts.cluster_of;
   const int m = static_cast<int>(tour.size());
   const auto inside = [&](int i) { return in_window[cluster_of[tour[(i % m + m) % m]]] != 0; };
   int first = 0;  // a window vertex right after an outside one
@@ -169,9 +185,9 @@ WindowInstance BuildWindow(const std::vector<std::vector<int>>& clusters,
   };
   for (size_t lu = k; lu < n; ++lu) {
     const int u = out.global[lu];
-    for (size_t e = adjacency.start[u]; e < adjacency.start[u + 1]; ++e) {
-      const int v = adjacency.to[e];
-      const double cost = adjacency.cost[e];
+    for (size_t e = adjacency.begin(u); e < adjacency.end(u); ++e) {
+      const int v = adjacency.to(e);
+      const double cost = adjacency.cost(e);
       if (local[v] >= k) {
         out.matrix[lu * n + local[v]] = cost;
         continue;
@@ -240,9 +256,68 @@ bool WantsWindows(const std::vector<std::vector<int>>& clusters, int num_vertice
          num_vertices > 2L * windows.max_vertices;
 }
 
+WindowGraph::WindowGraph() = default;
+WindowGraph::WindowGraph(WindowGraph&&) noexcept = default;
+WindowGraph& WindowGraph::operator=(WindowGraph&&) noexcept = default;
+WindowGraph::~WindowGraph() = default;
+
+size_t WindowGraph::num_edges() const { return parts_ == nullptr ? 0 : parts_->num_edges; }
+
+absl::StatusOr<WindowGraph> WindowGraph::Build(const std::vector<std::vector<int>>& clusters,
+                                               int num_vertices, const std::vector<GtspEdge>& edges,
+                                               common::MemoryBudget& memory) {
+  auto parts = std::make_unique<Parts>();
+  parts->cluster_of.assign(std::max(0, num_vertices), -1);
+  for (size_t c = 0; c < clusters.size(); ++c) {
+    for (int v : clusters[c]) {
+      if (v < 0 || v >= num_vertices || parts->cluster_of[v] >= 0) {
+        return absl::InvalidArgumentError(absl::StrCat("gtsp windows: vertex ", v, " of cluster ",
+                                                       c, " is out of range or in two clusters"));
+      }
+      parts->cluster_of[v] = static_cast<int>(c);
+    }
+  }
+  if (edges.size() > std::numeric_limits<uint32_t>::max()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("gtsp windows: ", edges.size(), " edges (at most 2^32 - 1)"));
+  }
+  for (const GtspEdge& e : edges) {
+    if (e.from < 0 || e.to < 0 || e.from >= num_vertices || e.to >= num_vertices) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("gtsp windows: edge ", e.from, " -> ", e.to, " is out of range"));
+    }
+  }
+  WindowGraph graph;
+  // Both directions of every edge, the offsets (and their copy while filling), each
+  // vertex's cluster, and about as much again for the cluster graph's neighbour lists.
+  TASKSEQ_ASSIGN_OR_RETURN(
+      graph.charge_,
+      common::ScopedCharge::Make(
+          memory,
+          static_cast<double>(edges.size()) * 2 * (sizeof(int) + sizeof(uint32_t)) +
+              static_cast<double>(num_vertices) * (2 * sizeof(size_t) + 2 * sizeof(int)),
+          absl::StrCat("the GTSP edges' adjacency (", edges.size(), " edges)")));
+  parts->clusters = clusters;
+  parts->num_edges = edges.size();
+  BuildAdjacency(num_vertices, edges, *parts);
+  BuildClusterGraph(*parts);
+  graph.parts_ = std::move(parts);
+  return graph;
+}
+
 absl::StatusOr<gtsp::GtspTour> SolveGtspInWindows(
     const std::vector<std::vector<int>>& clusters, int num_vertices,
     const std::vector<GtspEdge>& edges, const std::vector<int>& tour,
+    const gtsp::GtspOptions& options, const GtspWindowOptions& windows,
+    common::MemoryBudget& memory, const common::Termination& stop,
+    const common::ProgressSink& progress) {
+  TASKSEQ_ASSIGN_OR_RETURN(const WindowGraph graph,
+                           WindowGraph::Build(clusters, num_vertices, edges, memory));
+  return SolveGtspInWindows(graph, edges, tour, options, windows, memory, stop, progress);
+}
+
+absl::StatusOr<gtsp::GtspTour> SolveGtspInWindows(
+    const WindowGraph& graph, const std::vector<GtspEdge>& edges, const std::vector<int>& tour,
     const gtsp::GtspOptions& options, const GtspWindowOptions& windows,
     common::MemoryBudget& memory, const common::Termination& stop,
     const common::ProgressSink& progress) {
@@ -253,38 +328,32 @@ absl::StatusOr<gtsp::GtspTour> SolveGtspInWindows(
         "gtsp windows: max_clusters >= 2, max_vertices >= 3, max_sweeps >= 1 and "
         "iterations_per_cluster >= 0 needed");
   }
-  std::vector<int> cluster_of(std::max(0, num_vertices), -1);
-  for (size_t c = 0; c < clusters.size(); ++c) {
-    for (int v : clusters[c]) {
-      if (v < 0 || v >= num_vertices || cluster_of[v] >= 0) {
-        return absl::InvalidArgumentError(absl::StrCat("gtsp windows: vertex ", v, " of cluster ",
-                                                       c, " is out of range or in two clusters"));
-      }
-      cluster_of[v] = static_cast<int>(c);
-    }
+  if (graph.parts_ == nullptr || edges.size() != graph.num_edges()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "gtsp windows: ", edges.size(), " edges for a graph built on ", graph.num_edges()));
   }
+  const WindowGraph::Parts& parts = *graph.parts_;
+  const std::vector<std::vector<int>>& clusters = parts.clusters;
+  const std::vector<int>& cluster_of = parts.cluster_of;
   TASKSEQ_RETURN_IF_ERROR(ValidateTour(clusters, cluster_of, tour));
-  for (const GtspEdge& e : edges) {
-    if (e.from < 0 || e.to < 0 || e.from >= num_vertices || e.to >= num_vertices ||
-        std::isnan(e.cost) || e.cost < 0.0) {
-      return absl::InvalidArgumentError(absl::StrCat("gtsp windows: edge ", e.from, " -> ", e.to,
-                                                     " (cost ", e.cost, ") is not an edge"));
+  for (int c : windows.centres) {
+    if (c < 0 || c >= static_cast<int>(clusters.size())) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("gtsp windows: centre ", c, " is not a cluster"));
     }
   }
-  TASKSEQ_ASSIGN_OR_RETURN(
-      const common::ScopedCharge adjacency_charge,
-      common::ScopedCharge::Make(
-          memory,
-          static_cast<double>(edges.size()) *
-                  (sizeof(GtspEdge) + 2 * (sizeof(int) + sizeof(double))) +
-              static_cast<double>(num_vertices) * (sizeof(size_t) + 2 * sizeof(int)),
-          absl::StrCat("the GTSP's edges and their adjacency (", edges.size(), " edges)")));
-  const Adjacency adjacency = AdjacencyOf(num_vertices, edges);
-  std::vector<int> local(num_vertices, -1);  // tour vertex -> window vertex, while building
+  for (const GtspEdge& e : edges) {
+    if (std::isnan(e.cost) || e.cost < 0.0) {
+      return absl::InvalidArgumentError(absl::StrCat("gtsp windows: edge ", e.from, " -> ", e.to,
+                                                     " costs ", e.cost, ", must be >= 0 or +inf"));
+    }
+  }
+  const Adjacency adjacency{parts, edges};
+  std::vector<int> local(cluster_of.size(), -1);  // tour vertex -> window vertex, while building
 
   const int m = static_cast<int>(tour.size());
-  const std::vector<std::vector<int>> graph = ClusterGraph(clusters, cluster_of, adjacency);
   std::vector<char> in_window(clusters.size(), 0);
+  std::vector<char> covered(clusters.size(), 0);  // in a window of this sweep
   std::vector<int> current = tour;
   double current_cost = TourCostOf(adjacency, current);
 
@@ -292,21 +361,27 @@ absl::StatusOr<gtsp::GtspTour> SolveGtspInWindows(
   const int stride = std::max(1, windows.max_clusters / 2);
   for (int sweep = 0; sweep < windows.max_sweeps; ++sweep) {
     bool improved = false;
-    // Windows centred on every stride-th cluster of the tour; each sweep shifts them.
-    const int windows_per_sweep = (m + stride - 1) / stride;
+    std::fill(covered.begin(), covered.end(), 0);
+    // Windows centred on the given clusters, or on every stride-th cluster of the tour,
+    // shifted each sweep.
+    const bool focused = !windows.centres.empty();
+    const int windows_per_sweep =
+        focused ? static_cast<int>(windows.centres.size()) : (m + stride - 1) / stride;
     for (int w = 0; w < windows_per_sweep && out.stats.stop_reason == common::StopReason::kNone;
          ++w) {
       out.stats.stop_reason = stop.Check();
       if (out.stats.stop_reason != common::StopReason::kNone) break;
 
-      const int centre = cluster_of[current[(w * stride + sweep * stride / 2) % m]];
+      const int centre =
+          focused ? windows.centres[w] : cluster_of[current[(w * stride + sweep * stride / 2) % m]];
+      if (focused && covered[centre]) continue;
       const std::vector<int> ball =
-          BallOf(graph, clusters, centre, options.start_cluster,
+          BallOf(parts.near, clusters, centre, options.start_cluster,
                  std::min(windows.max_clusters, m - 2), windows.max_vertices, in_window);
+      for (int c : ball) covered[c] = 1;
       if (ball.size() < 2) continue;
       for (int c : ball) in_window[c] = 1;
-      WindowInstance window =
-          BuildWindow(clusters, cluster_of, adjacency, current, in_window, local);
+      WindowInstance window = BuildWindow(adjacency, current, in_window, local);
       for (int c : ball) in_window[c] = 0;
       const double n = static_cast<double>(window.global.size());
       TASKSEQ_ASSIGN_OR_RETURN(
@@ -344,7 +419,11 @@ absl::StatusOr<gtsp::GtspTour> SolveGtspInWindows(
       if (cheaper) {
         improved = true;
         current = WholeTour(window, solved.vertices);
-        current_cost = TourCostOf(adjacency, current);
+        // The window's tour leaves out only the fixed runs' inner legs: the whole changes
+        // by as much as it.
+        current_cost = std::isfinite(current_cost) && std::isfinite(before)
+                           ? current_cost + (solved.cost - before)
+                           : TourCostOf(adjacency, current);
       }
       common::Report(progress,
                      {"gtsp", static_cast<double>(w + 1), static_cast<double>(windows_per_sweep),

@@ -19,6 +19,26 @@ double EstimatedCost(const SolveState& state, const std::vector<int>& tour) {
   return total;
 }
 
+// The clusters at both ends of the legs that are blocked or whose costs rose above
+// `bounds` (theirs before checking): where a re-solve has something to mend.
+std::vector<int> ClustersOfRaisedLegs(const SolveState& state,
+                                      const std::vector<roadmap::PairKey>& legs,
+                                      const std::vector<double>& bounds) {
+  std::vector<int> cluster_of(state.configs.qs.size(), -1);
+  for (size_t c = 0; c < state.clusters.size(); ++c) {
+    for (int v : state.clusters[c]) cluster_of[v] = static_cast<int>(c);
+  }
+  std::vector<int> raised;
+  for (size_t i = 0; i < legs.size(); ++i) {
+    const double cost = state.edge_costs->cost(legs[i]);
+    if (!std::isfinite(cost) || cost > bounds[i] + 1e-9 * std::max(1.0, bounds[i])) {
+      raised.push_back(cluster_of[legs[i].first]);
+      raised.push_back(cluster_of[legs[i].second]);
+    }
+  }
+  return raised;
+}
+
 // Checks the tour's unchecked legs; true when all of its legs are passable.
 absl::StatusOr<bool> CheckLegs(SolveState& state, const std::vector<int>& tour) {
   state.clock.Next("edge costs");
@@ -52,6 +72,9 @@ absl::Status ConfirmCheckedTour(SolveState& state) {
   // costs. Eager costs are all checked: the first round ends it.
   for (int round = 0;; ++round) {
     const long unchecked = state.edge_costs->num_unchecked();
+    const std::vector<roadmap::PairKey> legs = LegKeys(state.tour);
+    std::vector<double> bounds;
+    for (const roadmap::PairKey& key : legs) bounds.push_back(state.edge_costs->cost(key));
     const double bound = EstimatedCost(state, state.tour);
     TASKSEQ_ASSIGN_OR_RETURN(const bool passable, CheckLegs(state, state.tour));
     const double cost = EstimatedCost(state, state.tour);
@@ -63,7 +86,9 @@ absl::Status ConfirmCheckedTour(SolveState& state) {
                        " re-solves (lazy_rounds)"));
     }
     state.clock.Next("gtsp");
-    TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspTour next, SolveGtsp(state, state.tour, true));
+    TASKSEQ_ASSIGN_OR_RETURN(
+        const gtsp::GtspTour next,
+        SolveGtsp(state, state.tour, true, ClustersOfRaisedLegs(state, legs, bounds)));
     state.Report("gtsp", round + 1, state.options.lazy_rounds, next.cost,
                  absl::StrCat(unchecked - state.edge_costs->num_unchecked(), " legs checked"));
     state.tour = next.vertices;

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,7 @@
 #include "core/refine/leg_refiner.h"
 #include "core/roadmap/edge_cost_oracle.h"
 #include "core/roadmap/roadmap.h"
+#include "core/sequencing/gtsp_windows.h"
 #include "core/sequencing/problem.h"
 #include "core/sequencing/result.h"
 
@@ -86,6 +88,8 @@ struct SolveState {
   double charged_pairs = 0.0;  ///< Configuration pairs charged to the budget so far.
   refine::LegRefiner refiner;
   std::map<roadmap::PairKey, refine::RefinedLeg> refined;  ///< Paths from first to second.
+  /// The GTSP windows' graph of every added pair, once built; rebuilt when pairs are added.
+  std::optional<WindowGraph> window_graph;
 
   std::vector<int> tour;  ///< Configuration indices; refined once `tour_refined`.
   bool tour_refined = false;

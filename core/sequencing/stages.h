@@ -36,7 +36,8 @@ absl::Status CorrelatePairs(SolveState& state, const CorrelationOptions& correla
 
 /// The task pairs consecutive in the cyclic cluster `order` (the seed's) get all their
 /// configuration pairs too, so the GTSP's instance holds the seed tour: a nearest-neighbour
-/// relation need not contain every leg of a TSP tour. Charged first.
+/// relation need not contain every leg of a TSP tour. Those not correlated yet are charged
+/// first.
 absl::Status CorrelateConsecutive(SolveState& state, const std::vector<int>& order);
 
 /// The GTSP options of this solve (mode, seed, time limit, threads, home first).
@@ -51,9 +52,10 @@ absl::StatusOr<gtsp::GtspTour> RunGtsp(SolveState& state, const gtsp::GtspInstan
 bool SolvesInWindows(const SolveState& state);
 
 /// Step 3: the GTSP over the clusters, on the edge costs (refined costs where a leg has been
-/// refined), from `warm`. A re-solve (`resolve`, after a few costs changed) is brief.
+/// refined), from `warm`. A re-solve (`resolve`, after a few costs changed) is brief; in
+/// windows it searches only round `changed` (clusters; every window when empty).
 absl::StatusOr<gtsp::GtspTour> SolveGtsp(SolveState& state, const std::vector<int>& warm,
-                                         bool resolve);
+                                         bool resolve, const std::vector<int>& changed = {});
 
 /// The clusters in the order of the task-space TSP tour (RoboTSP's), or of the problem's
 /// warm-start order with `use_warm_start`.

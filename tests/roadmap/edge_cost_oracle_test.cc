@@ -104,6 +104,9 @@ TEST(EdgeCostOracleTest, PairsAddedInBatchesAreHeldOnceAndKeepTheirVerdicts) {
   const DiskCell cell;
   LazyEdgeCosts lazy(cell.Context());
   ASSERT_TRUE(lazy.AddPairs({{2, 3}, {0, 3}}, {}, {}).ok());
+  EXPECT_TRUE(lazy.Contains({0, 3}));
+  EXPECT_FALSE(lazy.Contains({0, 2}));
+  EXPECT_FALSE(lazy.Contains({3, 4}));  // past the last
   ASSERT_TRUE(lazy.CheckLegs({{2, 3}}, {}, {}).ok());
   const double checked = lazy.cost({2, 3});
   ASSERT_TRUE(lazy.AddPairs({{1, 3}, {0, 1}, {2, 3}, {0, 3}, {1, 2}}, {}, {}).ok());
@@ -115,6 +118,7 @@ TEST(EdgeCostOracleTest, PairsAddedInBatchesAreHeldOnceAndKeepTheirVerdicts) {
   });
   const std::vector<PairKey> expected = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
   EXPECT_EQ(visited, expected);
+  EXPECT_TRUE(lazy.Contains({0, 2}));
   EXPECT_EQ(lazy.stats().pairs, 6);
   EXPECT_EQ(lazy.num_unchecked(), 5);
   EXPECT_TRUE(lazy.IsChecked({2, 3}));

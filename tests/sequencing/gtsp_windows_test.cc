@@ -149,6 +149,48 @@ TEST(GtspWindowsTest, WindowsAcrossRowsHoldSeveralRunsOfTheTourAndStillGiveATour
   EXPECT_LT(tour->cost, 0.95 * TourLength(s, start));
 }
 
+// The vertices of clusters [first, last) in the order `tour` visits them from cluster 0's.
+std::vector<int> VisitsOf(const std::vector<int>& tour, int per_cluster, int first, int last) {
+  std::vector<int> from_zero = tour;
+  std::rotate(
+      from_zero.begin(),
+      std::find_if(from_zero.begin(), from_zero.end(), [&](int v) { return v / per_cluster == 0; }),
+      from_zero.end());
+  std::vector<int> visits;
+  for (int v : from_zero) {
+    if (v / per_cluster >= first && v / per_cluster < last) visits.push_back(v);
+  }
+  return visits;
+}
+
+TEST(GtspWindowsTest, WindowsRoundTheGivenCentresMendThereAndLeaveTheRestAsItWas) {
+  const Strip s = MakeStrip(200, 4, 2, 9);
+  std::vector<int> start = PathOrderTour(s);
+  std::swap(start[150], start[151]);  // one detour, far from cluster 0
+  GtspWindowOptions focused = SmallWindows();
+  focused.max_sweeps = 1;
+  focused.centres = {150, 151, 149};  // the second and third lie in the first's window
+  common::MemoryBudget memory;
+  const auto mended =
+      SolveGtspInWindows(s.clusters, 800, s.edges, start, FastOptions(), focused, memory, {}, {});
+  ASSERT_TRUE(mended.ok()) << mended.status();
+  EXPECT_LT(mended->cost, TourLength(s, start) - 1e-6);
+  EXPECT_NEAR(mended->cost, TourLength(s, mended->vertices), 1e-9 * mended->cost);
+  EXPECT_EQ(VisitsOf(mended->vertices, 4, 0, 120), VisitsOf(start, 4, 0, 120));
+  GtspWindowOptions swept = SmallWindows();
+  swept.max_sweeps = 1;
+  const auto whole =
+      SolveGtspInWindows(s.clusters, 800, s.edges, start, FastOptions(), swept, memory, {}, {});
+  ASSERT_TRUE(whole.ok()) << whole.status();
+  EXPECT_LT(3 * mended->stats.iterations, whole->stats.iterations);  // one window of 20
+  focused.centres = {200};
+  EXPECT_EQ(
+      SolveGtspInWindows(s.clusters, 800, s.edges, start, FastOptions(), focused, memory, {}, {})
+          .status()
+          .code(),
+      absl::StatusCode::kInvalidArgument);
+}
+
 TEST(GtspWindowsTest, SameSeedSameTourWhateverTheThreads) {
   const Strip s = MakeStrip(120, 4, 2, 4);
   gtsp::GtspOptions o = FastOptions();

@@ -84,10 +84,19 @@ TEST(StagesTest, TheSeedsConsecutiveTasksAreCorrelatedSoItsTourIsAGtspTour) {
   ASSERT_TRUE(MakeEdgeCosts(state, /*lazy=*/true).ok());
   ASSERT_TRUE(CorrelatePairs(state, options.correlation).ok());
   const long correlated = state.edge_costs->stats().pairs;
+  const double used = state.memory.used_bytes();
   const auto order = TaskSpaceClusterOrder(state, false);
   ASSERT_TRUE(order.ok()) << order.status();
   ASSERT_TRUE(CorrelateConsecutive(state, *order).ok());
-  EXPECT_GT(state.edge_costs->stats().pairs, correlated);
+  const long added = state.edge_costs->stats().pairs - correlated;
+  EXPECT_GT(added, 0);
+  // Only the pairs not correlated yet are charged, and again none.
+  const double per_pair = (state.memory.used_bytes() - used) / static_cast<double>(added);
+  EXPECT_GT(per_pair, 0.0);
+  EXPECT_LE(per_pair, 4.0 * state.edge_costs->BytesPerPair());
+  const double after = state.memory.used_bytes();
+  ASSERT_TRUE(CorrelateConsecutive(state, *order).ok());
+  EXPECT_EQ(state.memory.used_bytes(), after);
   // Every configuration pair of consecutive clusters is an edge, whichever is chosen.
   for (size_t k = 0; k < order->size(); ++k) {
     for (int a : state.clusters[(*order)[k]]) {
