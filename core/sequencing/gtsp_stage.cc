@@ -11,16 +11,32 @@ namespace taskseq::sequencing {
 namespace {
 
 // The GTSP's edges, one per added pair in key order (a blocked one at +inf): refined costs
-// where a leg has been refined, estimates elsewhere.
-std::vector<gtsp::GtspEdge> EdgeList(const SolveState& state) {
-  std::vector<gtsp::GtspEdge> edges;
-  edges.reserve(static_cast<size_t>(state.edge_costs->stats().pairs));
+// where a leg has been refined, estimates elsewhere. `edges` is refilled in place when it
+// already holds every pair (a re-solve: only costs changed), so no memory is taken again.
+void FillEdgeList(const SolveState& state, std::vector<gtsp::GtspEdge>& edges) {
+  const auto num_pairs = static_cast<size_t>(state.edge_costs->stats().pairs);
+  const bool in_place = edges.size() == num_pairs;
+  if (!in_place) {
+    edges.clear();
+    edges.reserve(num_pairs);
+  }
+  size_t i = 0;
   auto refined = state.refined.begin();  // both in key order
   state.edge_costs->ForEachPair([&](const roadmap::PairKey& key, double cost) {
     while (refined != state.refined.end() && refined->first < key) ++refined;
     const bool is_refined = refined != state.refined.end() && refined->first == key;
-    edges.push_back({key.first, key.second, is_refined ? refined->second.cost : cost});
+    const gtsp::GtspEdge edge{key.first, key.second, is_refined ? refined->second.cost : cost};
+    if (in_place) {
+      edges[i++] = edge;
+    } else {
+      edges.push_back(edge);
+    }
   });
+}
+
+std::vector<gtsp::GtspEdge> EdgeList(const SolveState& state) {
+  std::vector<gtsp::GtspEdge> edges;
+  FillEdgeList(state, edges);
   return edges;
 }
 
@@ -83,15 +99,16 @@ absl::StatusOr<gtsp::GtspTour> SolveGtsp(SolveState& state, const std::vector<in
     const auto progress = [&state](const common::ProgressEvent& e) {
       state.Report("gtsp", e.done, e.total, e.best_cost, e.message);
     };
-    const std::vector<gtsp::GtspEdge> edges = EdgeList(state);
-    if (!state.window_graph || state.window_graph->num_edges() != edges.size()) {
+    FillEdgeList(state, state.window_edges);
+    if (!state.window_graph || state.window_graph->num_edges() != state.window_edges.size()) {
       state.window_graph.reset();  // its charge given back first
-      TASKSEQ_ASSIGN_OR_RETURN(state.window_graph, WindowGraph::Build(state.clusters, num_vertices,
-                                                                      edges, state.memory));
+      TASKSEQ_ASSIGN_OR_RETURN(
+          state.window_graph,
+          WindowGraph::Build(state.clusters, num_vertices, state.window_edges, state.memory));
     }
     TASKSEQ_ASSIGN_OR_RETURN(gtsp::GtspTour tour,
-                             SolveGtspInWindows(*state.window_graph, edges, warm, o, windows,
-                                                state.memory, state.stop, progress));
+                             SolveGtspInWindows(*state.window_graph, state.window_edges, warm, o,
+                                                windows, state.memory, state.stop, progress));
     MarkBudgetStop(state, tour);
     return tour;
   }

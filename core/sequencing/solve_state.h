@@ -88,8 +88,10 @@ struct SolveState {
   double charged_pairs = 0.0;  ///< Configuration pairs charged to the budget so far.
   refine::LegRefiner refiner;
   std::map<roadmap::PairKey, refine::RefinedLeg> refined;  ///< Paths from first to second.
-  /// The GTSP windows' graph of every added pair, once built; rebuilt when pairs are added.
+  /// The GTSP windows' graph of every added pair, once built, and its edge list (costs
+  /// refreshed for each solve); both rebuilt when pairs are added.
   std::optional<WindowGraph> window_graph;
+  std::vector<gtsp::GtspEdge> window_edges;
 
   std::vector<int> tour;  ///< Configuration indices; refined once `tour_refined`.
   bool tour_refined = false;
