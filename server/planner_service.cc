@@ -77,7 +77,12 @@ PlannerService::PlannerService(ServiceOptions options)
       cache_(CacheOptions(options_)),
       admission_(options_.max_concurrent, options_.max_queue) {}
 
-PlannerService::~PlannerService() = default;
+PlannerService::~PlannerService() {
+  // Sessions end on gRPC's threads (OnDone) before the server's Wait returns, but through
+  // synchronisation inside gRPC; taking their lock orders the last SolveEnded before the
+  // list is destroyed, in a way the thread sanitizer sees too.
+  const std::lock_guard<std::mutex> lock(sessions_mutex_);
+}
 
 std::string PlannerService::NextRequestId() {
   return absl::StrFormat("req-%06d", next_id_.fetch_add(1));
