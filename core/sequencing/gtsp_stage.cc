@@ -11,26 +11,16 @@ namespace taskseq::sequencing {
 namespace {
 
 // The GTSP's edges, one per added pair in key order (a blocked one at +inf): refined costs
-// where a leg has been refined, estimates elsewhere. `edges` is refilled in place when it
-// already holds every pair (a re-solve: only costs changed), so no memory is taken again.
+// where a leg has been refined, estimates elsewhere. `edges` is overwritten in place: when it
+// already holds every pair (a re-solve: only costs changed), no memory is taken again.
 void FillEdgeList(const SolveState& state, std::vector<gtsp::GtspEdge>& edges) {
-  const auto num_pairs = static_cast<size_t>(state.edge_costs->stats().pairs);
-  const bool in_place = edges.size() == num_pairs;
-  if (!in_place) {
-    edges.clear();
-    edges.reserve(num_pairs);
-  }
+  edges.resize(static_cast<size_t>(state.edge_costs->stats().pairs));
   size_t i = 0;
   auto refined = state.refined.begin();  // both in key order
   state.edge_costs->ForEachPair([&](const roadmap::PairKey& key, double cost) {
     while (refined != state.refined.end() && refined->first < key) ++refined;
     const bool is_refined = refined != state.refined.end() && refined->first == key;
-    const gtsp::GtspEdge edge{key.first, key.second, is_refined ? refined->second.cost : cost};
-    if (in_place) {
-      edges[i++] = edge;
-    } else {
-      edges.push_back(edge);
-    }
+    edges[i++] = {key.first, key.second, is_refined ? refined->second.cost : cost};
   });
 }
 

@@ -1,6 +1,7 @@
 // Step 4 and the confirmations around it: lazy legs checked until the tour uses checked legs
 // only, legs refined, and the GTSP re-solved with refined costs while that pays.
 #include <cmath>
+#include <numeric>
 
 #include "absl/strings/str_cat.h"
 #include "core/common/random.h"
@@ -75,7 +76,7 @@ absl::Status ConfirmCheckedTour(SolveState& state) {
     const std::vector<roadmap::PairKey> legs = LegKeys(state.tour);
     std::vector<double> bounds;
     for (const roadmap::PairKey& key : legs) bounds.push_back(state.edge_costs->cost(key));
-    const double bound = EstimatedCost(state, state.tour);
+    const double bound = std::accumulate(bounds.begin(), bounds.end(), 0.0);
     TASKSEQ_ASSIGN_OR_RETURN(const bool passable, CheckLegs(state, state.tour));
     const double cost = EstimatedCost(state, state.tour);
     if (passable && cost <= bound + 1e-9 * std::max(1.0, bound)) return absl::OkStatus();
