@@ -1,6 +1,7 @@
 // Step 4 and the confirmations around it: lazy legs checked until the tour uses checked legs
 // only, legs refined, and the GTSP re-solved with refined costs while that pays.
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "absl/strings/str_cat.h"
@@ -20,24 +21,40 @@ double EstimatedCost(const SolveState& state, const std::vector<int>& tour) {
   return total;
 }
 
+// The clusters at both ends of the legs for which `pick(leg index)` holds.
+template <typename Pick>
+std::vector<int> ClustersAtEnds(const SolveState& state, const std::vector<roadmap::PairKey>& legs,
+                                Pick pick) {
+  std::vector<int> cluster_of(state.configs.qs.size(), -1);
+  for (size_t c = 0; c < state.clusters.size(); ++c) {
+    for (int v : state.clusters[c]) cluster_of[v] = static_cast<int>(c);
+  }
+  std::vector<int> ends;
+  for (size_t i = 0; i < legs.size(); ++i) {
+    if (!pick(i)) continue;
+    ends.push_back(cluster_of[legs[i].first]);
+    ends.push_back(cluster_of[legs[i].second]);
+  }
+  return ends;
+}
+
+// The legs' current costs.
+std::vector<double> LegCosts(const SolveState& state, const std::vector<roadmap::PairKey>& legs) {
+  std::vector<double> costs;
+  costs.reserve(legs.size());
+  for (const roadmap::PairKey& key : legs) costs.push_back(state.edge_costs->cost(key));
+  return costs;
+}
+
 // The clusters at both ends of the legs that are blocked or whose costs rose above
 // `bounds` (theirs before checking): where a re-solve has something to mend.
 std::vector<int> ClustersOfRaisedLegs(const SolveState& state,
                                       const std::vector<roadmap::PairKey>& legs,
                                       const std::vector<double>& bounds) {
-  std::vector<int> cluster_of(state.configs.qs.size(), -1);
-  for (size_t c = 0; c < state.clusters.size(); ++c) {
-    for (int v : state.clusters[c]) cluster_of[v] = static_cast<int>(c);
-  }
-  std::vector<int> raised;
-  for (size_t i = 0; i < legs.size(); ++i) {
+  return ClustersAtEnds(state, legs, [&](size_t i) {
     const double cost = state.edge_costs->cost(legs[i]);
-    if (!std::isfinite(cost) || cost > bounds[i] + 1e-9 * std::max(1.0, bounds[i])) {
-      raised.push_back(cluster_of[legs[i].first]);
-      raised.push_back(cluster_of[legs[i].second]);
-    }
-  }
-  return raised;
+    return !std::isfinite(cost) || cost > bounds[i] + 1e-9 * std::max(1.0, bounds[i]);
+  });
 }
 
 // Checks the tour's unchecked legs; true when all of its legs are passable.
@@ -70,21 +87,31 @@ absl::StatusOr<refine::RefinedLeg> RefineLeg(SolveState& state, const roadmap::P
 absl::Status ConfirmCheckedTour(SolveState& state) {
   // Every unchecked pair's cost is a lower bound, so once checking leaves the tour's cost
   // where it was, no unchecked leg can make it cheaper: it is the GTSP's answer on exact
-  // costs. Eager costs are all checked: the first round ends it.
+  // costs. Eager costs are all checked: the first round ends it. A passable tour's checked
+  // cost is exact, so the cheapest seen is kept for when the rounds run out.
+  std::vector<int> best_passable;
+  double best_passable_cost = std::numeric_limits<double>::infinity();
   for (int round = 0;; ++round) {
     const long unchecked = state.edge_costs->num_unchecked();
     const std::vector<roadmap::PairKey> legs = LegKeys(state.tour);
-    std::vector<double> bounds;
-    for (const roadmap::PairKey& key : legs) bounds.push_back(state.edge_costs->cost(key));
+    const std::vector<double> bounds = LegCosts(state, legs);
     const double bound = std::accumulate(bounds.begin(), bounds.end(), 0.0);
     TASKSEQ_ASSIGN_OR_RETURN(const bool passable, CheckLegs(state, state.tour));
     const double cost = EstimatedCost(state, state.tour);
     if (passable && cost <= bound + 1e-9 * std::max(1.0, bound)) return absl::OkStatus();
+    if (passable && cost < best_passable_cost) {
+      best_passable = state.tour;
+      best_passable_cost = cost;
+    }
     if (round == state.options.lazy_rounds) {
-      if (passable) return absl::OkStatus();  // Checked and free, if perhaps not the best.
-      return absl::NotFoundError(
-          absl::StrCat("no collision-free tour: every tour had a blocked leg after ", round,
-                       " re-solves (lazy_rounds)"));
+      if (best_passable.empty()) {
+        return absl::NotFoundError(
+            absl::StrCat("no collision-free tour: every tour had a blocked leg after ", round,
+                         " re-solves (lazy_rounds)"));
+      }
+      state.tour = std::move(best_passable);  // Checked and free, if perhaps not the best.
+      state.result.stats.estimated_tour_cost = best_passable_cost;
+      return absl::OkStatus();
     }
     state.clock.Next("gtsp");
     TASKSEQ_ASSIGN_OR_RETURN(
@@ -120,17 +147,28 @@ double RefinedCost(const SolveState& state, const std::vector<int>& tour) {
 }
 
 absl::Status ConfirmRefinedTour(SolveState& state) {
+  // The first re-solve searches the whole tour; in windows, each later one searches only round
+  // the legs whose costs the round before changed (checked, or refined): elsewhere the tour is
+  // what a search on the same costs left.
+  std::vector<int> changed;
   for (int round = 0; round < state.options.confirmation_rounds; ++round) {
     state.clock.Next("confirm");
-    TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspTour next, SolveGtsp(state, state.tour, true));
+    TASKSEQ_ASSIGN_OR_RETURN(const gtsp::GtspTour next,
+                             SolveGtsp(state, state.tour, true, changed));
     TASKSEQ_RETURN_IF_ERROR(common::StopStatus(state.stop, "confirm"));
     ++state.result.stats.confirmation_rounds;
     state.Report("confirm", round + 1, state.options.confirmation_rounds,
                  RefinedCost(state, state.tour));
     if (next.vertices == state.tour) break;
     // A leg new to the tour is checked first; a blocked one sends the GTSP round again.
+    const std::vector<roadmap::PairKey> legs = LegKeys(next.vertices);
+    const std::vector<double> bounds = LegCosts(state, legs);
     TASKSEQ_ASSIGN_OR_RETURN(const bool passable, CheckLegs(state, next.vertices));
-    if (!passable) continue;
+    if (!passable) {
+      changed = ClustersOfRaisedLegs(state, legs, bounds);
+      continue;
+    }
+    changed = ClustersAtEnds(state, legs, [&](size_t i) { return !state.refined.count(legs[i]); });
     TASKSEQ_RETURN_IF_ERROR(RefineTour(state, next.vertices));
     if (RefinedCost(state, next.vertices) >= RefinedCost(state, state.tour) - 1e-12) break;
     state.tour = next.vertices;

@@ -68,7 +68,7 @@ std::vector<int> BestConfigurationsForOrder(const SolveState& state, const std::
 
 /// Lazy confirmation of the GTSP's tour: its unchecked legs are estimated and the GTSP
 /// re-solved on what was learned until its tour uses checked legs only (at most
-/// options.lazy_rounds re-solves; then the last passable tour is kept).
+/// options.lazy_rounds re-solves; then the cheapest passable tour it checked is kept).
 absl::Status ConfirmCheckedTour(SolveState& state);
 
 /// Step 4: refines every leg of `tour` not refined yet (the leg cache first).
@@ -78,7 +78,8 @@ absl::Status RefineTour(SolveState& state, const std::vector<int>& tour);
 double RefinedCost(const SolveState& state, const std::vector<int>& tour);
 
 /// Re-solves the GTSP with refined costs in place of estimates while that gives a shorter
-/// refined tour (at most options.confirmation_rounds times).
+/// refined tour (at most options.confirmation_rounds times; in windows, each re-solve after the
+/// first searches round the legs the one before changed).
 absl::Status ConfirmRefinedTour(SolveState& state);
 
 /// Fills state.result from the refined tour: stops from home, dense legs, stats.

@@ -1,6 +1,7 @@
 #include "core/sequencing/stages.h"
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <set>
 
@@ -137,6 +138,34 @@ TEST(StagesTest, LazyConfirmationLeavesATourOfCheckedLegsThatRefinementKeepsVali
   EXPECT_EQ(result.stops.front().task_id, "home");
   for (const Leg& leg : result.legs) {
     EXPECT_EQ(refine::WhyPathInvalid(leg.path, state.fine), "");
+  }
+}
+
+TEST(StagesTest, LazyRoundsThatRunOutKeepTheCheapestCheckedTourAtItsCheckedCost) {
+  // At +-pi the planar tour's legs keep rising for several rounds: a bound on them ends the
+  // loop early, with a tour of checked legs whose recorded cost is the checked one.
+  const testing::PlanarFixture f = testing::LoadPlanar(std::numbers::pi, /*with_home=*/true);
+  double first_checked = std::numeric_limits<double>::infinity();
+  for (int rounds = 0; rounds <= 4; ++rounds) {
+    SequencingOptions options = SmallOptions();
+    options.lazy_rounds = rounds;
+    SolveState state(f.problem, options, {}, {});
+    ASSERT_TRUE(ComputeConfigurations(state, true).ok());
+    ASSERT_TRUE(BuildRoadmap(state).ok());
+    ASSERT_TRUE(MakeEdgeCosts(state, /*lazy=*/true).ok());
+    ASSERT_TRUE(CorrelatePairs(state, options.correlation).ok());
+    const auto gtsp = SolveGtsp(state, {}, false);
+    ASSERT_TRUE(gtsp.ok()) << gtsp.status();
+    state.tour = gtsp->vertices;
+    ASSERT_TRUE(ConfirmCheckedTour(state).ok()) << "lazy_rounds " << rounds;
+    double checked = 0.0;
+    for (const roadmap::PairKey& key : LegKeys(state.tour)) {
+      ASSERT_TRUE(state.edge_costs->IsChecked(key));
+      checked += state.edge_costs->cost(key);
+    }
+    EXPECT_NEAR(state.result.stats.estimated_tour_cost, checked, 1e-9) << "lazy_rounds " << rounds;
+    if (rounds == 0) first_checked = checked;
+    EXPECT_LE(checked, first_checked + 1e-9) << "lazy_rounds " << rounds;
   }
 }
 
