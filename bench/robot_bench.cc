@@ -268,9 +268,11 @@ void JobTables(const std::vector<int>& sizes, int reps) {
     const fs::path file = kSource / "bench/data" / ("ur5_table_" + std::to_string(size) + ".json");
     JobRow(std::to_string(size) + " tasks", file, 0.0, reps);
   }
-  JobHeader("UR5 cluttered cells (102 varied tool orientations), at +-pi and the real +-2pi");
+  JobHeader("UR5 cluttered cells (100-102 varied tool orientations), at +-pi and the real +-2pi");
   JobRow("shelf +-pi", kSource / "examples/ur5_shelf.json", 0.0, reps);
   JobRow("shelf +-2pi", kSource / "examples/ur5_shelf.json", kTwoPi, reps);
+  JobRow("cage +-pi", kSource / "examples/ur5_cage.json", 0.0, reps);
+  JobRow("cage +-2pi", kSource / "examples/ur5_cage.json", kTwoPi, reps);
   JobRow("table96 +-2pi", kSource / "bench/data/ur5_table_100.json", kTwoPi, reps);
   std::printf(
       "(times: medians over %d runs; costs are deterministic for the seed; cost ratio = "

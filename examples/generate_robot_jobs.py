@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes the robot example jobs (ur5_table.json, ur5_shelf.json, ur5_shelf_2pi.json,
-kr5_panel.json, panda_table.json).
+ur5_cage.json, ur5_cage_2pi.json, kr5_panel.json, panda_table.json).
 
 Each is a taskseq.v1.SolveJob in JSON: a URDF robot from examples/robots, box obstacles for
 the cell, and a grid of task poses on a work surface with the tool axis normal to it and
@@ -78,6 +78,25 @@ def tilted(base, tilt_y, tilt_z):
     return dict(zip("xyzw", q))
 
 
+def ur5_job(name, obstacles, targets, limit, home=None):
+    # The table cell's UR5 (TCP 0.2 m out of tool0) with `obstacles`; every joint in
+    # [-limit, limit] when `limit` is given, else the URDF's limits.
+    job = {
+        "name": name,
+        "robot": {"urdf": {"path": "robots/ur5/ur5.urdf",
+                           "srdf_path": "robots/ur5/ur5.srdf",
+                           "base_link": "base_link", "tip_link": "tool0",
+                           "tcp": {"position": {"z": 0.20}}}},
+        "obstacles": obstacles,
+        "tasks": targets,
+    }
+    if home is not None:
+        job["home"] = home
+    if limit is not None:
+        job["joint_limits"] = [{"lower": -limit, "upper": limit} for _ in range(6)]
+    return job
+
+
 def ur5_shelf(limit=None, name="ur5_shelf"):
     # The table cell's UR5 reaches into a three-board shelf in front of it, with boxes
     # standing on the boards between the targets. Tool orientations vary: the approach axis
@@ -104,18 +123,48 @@ def ur5_shelf(limit=None, name="ur5_shelf"):
         obstacles.append(box(f"board_{level}", (0.72, 0, z - 0.015), (0.3, 0.9, 0.03)))
         for k, y in enumerate([-0.36, 0.0, 0.36]):
             obstacles.append(box(f"object_{level}_{k}", (0.80, y, z + 0.06), (0.08, 0.06, 0.12)))
-    job = {
-        "name": name,
-        "robot": {"urdf": {"path": "robots/ur5/ur5.urdf",
-                           "srdf_path": "robots/ur5/ur5.srdf",
-                           "base_link": "base_link", "tip_link": "tool0",
-                           "tcp": {"position": {"z": 0.20}}}},
-        "obstacles": obstacles,
-        "tasks": jobs,
-    }
-    if limit is not None:
-        job["joint_limits"] = [{"lower": -limit, "upper": limit} for _ in range(6)]
-    return job
+    return ur5_job(name, obstacles, jobs, limit)
+
+
+def ur5_cage(limit=None, name="ur5_cage"):
+    # The table cell's UR5 inside a guard cage: rails on four posts around it and overhead,
+    # and two posts at the front corners between three work tables (front, left, right), so
+    # a move from one table to the next swings round a post under the roof. Tools point down,
+    # tilted up to 0.3 rad and turned about their axis (a fixed pattern); no free tool axis.
+    top = 0.78
+    zones = [  # (xs, ys) of each table's targets
+        (linspace(0.40, 0.66, 6), linspace(-0.30, 0.30, 6)),
+        (linspace(-0.34, 0.22, 8), linspace(0.46, 0.62, 4)),
+        (linspace(-0.34, 0.22, 8), linspace(-0.62, -0.46, 4)),
+    ]
+    targets = []
+    i = 0
+    for xs, ys in zones:
+        for x in xs:
+            for y in ys:
+                tilt_y = 0.3 * math.sin(1.3 * i)
+                tilt_z = 1.2 * math.sin(0.7 * i + 0.5)
+                targets.append({"id": f"pick{i:03d}",
+                                "pose": {"position": {"x": x, "y": y, "z": top + 0.06},
+                                         "orientation": tilted((1.0, 0.0, 0.0, 0.0), tilt_y, tilt_z)}})
+                i += 1
+    obstacles = [box("pedestal", (0, 0, 0.45), (0.2, 0.2, 0.9)),
+                 box("table_front", (0.55, 0, top - 0.02), (0.36, 0.8, 0.04)),
+                 box("table_left", (-0.06, 0.56, top - 0.02), (0.72, 0.28, 0.04)),
+                 box("table_right", (-0.06, -0.56, top - 0.02), (0.72, 0.28, 0.04)),
+                 box("post_front_left", (0.52, 0.52, 1.25), (0.05, 0.05, 0.94)),
+                 box("post_front_right", (0.52, -0.52, 1.25), (0.05, 0.05, 0.94)),
+                 box("roof", (0.0, 0.0, 1.95), (1.7, 1.7, 0.04))]
+    for sx in (-1, 1):
+        for sy in (-1, 1):
+            obstacles.append(box(f"post_{sx:+d}{sy:+d}", (0.85 * sx, 0.85 * sy, 1.0),
+                                 (0.05, 0.05, 2.0)))
+    for z in (1.1, 1.6):
+        obstacles += [box(f"rail_front_{z}", (0.85, 0, z), (0.04, 1.7, 0.04)),
+                      box(f"rail_back_{z}", (-0.85, 0, z), (0.04, 1.7, 0.04)),
+                      box(f"rail_left_{z}", (0, 0.85, z), (1.7, 0.04, 0.04)),
+                      box(f"rail_right_{z}", (0, -0.85, z), (1.7, 0.04, 0.04))]
+    return ur5_job(name, obstacles, targets, limit, home=[0.0, -1.57, 1.57, -1.57, -1.57, 0.0])
 
 
 def kr5_panel():
@@ -182,6 +231,8 @@ if __name__ == "__main__":
     write(ur5_table(), "ur5_table.json")
     write(ur5_shelf(), "ur5_shelf.json")
     write(ur5_shelf(2 * math.pi, "ur5_shelf_2pi"), "ur5_shelf_2pi.json")
+    write(ur5_cage(), "ur5_cage.json")
+    write(ur5_cage(2 * math.pi, "ur5_cage_2pi"), "ur5_cage_2pi.json")
     write(kr5_panel(), "kr5_panel.json")
     write(panda_table(), "panda_table.json")
     # The benchmark's job sizes.

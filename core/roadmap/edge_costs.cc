@@ -19,6 +19,9 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// The most targets a search from one source bounds its keys by (A*); above, Dijkstra.
+constexpr size_t kMaxBoundedTargets = 16;
+
 // A configuration's connections to the roadmap, with lazily cached verdicts.
 struct Attachment {
   std::vector<std::pair<int, double>> nodes;  // (roadmap node, distance)
@@ -54,12 +57,13 @@ struct Scratch {
 };
 
 struct HeapEntry {
-  double cost;
-  int node;    // roadmap node, or num_nodes + target slot
-  int parent;  // roadmap node, or -1 - k for the source's attachment k
-  int via;     // neighbour-list entry of the roadmap edge, or -1
+  double key;   // cost + the distance bound to the nearest target (A*)
+  double cost;  // path length from the source
+  int node;     // roadmap node, or num_nodes + target slot
+  int parent;   // roadmap node, or -1 - k for the source's attachment k
+  int via;      // neighbour-list entry of the roadmap edge, or -1
   bool operator>(const HeapEntry& o) const {
-    if (cost != o.cost) return cost > o.cost;
+    if (key != o.key) return key > o.key;
     if (node != o.node) return node > o.node;
     return parent > o.parent;
   }
@@ -177,10 +181,25 @@ absl::StatusOr<EdgeCosts> EstimateEdgeCosts(const Roadmap& roadmap,
     std::vector<int> target_parent(slots.size(), -1);
     size_t remaining = slots.size();
 
+    // A*: a node's key adds its joint distance to the nearest of the source's targets, a
+    // bound on what remains (the metric's triangle inequality keeps it consistent), so the
+    // search, and the edges it checks, stay between the source and its targets. With many
+    // targets round a source the bound costs more than it saves: plain Dijkstra (bound 0).
+    const bool bounded = slots.size() <= kMaxBoundedTargets;
+    const auto remaining_bound = [&](int u) {
+      if (!bounded) return 0.0;
+      double bound = kInf;
+      for (int p : slots) {
+        bound = std::min(bound, space.Distance(roadmap.node(u), configs[pairs[p].second]));
+      }
+      return bound;
+    };
     std::priority_queue<HeapEntry, std::vector<HeapEntry>, std::greater<>> heap;
     const Attachment& src = attach[source];
     for (size_t k = 0; k < src.nodes.size(); ++k) {
-      heap.push({src.nodes[k].second, src.nodes[k].first, -1 - static_cast<int>(k), -1});
+      const int u = src.nodes[k].first;
+      const double cost = src.nodes[k].second;
+      heap.push({cost + remaining_bound(u), cost, u, -1 - static_cast<int>(k), -1});
     }
     long pops = 0;
     while (!heap.empty() && remaining > 0) {
@@ -212,7 +231,8 @@ absl::StatusOr<EdgeCosts> EstimateEdgeCosts(const Roadmap& roadmap,
         for (int l = scratch.head[u]; l >= 0; l = scratch.links[l].next) {
           const auto& link = scratch.links[l];
           if (target_cost[link.target_slot] == kInf) {
-            heap.push({e.cost + link.length, n + link.target_slot, u, link.attach_index});
+            const double cost = e.cost + link.length;
+            heap.push({cost, cost, n + link.target_slot, u, link.attach_index});
           }
         }
       }
@@ -221,7 +241,8 @@ absl::StatusOr<EdgeCosts> EstimateEdgeCosts(const Roadmap& roadmap,
         if (scratch.epoch[v] == epoch || roadmap.state(roadmap.edge_of(k)) == EdgeState::kInvalid) {
           continue;
         }
-        heap.push({e.cost + roadmap.length(k), v, u, static_cast<int>(k)});
+        const double cost = e.cost + roadmap.length(k);
+        heap.push({cost + remaining_bound(v), cost, v, u, static_cast<int>(k)});
       }
     }
     for (size_t t = 0; t < slots.size(); ++t) {

@@ -4,8 +4,10 @@
 /// Step 2 of the method: edge-cost estimation. For every correlated pair of configurations,
 /// the length of a collision-free joint-space path between them: the straight segment
 /// when it is free (then it is the exact optimum), otherwise the shortest path through the
-/// roadmap, found by a lazy Dijkstra that collision-checks an edge only when the search
-/// settles a node through it (so every edge it returns is checked). Shortening the paths
+/// roadmap, found by a lazy search that collision-checks an edge only when it settles a node
+/// through it (so every edge it returns is checked): A* towards a source's targets, keyed by
+/// the joint distance to the nearest (Dijkstra when they are many), so in clutter it checks
+/// the edges between source and targets, not every edge round the source. Shortening the paths
 /// is refinement's job (step 4): on the planar benchmark it makes the estimates 0.7 %
 /// closer to the geodesics but costs 15x the collision checks.
 
@@ -46,7 +48,7 @@ struct EdgeCostStats {
   long straight = 0;     ///< Pairs whose straight segment is free.
   long via_roadmap = 0;  ///< Pairs joined through the roadmap.
   long no_path = 0;
-  long searches = 0;       ///< Dijkstra runs (one per source with roadmap targets).
+  long searches = 0;       ///< Searches (one per source with roadmap targets).
   long edges_checked = 0;  ///< Roadmap edges whose verdict this call established.
   long collision_checks = 0;
   double time_s = 0.0;

@@ -45,7 +45,13 @@ kinematics::JointSpace WindowSpace(const kinematics::JointSpace& limits,
   for (size_t i = 0; i < joints.size(); ++i) {
     kinematics::JointLimit& j = joints[i];
     if (!IsWide(j)) continue;
-    const double centre = q_centre ? (*q_centre)[static_cast<long>(i)] : 0.5 * (j.lower + j.upper);
+    // The range's middle when its window holds q_centre: a job cut to that window (a UR arm's
+    // +-pi) is then among this window's, so the wider range never does worse than it.
+    const double middle = 0.5 * (j.lower + j.upper);
+    const double centre =
+        q_centre && std::abs((*q_centre)[static_cast<long>(i)] - middle) > std::numbers::pi
+            ? (*q_centre)[static_cast<long>(i)]
+            : middle;
     const double lower = std::clamp(centre - std::numbers::pi, j.lower, j.upper - kTwoPi);
     j.lower = lower;
     j.upper = lower + kTwoPi;

@@ -25,7 +25,8 @@ namespace taskseq::sequencing {
 std::optional<kinematics::JointSpace> TorusSpace(const kinematics::JointSpace& limits);
 
 /// `limits` with every revolute joint whose range exceeds 2pi cut to a 2pi window inside it:
-/// about `q_centre` when given (its value then lies in the window), else the range's middle.
+/// about the range's middle, or about `q_centre` when that window would not hold it (its
+/// value always lies in the window).
 /// Every angle has a copy in such a window, so no task becomes unreachable.
 kinematics::JointSpace WindowSpace(const kinematics::JointSpace& limits,
                                    const std::optional<Eigen::VectorXd>& q_centre);

@@ -133,6 +133,39 @@ TEST(RoadmapTest, LazyPathsNeverContainACollidingEdge) {
   EXPECT_LT(costs->stats.edges_checked, roadmap->num_edges() / 2);
 }
 
+TEST(RoadmapTest, SearchesTowardsFewTargetsFindTheSameCostsCheckingFewerEdges) {
+  // A source left of a wall and targets right of it, past its gap. With more targets than
+  // kMaxBoundedTargets the search is Dijkstra's; towards one target it is A*, keyed by the distance
+  // left.
+  const WallWorld world(0.0, 0.05, 0.6, 0.08);
+  const auto space = Box2d();
+  const collision::MotionChecker motion(space, world, 0.01);
+  std::vector<Eigen::VectorXd> configs{Q(-0.7, -0.6)};
+  std::vector<std::pair<int, int>> pairs;
+  for (int i = 0; i < 20; ++i) {
+    configs.push_back(Q(0.3 + 0.03 * i, -0.8 + 0.08 * i));
+    pairs.emplace_back(0, i + 1);
+  }
+  EdgeCostOptions options;
+  options.try_straight = false;
+  options.num_threads = 1;
+  const auto all_map = Roadmap::Build(space, world, SmallOptions(1500, 3));
+  ASSERT_TRUE(all_map.ok());
+  const auto all = EstimateEdgeCosts(*all_map, motion, configs, pairs, options);
+  ASSERT_TRUE(all.ok());
+  long fewer = 0;
+  for (int t : {0, 7, 19}) {
+    const auto one_map = Roadmap::Build(space, world, SmallOptions(1500, 3));
+    ASSERT_TRUE(one_map.ok());
+    const auto one = EstimateEdgeCosts(*one_map, motion, configs, {pairs[t]}, options);
+    ASSERT_TRUE(one.ok());
+    ASSERT_TRUE(std::isfinite(one->estimates[0].cost)) << one->estimates[0].reason;
+    EXPECT_NEAR(one->estimates[0].cost, all->estimates[t].cost, 1e-9) << "target " << t;
+    if (one->stats.edges_checked < all->stats.edges_checked / 2) ++fewer;
+  }
+  EXPECT_EQ(fewer, 3);
+}
+
 TEST(RoadmapTest, SameResultWithOneAndTwoThreads) {
   const DiskWorld world({{Eigen::Vector2d(0.2, 0.1), 0.3}, {Eigen::Vector2d(-0.5, -0.4), 0.2}});
   const auto space = Box2d();

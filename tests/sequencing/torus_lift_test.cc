@@ -60,6 +60,10 @@ TEST(TorusLiftTest, WindowsAreTwoPiWideInsideTheLimitsAndHoldTheirCentre) {
   EXPECT_NEAR(near_limit.joints()[0].upper, 2 * kPi, 1e-12);
   EXPECT_NEAR(near_limit.joints()[0].lower, 0.0, 1e-12);
   EXPECT_TRUE(near_limit.Contains(Q(6.0, -1.0)));
+  // A centre the middle window holds keeps it: the +-pi job's space is among the window's.
+  const kinematics::JointSpace held = WindowSpace(limits, Q(1.0, -1.57));
+  EXPECT_NEAR(held.joints()[0].lower, -kPi, 1e-12);
+  EXPECT_NEAR(held.joints()[1].upper, kPi, 1e-12);
 }
 
 TEST(TorusLiftTest, ATourAcrossTheCutLiftsWithItsCostAndInsideTheLimits) {
