@@ -17,6 +17,7 @@ import sys
 HERE = os.path.dirname(os.path.abspath(__file__))
 DOWN = {"x": 1.0, "y": 0.0, "z": 0.0, "w": 0.0}  # tool z axis along world -z
 S = math.sqrt(0.5)
+UR5_HOME = [0.0, -1.57, 1.57, -1.57, -1.57, 0.0]
 
 
 def box(name, centre, size):
@@ -59,7 +60,7 @@ def ur5_table(n_x=11, n_y=10, name="ur5_table", robots="robots"):
             box("back_panel", (0.95, 0, top + 0.3), (0.02, 1.2, 0.6)),
         ],
         "tasks": tasks(points, DOWN, math.pi / 4, "hole"),
-        "home": [0.0, -1.57, 1.57, -1.57, -1.57, 0.0],
+        "home": UR5_HOME,
     }
 
 
@@ -164,7 +165,7 @@ def ur5_cage(limit=None, name="ur5_cage"):
                       box(f"rail_back_{z}", (-0.85, 0, z), (0.04, 1.7, 0.04)),
                       box(f"rail_left_{z}", (0, 0.85, z), (1.7, 0.04, 0.04)),
                       box(f"rail_right_{z}", (0, -0.85, z), (1.7, 0.04, 0.04))]
-    return ur5_job(name, obstacles, targets, limit, home=[0.0, -1.57, 1.57, -1.57, -1.57, 0.0])
+    return ur5_job(name, obstacles, targets, limit, home=UR5_HOME)
 
 
 def kr5_panel():

@@ -14,12 +14,8 @@ namespace taskseq::sequencing {
 
 namespace {
 
-// A tour's cost by the current edge costs.
-double EstimatedCost(const SolveState& state, const std::vector<int>& tour) {
-  double total = 0.0;
-  for (const roadmap::PairKey& key : LegKeys(tour)) total += state.edge_costs->cost(key);
-  return total;
-}
+// Whether `cost` rose above `bound`, past rounding.
+bool RoseAbove(double cost, double bound) { return cost > bound + 1e-9 * std::max(1.0, bound); }
 
 // The clusters at both ends of the legs for which `pick(leg index)` holds.
 template <typename Pick>
@@ -53,7 +49,7 @@ std::vector<int> ClustersOfRaisedLegs(const SolveState& state,
                                       const std::vector<double>& bounds) {
   return ClustersAtEnds(state, legs, [&](size_t i) {
     const double cost = state.edge_costs->cost(legs[i]);
-    return !std::isfinite(cost) || cost > bounds[i] + 1e-9 * std::max(1.0, bounds[i]);
+    return !std::isfinite(cost) || RoseAbove(cost, bounds[i]);
   });
 }
 
@@ -97,8 +93,9 @@ absl::Status ConfirmCheckedTour(SolveState& state) {
     const std::vector<double> bounds = LegCosts(state, legs);
     const double bound = std::accumulate(bounds.begin(), bounds.end(), 0.0);
     TASKSEQ_ASSIGN_OR_RETURN(const bool passable, CheckLegs(state, state.tour));
-    const double cost = EstimatedCost(state, state.tour);
-    if (passable && cost <= bound + 1e-9 * std::max(1.0, bound)) return absl::OkStatus();
+    const std::vector<double> costs = LegCosts(state, legs);
+    const double cost = std::accumulate(costs.begin(), costs.end(), 0.0);
+    if (passable && !RoseAbove(cost, bound)) return absl::OkStatus();
     if (passable && cost < best_passable_cost) {
       best_passable = state.tour;
       best_passable_cost = cost;
