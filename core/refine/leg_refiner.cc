@@ -63,6 +63,19 @@ std::vector<Eigen::VectorXd> LegRefiner::Repair(const std::vector<Eigen::VectorX
   return path;
 }
 
+// Shortcuts are tried at the coarser resolution (a fifth of the checks, on the long segments
+// random shortcuts cut) and the result must pass the fine one; where it grazes, the
+// shortening is redone at the fine resolution.
+std::vector<Eigen::VectorXd> LegRefiner::Shorten(const std::vector<Eigen::VectorXd>& path,
+                                                 uint64_t seed,
+                                                 const common::Termination& stop) const {
+  ShortcutOptions shortcut = options_.shortcut;
+  shortcut.seed = seed;
+  std::vector<Eigen::VectorXd> shorter = ShortenPath(path, search_, shortcut, stop);
+  if (WhyPathInvalid(shorter, fine_).empty()) return shorter;
+  return ShortenPath(path, fine_, shortcut, stop);
+}
+
 // Searching and shortening at the coarser resolution costs a fraction of the checks (most of
 // the fresh plan's, which rarely wins); a shorter candidate must then pass the fine one.
 std::vector<Eigen::VectorXd> LegRefiner::FreshCandidate(const std::vector<Eigen::VectorXd>& path,
@@ -91,9 +104,7 @@ absl::StatusOr<RefinedLeg> LegRefiner::Refine(const std::vector<Eigen::VectorXd>
         "no collision-free tour: a leg's roadmap path fails fine validation and no fresh plan "
         "was found");
   }
-  ShortcutOptions shortcut = options_.shortcut;
-  shortcut.seed = seed;
-  path = ShortenPath(path, fine_, shortcut, stop);
+  path = Shorten(path, seed, stop);
   if (options_.smooth && path.size() > 2) {
     StompOptions stomp = options_.stomp;
     stomp.seed = seed;

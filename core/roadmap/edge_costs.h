@@ -4,12 +4,13 @@
 /// Step 2 of the method: edge-cost estimation. For every correlated pair of configurations,
 /// the length of a collision-free joint-space path between them: the straight segment
 /// when it is free (then it is the exact optimum), otherwise the shortest path through the
-/// roadmap, found by a lazy search that collision-checks an edge only when it settles a node
-/// through it (so every edge it returns is checked): A* towards a source's targets, keyed by
-/// the joint distance to the nearest (Dijkstra when they are many), so in clutter it checks
-/// the edges between source and targets, not every edge round the source. Shortening the paths
-/// is refinement's job (step 4): on the planar benchmark it makes the estimates 0.7 %
-/// closer to the geodesics but costs 15x the collision checks.
+/// roadmap, found by lazy search (LazySP): A* towards a source's targets, keyed by the joint
+/// distance to the nearest (Dijkstra when they are many), as if every edge not known blocked
+/// were free; then only the found paths' edges are checked, and the search repeats round
+/// those found blocked until a path checks out (so every edge it returns is checked, and in
+/// clutter it checks the edges of a few candidate paths, not every edge it reaches). Shortening the
+/// paths is refinement's job (step 4): on the planar benchmark it makes the estimates 0.7 % closer
+/// to the geodesics but costs 15x the collision checks.
 
 #include <string>
 #include <utility>
@@ -31,7 +32,10 @@ struct EdgeCostOptions {
   double attach_radius_factor = 1.5;  ///< Their radius, times the roadmap's.
   bool try_straight = true;           ///< Test the straight segment first.
   bool shortcut = false;              ///< Shorten roadmap paths by straight skips.
-  int num_threads = 0;                ///< 0: all cores. Results do not depend on it.
+  /// Lazy rounds a source's search makes (each checks only its paths' edges) before it
+  /// checks every edge it settles a node through; 0: that from the start.
+  int lazy_rounds = 24;
+  int num_threads = 0;  ///< 0: all cores. Results do not depend on it.
 };
 
 /// The estimate for one pair.
@@ -48,7 +52,7 @@ struct EdgeCostStats {
   long straight = 0;     ///< Pairs whose straight segment is free.
   long via_roadmap = 0;  ///< Pairs joined through the roadmap.
   long no_path = 0;
-  long searches = 0;       ///< Searches (one per source with roadmap targets).
+  long searches = 0;       ///< Roadmap searches (a source's lazy rounds each count).
   long edges_checked = 0;  ///< Roadmap edges whose verdict this call established.
   long collision_checks = 0;
   double time_s = 0.0;

@@ -6,6 +6,7 @@
 #include <nanoflann.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/parallel_for.h"
 #include "core/common/random.h"
 
 namespace taskseq::roadmap {
@@ -27,6 +28,51 @@ using DynamicTree =
     nanoflann::KDTreeSingleIndexDynamicAdaptor<nanoflann::L2_Simple_Adaptor<double, Samples>,
                                                Samples, -1, size_t>;
 
+// The seed's stream of uniform candidates, checked in batches side by side. Which candidates
+// the sampler takes depends only on their verdicts, so its samples do not depend on threads.
+class CandidateStream {
+ public:
+  CandidateStream(const kinematics::JointSpace& space,
+                  const collision::ConfigurationChecker& checker, uint64_t seed, int num_threads)
+      : lo_(space.lower()),
+        hi_(space.upper()),
+        checker_(checker),
+        rng_(seed),
+        threads_(common::ResolveThreads(num_threads, kBatch)) {}
+
+  // The next candidate, and whether it is free.
+  bool Next(Eigen::VectorXd& q) {
+    if (next_ == batch_.size()) Refill();
+    q = batch_[next_];
+    return free_[next_++] != 0;
+  }
+
+ private:
+  static constexpr int kBatch = 256;
+
+  void Refill() {
+    batch_.resize(kBatch);
+    free_.assign(kBatch, 0);
+    for (Eigen::VectorXd& q : batch_) {
+      q.resize(lo_.size());
+      for (Eigen::Index d = 0; d < lo_.size(); ++d) q[d] = rng_.Uniform(lo_[d], hi_[d]);
+    }
+    common::ParallelFor(kBatch, threads_, [&](int i, int /*worker*/) {
+      free_[i] = checker_.IsFree(batch_[i]) ? 1 : 0;
+    });
+    next_ = 0;
+  }
+
+  const Eigen::VectorXd lo_;
+  const Eigen::VectorXd hi_;
+  const collision::ConfigurationChecker& checker_;
+  common::Rng rng_;
+  const int threads_;
+  std::vector<Eigen::VectorXd> batch_;
+  std::vector<char> free_;
+  size_t next_ = 0;
+};
+
 }  // namespace
 
 absl::StatusOr<PoissonDiskSamples> SamplePoissonDisk(const kinematics::JointSpace& space,
@@ -39,9 +85,7 @@ absl::StatusOr<PoissonDiskSamples> SamplePoissonDisk(const kinematics::JointSpac
                      options.target_count, " and ", options.candidates));
   }
   const int dof = space.dof();
-  const Eigen::VectorXd lo = space.lower();
-  const Eigen::VectorXd hi = space.upper();
-  common::Rng rng(options.seed);
+  CandidateStream candidates(space, checker, options.seed, options.num_threads);
   Samples samples;
   DynamicTree tree(dof, samples, nanoflann::KDTreeSingleIndexAdaptorParams(16));
   PoissonDiskSamples out;
@@ -56,9 +100,8 @@ absl::StatusOr<PoissonDiskSamples> SamplePoissonDisk(const kinematics::JointSpac
     double best_d2 = -1.0;
     int found = 0;
     while (found < options.candidates && out.collision_checks < budget) {
-      for (int d = 0; d < dof; ++d) q[d] = rng.Uniform(lo[d], hi[d]);
       ++out.collision_checks;
-      if (!checker.IsFree(q)) continue;
+      if (!candidates.Next(q)) continue;
       ++found;
       double d2 = std::numeric_limits<double>::infinity();
       if (!samples.qs.empty()) {

@@ -28,6 +28,8 @@ struct PoissonDiskOptions {
   uint64_t seed = 1;
   /// Give up after this many collision checks per wanted sample (a nearly blocked space).
   int max_checks_per_sample = 200;
+  int num_threads =
+      0;  ///< Candidate checks side by side; 0: all cores. Samples do not depend on it.
 };
 
 /// Collision-free, well-spread samples, and what it took.

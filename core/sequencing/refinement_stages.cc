@@ -1,10 +1,13 @@
 // Step 4 and the confirmations around it: lazy legs checked until the tour uses checked legs
 // only, legs refined, and the GTSP re-solved with refined costs while that pays.
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <numeric>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/parallel_for.h"
 #include "core/common/random.h"
 #include "core/common/status_macros.h"
 #include "core/common/stop_status.h"
@@ -60,7 +63,7 @@ absl::StatusOr<bool> CheckLegs(SolveState& state, const std::vector<int>& tour) 
 }
 
 // The refined leg for `key`, from the leg cache when it has it.
-absl::StatusOr<refine::RefinedLeg> RefineLeg(SolveState& state, const roadmap::PairKey& key) {
+absl::StatusOr<refine::RefinedLeg> RefineLeg(const SolveState& state, const roadmap::PairKey& key) {
   const roadmap::CostEstimate& estimate = state.edge_costs->estimate(key);
   const uint64_t seed = common::DeriveSeed(
       state.options.seed, static_cast<uint64_t>(key.first) * 1000003u + key.second);
@@ -123,14 +126,30 @@ absl::Status ConfirmCheckedTour(SolveState& state) {
 
 absl::Status RefineTour(SolveState& state, const std::vector<int>& tour) {
   state.clock.Next("refine");
-  const std::vector<roadmap::PairKey> keys = LegKeys(tour);
-  for (size_t i = 0; i < keys.size(); ++i) {
-    if (state.refined.count(keys[i])) continue;
-    TASKSEQ_RETURN_IF_ERROR(common::StopStatus(state.stop, "refine"));
-    TASKSEQ_ASSIGN_OR_RETURN(refine::RefinedLeg leg, RefineLeg(state, keys[i]));
-    state.refined[keys[i]] = std::move(leg);
-    state.Report("refine", static_cast<double>(i + 1), static_cast<double>(keys.size()),
+  // Legs refine independently, each from its own seed: side by side, in any order.
+  std::vector<roadmap::PairKey> keys;
+  for (const roadmap::PairKey& key : LegKeys(tour)) {
+    if (!state.refined.count(key) && std::find(keys.begin(), keys.end(), key) == keys.end()) {
+      keys.push_back(key);
+    }
+  }
+  std::vector<absl::StatusOr<refine::RefinedLeg>> legs(keys.size(),
+                                                       absl::CancelledError("refine: cancelled"));
+  std::mutex progress_mutex;
+  int finished = 0;
+  const int threads =
+      common::ResolveThreads(state.options.num_threads, static_cast<int>(keys.size()));
+  common::ParallelFor(static_cast<int>(keys.size()), threads, [&](int i, int /*worker*/) {
+    if (state.stop.ShouldStop()) return;
+    legs[i] = RefineLeg(state, keys[i]);
+    std::lock_guard lock(progress_mutex);
+    state.Report("refine", ++finished, static_cast<double>(keys.size()),
                  std::numeric_limits<double>::infinity());
+  });
+  TASKSEQ_RETURN_IF_ERROR(common::StopStatus(state.stop, "refine"));
+  for (size_t i = 0; i < keys.size(); ++i) {
+    if (!legs[i].ok()) return legs[i].status();
+    state.refined[keys[i]] = *std::move(legs[i]);
   }
   if (state.refiner.time_limits_hit() > 0) state.result.stop_reason = common::StopReason::kBudget;
   if (tour == state.tour) state.tour_refined = true;

@@ -45,6 +45,19 @@ TEST(PoissonDiskTest, FreeWellSpreadAndDeterministic) {
   EXPECT_FALSE(SamplePoissonDisk(space, world, options).ok());
 }
 
+TEST(PoissonDiskTest, SameSamplesWithOneAndTwoThreads) {
+  const DiskWorld world({{Eigen::Vector2d(0.3, -0.2), 0.5}});
+  PoissonDiskOptions options;
+  options.target_count = 700;
+  options.num_threads = 1;
+  const auto one = SamplePoissonDisk(Box2d(), world, options);
+  options.num_threads = 2;
+  const auto two = SamplePoissonDisk(Box2d(), world, options);
+  ASSERT_TRUE(one.ok() && two.ok());
+  EXPECT_EQ(one->qs, two->qs);
+  EXPECT_EQ(one->collision_checks, two->collision_checks);
+}
+
 TEST(PoissonDiskTest, MinSpacingIsHonouredAndSaturates) {
   const DiskWorld world({});
   PoissonDiskOptions options;
@@ -164,6 +177,35 @@ TEST(RoadmapTest, SearchesTowardsFewTargetsFindTheSameCostsCheckingFewerEdges) {
     if (one->stats.edges_checked < all->stats.edges_checked / 2) ++fewer;
   }
   EXPECT_EQ(fewer, 3);
+}
+
+TEST(RoadmapTest, LazyRoundsFindTheSamePathsCheckingFewerEdges) {
+  // Behind a wall with a narrow gap: checking every edge a node is settled through checks the
+  // whole region the search floods before it finds the gap; lazy rounds check candidate paths.
+  const WallWorld world(0.0, 0.05, -0.5, 0.06);
+  const auto space = Box2d();
+  const collision::MotionChecker motion(space, world, 0.01);
+  std::vector<Eigen::VectorXd> configs{Q(-0.6, 0.7), Q(0.6, 0.7), Q(0.7, 0.2), Q(-0.7, -0.1)};
+  const std::vector<std::pair<int, int>> pairs{{0, 1}, {0, 2}, {3, 1}};
+  EdgeCostOptions options;
+  options.try_straight = false;
+  std::vector<EdgeCosts> results;
+  for (int rounds : {0, 24}) {
+    const auto roadmap = Roadmap::Build(space, world, SmallOptions(1200, 4));
+    ASSERT_TRUE(roadmap.ok());
+    options.lazy_rounds = rounds;
+    auto costs = EstimateEdgeCosts(*roadmap, motion, configs, pairs, options);
+    ASSERT_TRUE(costs.ok());
+    results.push_back(*std::move(costs));
+  }
+  for (size_t p = 0; p < pairs.size(); ++p) {
+    ASSERT_TRUE(std::isfinite(results[1].estimates[p].cost)) << results[1].estimates[p].reason;
+    EXPECT_NEAR(results[1].estimates[p].cost, results[0].estimates[p].cost, 1e-9) << p;
+    const auto& path = results[1].estimates[p].path;
+    for (size_t k = 1; k < path.size(); ++k) EXPECT_TRUE(motion.IsFree(path[k - 1], path[k]));
+  }
+  EXPECT_LT(results[1].stats.edges_checked, results[0].stats.edges_checked / 2);
+  EXPECT_GT(results[1].stats.searches, results[0].stats.searches);
 }
 
 TEST(RoadmapTest, SameResultWithOneAndTwoThreads) {
