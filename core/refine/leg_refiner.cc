@@ -72,7 +72,7 @@ std::vector<Eigen::VectorXd> LegRefiner::Shorten(const std::vector<Eigen::Vector
   ShortcutOptions shortcut = options_.shortcut;
   shortcut.seed = seed;
   std::vector<Eigen::VectorXd> shorter = ShortenPath(path, search_, shortcut, stop);
-  if (WhyPathInvalid(shorter, fine_).empty()) return shorter;
+  if (shorter == path || WhyPathInvalid(shorter, fine_).empty()) return shorter;
   return ShortenPath(path, fine_, shortcut, stop);
 }
 
@@ -118,7 +118,9 @@ absl::StatusOr<RefinedLeg> LegRefiner::Refine(const std::vector<Eigen::VectorXd>
     if (!fresh.empty()) path = std::move(fresh);
   }
   TASKSEQ_RETURN_IF_ERROR(common::StopStatus(stop, "refine"));
-  const std::string why = WhyPathInvalid(path, fine_);
+  // A leg still the roadmap's path had every segment pass the fine resolution in Repair.
+  const std::string why =
+      path == rough ? WhyOutsideLimits(path, fine_.space()) : WhyPathInvalid(path, fine_);
   if (!why.empty()) {
     return absl::InternalError(absl::StrCat("refinement produced an invalid leg: ", why));
   }

@@ -6,13 +6,19 @@
 
 namespace taskseq::refine {
 
+std::string WhyOutsideLimits(const std::vector<Eigen::VectorXd>& path,
+                             const kinematics::JointSpace& space) {
+  for (size_t i = 0; i < path.size(); ++i) {
+    const std::string why = space.WhyOutside(path[i]);
+    if (!why.empty()) return absl::StrCat("waypoint ", i, ": ", why);
+  }
+  return "";
+}
+
 std::string WhyPathInvalid(const std::vector<Eigen::VectorXd>& path,
                            const collision::MotionChecker& fine) {
   if (path.empty()) return "the path is empty";
-  for (size_t i = 0; i < path.size(); ++i) {
-    const std::string why = fine.space().WhyOutside(path[i]);
-    if (!why.empty()) return absl::StrCat("waypoint ", i, ": ", why);
-  }
+  if (std::string why = WhyOutsideLimits(path, fine.space()); !why.empty()) return why;
   if (!fine.checker().IsFree(path.front())) return "waypoint 0: in collision";
   for (size_t i = 1; i < path.size(); ++i) {
     if (!fine.IsFree(path[i - 1], path[i]))

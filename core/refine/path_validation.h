@@ -17,6 +17,10 @@ namespace taskseq::refine {
 std::string WhyPathInvalid(const std::vector<Eigen::VectorXd>& path,
                            const collision::MotionChecker& fine);
 
+/// The first waypoint outside `space`'s limits, e.g. "waypoint 2: joint 1 ..."; "" if none.
+std::string WhyOutsideLimits(const std::vector<Eigen::VectorXd>& path,
+                             const kinematics::JointSpace& space);
+
 /// True when WhyPathInvalid returns "".
 inline bool IsPathValid(const std::vector<Eigen::VectorXd>& path,
                         const collision::MotionChecker& fine) {

@@ -16,6 +16,16 @@ struct DiskCell {
   collision::MotionChecker fine{space, world, 0.002};
 };
 
+// A pin on the straight line from (-1, 0) to (1, 0), and a path round it: a coarse resolution
+// steps over the pin, the fine one does not.
+struct PinCell {
+  kinematics::JointSpace space = kinematics::JointSpace::Symmetric(2, 2.0);
+  DiskWorld world{{{Eigen::Vector2d(0.23, 0), 0.01}}};
+  collision::MotionChecker fine{space, world, 0.002};
+  std::vector<Eigen::VectorXd> around = {Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 0.2),
+                                         Eigen::Vector2d(1, 0)};
+};
+
 // A detour around the disk, valid but long: up, across, down.
 std::vector<Eigen::VectorXd> Detour() {
   return {Eigen::Vector2d(-1, 0), Eigen::Vector2d(-1, 1.5), Eigen::Vector2d(1, 1.5),
@@ -62,20 +72,32 @@ TEST(LegRefinerTest, StopsAreErrorsAndTagsFollowTheOptions) {
 // The fresh plan searches at a coarse resolution that steps over a pin on the straight line;
 // its candidate fails the fine resolution and is not taken, so the leg stays valid.
 TEST(LegRefinerTest, AFreshPlanThatOnlyPassesTheCoarseResolutionIsNotUsed) {
-  const kinematics::JointSpace space = kinematics::JointSpace::Symmetric(2, 2.0);
-  const DiskWorld world{{{Eigen::Vector2d(0.23, 0), 0.01}}};
-  const collision::MotionChecker fine{space, world, 0.002};
+  const PinCell cell;
   LegRefineOptions options;
   options.smooth = false;
   options.shortcut.random_attempts = 0;
   options.fresh_plan_resolution = 0.5;
-  const std::vector<Eigen::VectorXd> around = {Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 0.2),
-                                               Eigen::Vector2d(1, 0)};
-  const auto leg = LegRefiner(fine, options).Refine(around, 3, {});
+  const auto leg = LegRefiner(cell.fine, options).Refine(cell.around, 3, {});
   ASSERT_TRUE(leg.ok()) << leg.status();
-  EXPECT_EQ(WhyPathInvalid(leg->path, fine), "");
+  EXPECT_EQ(WhyPathInvalid(leg->path, cell.fine), "");
   EXPECT_GT(leg->cost, 2.0 + 1e-3);  // not the straight line through the pin
-  EXPECT_NE(LegRefiner(fine, options).cache_tag(), LegRefiner(fine, {}).cache_tag());
+  EXPECT_NE(LegRefiner(cell.fine, options).cache_tag(), LegRefiner(cell.fine, {}).cache_tag());
+}
+
+// Shortcuts are tried at the same coarse resolution, which steps over the pin: the straight
+// cut fails the fine one, the leg is shortened again finely and stays valid.
+TEST(LegRefinerTest, AShortcutThatOnlyPassesTheCoarseResolutionIsNotUsed) {
+  const PinCell cell;
+  LegRefineOptions options;
+  options.smooth = false;
+  options.fresh_plan_iterations = 0;
+  options.fresh_plan_resolution = 0.5;
+  const collision::MotionChecker coarse{cell.space, cell.world, 0.5};
+  ASSERT_TRUE(coarse.IsFree(cell.around.front(), cell.around.back()));
+  const auto leg = LegRefiner(cell.fine, options).Refine(cell.around, 3, {});
+  ASSERT_TRUE(leg.ok()) << leg.status();
+  EXPECT_EQ(WhyPathInvalid(leg->path, cell.fine), "");
+  EXPECT_GT(leg->cost, 2.0 + 1e-5);  // round the pin, not through it
 }
 
 }  // namespace
