@@ -180,15 +180,16 @@ TEST(RoadmapTest, SearchesTowardsFewTargetsFindTheSameCostsCheckingFewerEdges) {
 }
 
 TEST(RoadmapTest, LazyRoundsFindTheSamePathsCheckingFewerEdges) {
-  // Behind a wall with a narrow gap: checking every edge a node is settled through checks the
-  // whole region the search floods before it finds the gap; lazy rounds check candidate paths.
-  const WallWorld world(0.0, 0.05, -0.5, 0.06);
+  // Round a disk: checking every edge a node is settled through checks the whole region the
+  // A* settles on its way round; lazy rounds check the candidate paths' edges only.
+  const DiskWorld world({{Eigen::Vector2d(0.0, 0.0), 0.35}, {Eigen::Vector2d(0.5, 0.6), 0.15}});
   const auto space = Box2d();
   const collision::MotionChecker motion(space, world, 0.01);
-  std::vector<Eigen::VectorXd> configs{Q(-0.6, 0.7), Q(0.6, 0.7), Q(0.7, 0.2), Q(-0.7, -0.1)};
-  const std::vector<std::pair<int, int>> pairs{{0, 1}, {0, 2}, {3, 1}};
+  std::vector<Eigen::VectorXd> configs{Q(-0.8, 0.05), Q(0.8, -0.05), Q(0.75, 0.7), Q(-0.1, -0.8)};
+  const std::vector<std::pair<int, int>> pairs{{0, 1}, {0, 2}, {3, 2}};
   EdgeCostOptions options;
   options.try_straight = false;
+  options.num_threads = 1;  // sources side by side share verdicts: the counts would vary
   std::vector<EdgeCosts> results;
   for (int rounds : {0, 24}) {
     const auto roadmap = Roadmap::Build(space, world, SmallOptions(1200, 4));
@@ -204,7 +205,7 @@ TEST(RoadmapTest, LazyRoundsFindTheSamePathsCheckingFewerEdges) {
     const auto& path = results[1].estimates[p].path;
     for (size_t k = 1; k < path.size(); ++k) EXPECT_TRUE(motion.IsFree(path[k - 1], path[k]));
   }
-  EXPECT_LT(results[1].stats.edges_checked, results[0].stats.edges_checked / 2);
+  EXPECT_LT(results[1].stats.edges_checked, results[0].stats.edges_checked / 2);  // 69 of 298
   EXPECT_GT(results[1].stats.searches, results[0].stats.searches);
 }
 
