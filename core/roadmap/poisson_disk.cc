@@ -38,7 +38,7 @@ class CandidateStream {
         hi_(space.upper()),
         checker_(checker),
         rng_(seed),
-        threads_(common::ResolveThreads(num_threads, kBatch)) {}
+        num_threads_(num_threads) {}
 
   // The next candidate, and whether it is free.
   bool Next(Eigen::VectorXd& q) {
@@ -57,7 +57,7 @@ class CandidateStream {
       q.resize(lo_.size());
       for (Eigen::Index d = 0; d < lo_.size(); ++d) q[d] = rng_.Uniform(lo_[d], hi_[d]);
     }
-    common::ParallelFor(kBatch, threads_, [&](int i, int /*worker*/) {
+    common::ParallelFor(kBatch, num_threads_, [&](int i, int /*worker*/) {
       free_[i] = checker_.IsFree(batch_[i]) ? 1 : 0;
     });
     next_ = 0;
@@ -67,7 +67,7 @@ class CandidateStream {
   const Eigen::VectorXd hi_;
   const collision::ConfigurationChecker& checker_;
   common::Rng rng_;
-  const int threads_;
+  const int num_threads_;
   std::vector<Eigen::VectorXd> batch_;
   std::vector<char> free_;
   size_t next_ = 0;

@@ -5,6 +5,7 @@
 #include <limits>
 #include <mutex>
 #include <numeric>
+#include <set>
 
 #include "absl/strings/str_cat.h"
 #include "core/common/parallel_for.h"
@@ -128,24 +129,22 @@ absl::Status RefineTour(SolveState& state, const std::vector<int>& tour) {
   state.clock.Next("refine");
   // Legs refine independently, each from its own seed: side by side, in any order.
   std::vector<roadmap::PairKey> keys;
+  std::set<roadmap::PairKey> listed;
   for (const roadmap::PairKey& key : LegKeys(tour)) {
-    if (!state.refined.count(key) && std::find(keys.begin(), keys.end(), key) == keys.end()) {
-      keys.push_back(key);
-    }
+    if (!state.refined.count(key) && listed.insert(key).second) keys.push_back(key);
   }
   std::vector<absl::StatusOr<refine::RefinedLeg>> legs(keys.size(),
                                                        absl::CancelledError("refine: cancelled"));
   std::mutex progress_mutex;
   int finished = 0;
-  const int threads =
-      common::ResolveThreads(state.options.num_threads, static_cast<int>(keys.size()));
-  common::ParallelFor(static_cast<int>(keys.size()), threads, [&](int i, int /*worker*/) {
-    if (state.stop.ShouldStop()) return;
-    legs[i] = RefineLeg(state, keys[i]);
-    std::lock_guard lock(progress_mutex);
-    state.Report("refine", ++finished, static_cast<double>(keys.size()),
-                 std::numeric_limits<double>::infinity());
-  });
+  common::ParallelFor(static_cast<int>(keys.size()), state.options.num_threads,
+                      [&](int i, int /*worker*/) {
+                        if (state.stop.ShouldStop()) return;
+                        legs[i] = RefineLeg(state, keys[i]);
+                        std::lock_guard lock(progress_mutex);
+                        state.Report("refine", ++finished, static_cast<double>(keys.size()),
+                                     std::numeric_limits<double>::infinity());
+                      });
   TASKSEQ_RETURN_IF_ERROR(common::StopStatus(state.stop, "refine"));
   for (size_t i = 0; i < keys.size(); ++i) {
     if (!legs[i].ok()) return legs[i].status();
