@@ -152,7 +152,11 @@ bool NextHeader(Lexer& lex, std::string& key, std::string& value) {
   return false;
 }
 
+// A tour file names vertices up to this id.
 constexpr long kMaxDimension = 200000;
+// A problem's costs are a dense matrix: 10,000 vertices hold 763 MiB of it. The largest
+// GTSP-LIB instance (217vm1084) has 1,084.
+constexpr long kMaxProblemDimension = 10000;
 
 }  // namespace
 
@@ -186,13 +190,16 @@ absl::StatusOr<GtsplibProblem> ReadGtsplib(std::istream& in, const std::string& 
         return lex.Error(absl::StrCat("TYPE '", value, "' is not GTSP or AGTSP"));
       }
     } else if (key == "DIMENSION") {
-      if (!absl::SimpleAtoi(value, &dimension) || dimension <= 0 || dimension > kMaxDimension) {
-        return lex.Error(
-            absl::StrCat("DIMENSION '", value, "' must be an integer in 1..", kMaxDimension));
+      if (!absl::SimpleAtoi(value, &dimension) || dimension <= 0 ||
+          dimension > kMaxProblemDimension) {
+        return lex.Error(absl::StrCat("DIMENSION '", value, "' must be an integer in 1..",
+                                      kMaxProblemDimension, " (the costs are a dense matrix)"));
       }
     } else if (key == "GTSP_SETS") {
-      if (!absl::SimpleAtoi(value, &num_sets) || num_sets <= 0) {
-        return lex.Error(absl::StrCat("GTSP_SETS '", value, "' must be a positive integer"));
+      // Every set holds a vertex, so there are at most as many sets as vertices.
+      if (!absl::SimpleAtoi(value, &num_sets) || num_sets <= 0 || num_sets > kMaxProblemDimension) {
+        return lex.Error(absl::StrCat("GTSP_SETS '", value, "' must be an integer in 1..",
+                                      kMaxProblemDimension));
       }
     } else if (key == "EDGE_WEIGHT_TYPE") {
       if (value == "EUC_2D") {
@@ -235,22 +242,35 @@ absl::StatusOr<GtsplibProblem> ReadGtsplib(std::istream& in, const std::string& 
     } else if (key == "EDGE_WEIGHT_SECTION") {
       if (dimension <= 0) return lex.Error("EDGE_WEIGHT_SECTION before DIMENSION");
       const size_t n = dimension;
-      explicit_weights.assign(n * n, 0.0);
-      // Visit the stored entries in file order; triangles are mirrored.
+      // The entries in file order, then placed: the matrix is allocated only once the file
+      // has held all of them, so a truncated section costs what it holds.
       const bool full = weight_format == "FULL_MATRIX";
       const bool upper = weight_format.rfind("UPPER", 0) == 0;
       const bool diag = weight_format.find("DIAG") != std::string::npos;
+      const auto row_begin = [&](size_t i) -> size_t {
+        return full ? 0 : upper ? (diag ? i : i + 1) : 0;
+      };
+      const auto row_end = [&](size_t i) -> size_t {
+        return full ? n : upper ? n : (diag ? i + 1 : i);
+      };
+      std::vector<double> entries;
       for (size_t i = 0; i < n; ++i) {
-        const size_t j_begin = full ? 0 : upper ? (diag ? i : i + 1) : 0;
-        const size_t j_end = full ? n : upper ? n : (diag ? i + 1 : i);
-        for (size_t j = j_begin; j < j_end; ++j) {
+        for (size_t j = row_begin(i); j < row_end(i); ++j) {
           TASKSEQ_ASSIGN_OR_RETURN(const double w, lex.NextNumber("an edge weight"));
           if (w < 0.0) return lex.Error("edge weights must be >= 0");
-          explicit_weights[i * n + j] = w;
-          if (!full) explicit_weights[j * n + i] = w;
+          entries.push_back(w);
         }
       }
       lex.EndTokens();
+      explicit_weights.assign(n * n, 0.0);
+      size_t next = 0;
+      for (size_t i = 0; i < n; ++i) {
+        for (size_t j = row_begin(i); j < row_end(i); ++j) {
+          explicit_weights[i * n + j] = entries[next];
+          if (!full) explicit_weights[j * n + i] = entries[next];
+          ++next;
+        }
+      }
       have_weights = true;
     } else if (key == "GTSP_SET_SECTION") {
       if (dimension <= 0 || num_sets <= 0) {

@@ -80,6 +80,15 @@ TEST(GtsplibIoTest, ErrorsNameTheLine) {
             std::string::npos);
   EXPECT_NE(error("NAME: t\nDIMENSION: -4\n").find("bad.gtsp:2: DIMENSION"), std::string::npos);
   EXPECT_NE(error("FOO: 1\n").find("unknown keyword 'FOO'"), std::string::npos);
+  // Sizes a dense matrix cannot hold are refused before anything is allocated for them (a
+  // fuzzed DIMENSION of 100,000 asked for 80 GB); a truncated section costs what it holds.
+  EXPECT_NE(error("DIMENSION: 100000\nEDGE_WEIGHT_SECTION\n1 2 3\n").find("bad.gtsp:1: DIMENSION"),
+            std::string::npos);
+  EXPECT_NE(error("GTSP_SETS: 1000000000000\nDIMENSION: 2\n").find("bad.gtsp:1: GTSP_SETS"),
+            std::string::npos);
+  EXPECT_NE(error("DIMENSION: 10000\nEDGE_WEIGHT_TYPE: EXPLICIT\nEDGE_WEIGHT_SECTION\n0 1 2\n")
+                .find("unexpected end of file"),
+            std::string::npos);
   EXPECT_NE(error(head + "GTSP_SET_SECTION\n1 1 -1\n").find("unexpected end of file"),
             std::string::npos);
   // A vertex in two sets, or in none, is the instance's error, still named.
