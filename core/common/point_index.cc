@@ -68,6 +68,24 @@ std::vector<PointNeighbour> PointIndex::Nearest(const Eigen::VectorXd& query, in
   return out;
 }
 
+std::vector<PointNeighbour> PointIndex::NearestWithin(const Eigen::VectorXd& query, int k,
+                                                      double radius) const {
+  TASKSEQ_DEMAND(query.size() == impl_->data.points.rows());
+  const int n = std::min(k, size());
+  if (n <= 0 || !(radius >= 0.0)) return {};
+  std::vector<int> indices(n);
+  std::vector<double> dist_sq(n);
+  nanoflann::KNNResultSet<double, int> result(n);
+  result.init(indices.data(), dist_sq.data());
+  // The set's worst distance starts at the radius: the search prunes by it from the start.
+  dist_sq[n - 1] = radius * radius * (1.0 + 1e-12) + 1e-300;
+  impl_->tree.findNeighbors(result, query.data(), nanoflann::SearchParams());
+  std::vector<PointNeighbour> out(result.size());
+  for (size_t i = 0; i < out.size(); ++i) out[i] = {indices[i], std::sqrt(dist_sq[i])};
+  SortByDistanceThenIndex(out);
+  return out;
+}
+
 std::vector<PointNeighbour> PointIndex::WithinRadius(const Eigen::VectorXd& query,
                                                      double radius) const {
   TASKSEQ_DEMAND(query.size() == impl_->data.points.rows());

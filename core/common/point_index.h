@@ -35,6 +35,12 @@ class PointIndex {
   /// The k nearest points to `query` (fewer if the index is smaller), nearest first.
   std::vector<PointNeighbour> Nearest(const Eigen::VectorXd& query, int k) const;
 
+  /// The k nearest points within `radius` of `query`, nearest first: Nearest cut at a
+  /// radius, without visiting every point inside it. Inclusive up to a few ulps, as
+  /// WithinRadius.
+  std::vector<PointNeighbour> NearestWithin(const Eigen::VectorXd& query, int k,
+                                            double radius) const;
+
   /// Every point within `radius` of `query`, nearest first. Inclusive, and may include
   /// points a few ulps beyond it: callers that need an exact cut filter themselves.
   std::vector<PointNeighbour> WithinRadius(const Eigen::VectorXd& query, double radius) const;

@@ -1,12 +1,12 @@
 #include "core/roadmap/poisson_disk.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include <nanoflann.hpp>
 
 #include "absl/strings/str_cat.h"
-#include "core/common/parallel_for.h"
 #include "core/common/random.h"
 
 namespace taskseq::roadmap {
@@ -28,51 +28,6 @@ using DynamicTree =
     nanoflann::KDTreeSingleIndexDynamicAdaptor<nanoflann::L2_Simple_Adaptor<double, Samples>,
                                                Samples, -1, size_t>;
 
-// The seed's stream of uniform candidates, checked in batches side by side. Which candidates
-// the sampler takes depends only on their verdicts, so its samples do not depend on threads.
-class CandidateStream {
- public:
-  CandidateStream(const kinematics::JointSpace& space,
-                  const collision::ConfigurationChecker& checker, uint64_t seed, int num_threads)
-      : lo_(space.lower()),
-        hi_(space.upper()),
-        checker_(checker),
-        rng_(seed),
-        num_threads_(num_threads) {}
-
-  // The next candidate, and whether it is free.
-  bool Next(Eigen::VectorXd& q) {
-    if (next_ == batch_.size()) Refill();
-    q = batch_[next_];
-    return free_[next_++] != 0;
-  }
-
- private:
-  static constexpr int kBatch = 256;
-
-  void Refill() {
-    batch_.resize(kBatch);
-    free_.assign(kBatch, 0);
-    for (Eigen::VectorXd& q : batch_) {
-      q.resize(lo_.size());
-      for (Eigen::Index d = 0; d < lo_.size(); ++d) q[d] = rng_.Uniform(lo_[d], hi_[d]);
-    }
-    common::ParallelFor(kBatch, num_threads_, [&](int i, int /*worker*/) {
-      free_[i] = checker_.IsFree(batch_[i]) ? 1 : 0;
-    });
-    next_ = 0;
-  }
-
-  const Eigen::VectorXd lo_;
-  const Eigen::VectorXd hi_;
-  const collision::ConfigurationChecker& checker_;
-  common::Rng rng_;
-  const int num_threads_;
-  std::vector<Eigen::VectorXd> batch_;
-  std::vector<char> free_;
-  size_t next_ = 0;
-};
-
 }  // namespace
 
 absl::StatusOr<PoissonDiskSamples> SamplePoissonDisk(const kinematics::JointSpace& space,
@@ -85,44 +40,47 @@ absl::StatusOr<PoissonDiskSamples> SamplePoissonDisk(const kinematics::JointSpac
                      options.target_count, " and ", options.candidates));
   }
   const int dof = space.dof();
-  CandidateStream candidates(space, checker, options.seed, options.num_threads);
+  const Eigen::VectorXd lo = space.lower();
+  const Eigen::VectorXd hi = space.upper();
+  common::Rng rng(options.seed);
   Samples samples;
   DynamicTree tree(dof, samples, nanoflann::KDTreeSingleIndexAdaptorParams(16));
   PoissonDiskSamples out;
   const long budget = static_cast<long>(options.max_checks_per_sample) * options.target_count;
-  Eigen::VectorXd best(dof);
-  Eigen::VectorXd q(dof);
+  std::vector<Eigen::VectorXd> candidates(options.candidates, Eigen::VectorXd(dof));
+  std::vector<double> d2(options.candidates);
+  std::vector<int> farthest_first(options.candidates);
   constexpr int kSaturation = 20;
   int too_close = 0;
   while (static_cast<int>(samples.qs.size()) < options.target_count &&
          out.collision_checks < budget) {
     if ((samples.qs.size() & 63) == 0 && stop.ShouldStop()) break;
-    double best_d2 = -1.0;
-    int found = 0;
-    while (found < options.candidates && out.collision_checks < budget) {
-      ++out.collision_checks;
-      if (!candidates.Next(q)) continue;
-      ++found;
-      double d2 = std::numeric_limits<double>::infinity();
+    for (int c = 0; c < options.candidates; ++c) {
+      for (int d = 0; d < dof; ++d) candidates[c][d] = rng.Uniform(lo[d], hi[d]);
+      d2[c] = std::numeric_limits<double>::infinity();
       if (!samples.qs.empty()) {
         size_t index = 0;
         nanoflann::KNNResultSet<double, size_t> result(1);
-        result.init(&index, &d2);
-        tree.findNeighbors(result, q.data(), nanoflann::SearchParams());
+        result.init(&index, &d2[c]);
+        tree.findNeighbors(result, candidates[c].data(), nanoflann::SearchParams());
       }
-      if (d2 > best_d2) {
-        best_d2 = d2;
-        best = q;
-      }
-      if (samples.qs.empty()) break;  // the first sample needs no comparison
+      farthest_first[c] = c;
     }
-    if (found == 0) break;
-    if (options.min_spacing > 0.0 && best_d2 < options.min_spacing * options.min_spacing) {
+    std::stable_sort(farthest_first.begin(), farthest_first.end(),
+                     [&](int a, int b) { return d2[a] > d2[b]; });
+    // Checked farthest first; the first free one is the sample.
+    int taken = -1;
+    for (int i = 0; i < options.candidates && taken < 0 && out.collision_checks < budget; ++i) {
+      ++out.collision_checks;
+      if (checker.IsFree(candidates[farthest_first[i]])) taken = farthest_first[i];
+    }
+    if (taken < 0) continue;
+    if (options.min_spacing > 0.0 && d2[taken] < options.min_spacing * options.min_spacing) {
       if (++too_close >= kSaturation) break;
       continue;
     }
     too_close = 0;
-    samples.qs.push_back(best);
+    samples.qs.push_back(candidates[taken]);
     tree.addPoints(samples.qs.size() - 1, samples.qs.size() - 1);
   }
   // Spacing report: nearest-neighbour distance over all samples.

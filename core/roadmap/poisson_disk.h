@@ -2,9 +2,11 @@
 
 /// @file
 /// Poisson-disk samples of the collision-free joint space: well spread, no two closer than
-/// a radius. Mitchell's best-candidate algorithm: each new sample is, of a few free
-/// uniform candidates, the one farthest from the samples so far. It works in any
-/// dimension, gives exactly the requested count, and is deterministic for a seed.
+/// a radius. Mitchell's best-candidate algorithm, checked lazily: each new sample is, of a
+/// few uniform candidates, the free one farthest from the samples so far. Candidates are
+/// checked farthest first and the first free one is taken, so a sample costs the checks of
+/// the candidates farther than it (not of them all). It works in any dimension, gives
+/// exactly the requested count, and is deterministic for a seed.
 
 #include <cstdint>
 #include <vector>
@@ -24,12 +26,10 @@ struct PoissonDiskOptions {
   /// When > 0 [rad]: no two samples closer than this (dart throwing); sampling ends when
   /// the space is saturated (20 best candidates in a row too close) or at target_count.
   double min_spacing = 0.0;
-  int candidates = 8;  ///< Free candidates per sample (more: more even spacing).
+  int candidates = 8;  ///< Uniform candidates per sample (more: more even spacing).
   uint64_t seed = 1;
   /// Give up after this many collision checks per wanted sample (a nearly blocked space).
   int max_checks_per_sample = 200;
-  int num_threads =
-      0;  ///< Candidate checks side by side; 0: all cores. Samples do not depend on it.
 };
 
 /// Collision-free, well-spread samples, and what it took.

@@ -88,7 +88,8 @@ std::vector<std::pair<int, double>> Roadmap::Near(const Eigen::VectorXd& q, doub
                                                   int max_count) const {
   std::vector<std::pair<int, double>> out;
   if (num_nodes() == 0) return out;
-  // Continuous joints wrap: query the 3^c shifted images of q, keep true distances.
+  // Continuous joints wrap: query the 3^c shifted images of q, keep true distances. A node's
+  // distance is that of its nearest image, so the images' nearest hold the true nearest.
   std::vector<int> wrapped;
   for (int d = 0; d < space_.dof(); ++d) {
     if (space_.joints()[d].type == kinematics::JointType::kContinuous) wrapped.push_back(d);
@@ -101,7 +102,7 @@ std::vector<std::pair<int, double>> Roadmap::Near(const Eigen::VectorXd& q, doub
       shifted[d] += (code % 3 - 1) * 2.0 * std::numbers::pi;
       code /= 3;
     }
-    for (const auto& nb : index_->tree.WithinRadius(shifted, radius)) {
+    for (const auto& nb : index_->tree.NearestWithin(shifted, max_count, radius)) {
       const double dist = space_.Distance(q, nodes_[nb.index]);
       if (dist <= radius) out.emplace_back(nb.index, dist);
     }

@@ -35,6 +35,14 @@ TEST(PointIndexTest, MatchesBruteForceIn6D) {
     const auto count =
         std::count_if(brute.begin(), brute.end(), [&](const auto& b) { return b.first <= r; });
     EXPECT_EQ(static_cast<long>(within.size()), count);
+    // The k nearest cut at a radius: the brute-force nearest, as many as lie within it.
+    for (const double radius : {0.3, 0.8, 5.0}) {
+      const auto cut = index.NearestWithin(q, 10, radius);
+      size_t inside = 0;
+      while (inside < 10 && brute[inside].first <= radius) ++inside;
+      ASSERT_EQ(cut.size(), inside) << radius;
+      for (size_t i = 0; i < inside; ++i) EXPECT_EQ(cut[i].index, brute[i].second);
+    }
   }
 }
 
@@ -46,6 +54,8 @@ TEST(PointIndexTest, RadiusIsInclusive) {
   q << 0.0;
   EXPECT_EQ(index.WithinRadius(q, 1.0).size(), 2u);
   EXPECT_EQ(index.Nearest(q, 10).size(), 3u);
+  EXPECT_EQ(index.NearestWithin(q, 10, 1.0).size(), 2u);
+  EXPECT_EQ(index.NearestWithin(q, 1, 1.0).size(), 1u);
 }
 
 }  // namespace

@@ -45,19 +45,6 @@ TEST(PoissonDiskTest, FreeWellSpreadAndDeterministic) {
   EXPECT_FALSE(SamplePoissonDisk(space, world, options).ok());
 }
 
-TEST(PoissonDiskTest, SameSamplesWithOneAndTwoThreads) {
-  const DiskWorld world({{Eigen::Vector2d(0.3, -0.2), 0.5}});
-  PoissonDiskOptions options;
-  options.target_count = 700;
-  options.num_threads = 1;
-  const auto one = SamplePoissonDisk(Box2d(), world, options);
-  options.num_threads = 2;
-  const auto two = SamplePoissonDisk(Box2d(), world, options);
-  ASSERT_TRUE(one.ok() && two.ok());
-  EXPECT_EQ(one->qs, two->qs);
-  EXPECT_EQ(one->collision_checks, two->collision_checks);
-}
-
 TEST(PoissonDiskTest, MinSpacingIsHonouredAndSaturates) {
   const DiskWorld world({});
   PoissonDiskOptions options;
@@ -149,7 +136,7 @@ TEST(RoadmapTest, LazyPathsNeverContainACollidingEdge) {
 TEST(RoadmapTest, SearchesTowardsFewTargetsFindTheSameCostsCheckingFewerEdges) {
   // A source left of a wall and targets right of it, past its gap. With more targets than
   // kMaxBoundedTargets the search is Dijkstra's; towards one target it is A*, keyed by the distance
-  // left.
+  // left. Without lazy rounds: the rule every search falls back to, checking as it settles.
   const WallWorld world(0.0, 0.05, 0.6, 0.08);
   const auto space = Box2d();
   const collision::MotionChecker motion(space, world, 0.01);
@@ -162,6 +149,7 @@ TEST(RoadmapTest, SearchesTowardsFewTargetsFindTheSameCostsCheckingFewerEdges) {
   EdgeCostOptions options;
   options.try_straight = false;
   options.num_threads = 1;
+  options.lazy_rounds = 0;
   const auto all_map = Roadmap::Build(space, world, SmallOptions(1500, 3));
   ASSERT_TRUE(all_map.ok());
   const auto all = EstimateEdgeCosts(*all_map, motion, configs, pairs, options);
@@ -192,7 +180,7 @@ TEST(RoadmapTest, LazyRoundsFindTheSamePathsCheckingFewerEdges) {
   options.num_threads = 1;  // sources side by side share verdicts: the counts would vary
   std::vector<EdgeCosts> results;
   for (int rounds : {0, 24}) {
-    const auto roadmap = Roadmap::Build(space, world, SmallOptions(1200, 4));
+    const auto roadmap = Roadmap::Build(space, world, SmallOptions(1200, 1));
     ASSERT_TRUE(roadmap.ok());
     options.lazy_rounds = rounds;
     auto costs = EstimateEdgeCosts(*roadmap, motion, configs, pairs, options);
@@ -205,8 +193,8 @@ TEST(RoadmapTest, LazyRoundsFindTheSamePathsCheckingFewerEdges) {
     const auto& path = results[1].estimates[p].path;
     for (size_t k = 1; k < path.size(); ++k) EXPECT_TRUE(motion.IsFree(path[k - 1], path[k]));
   }
-  EXPECT_LT(results[1].stats.edges_checked, results[0].stats.edges_checked / 2);  // 69 of 298
-  EXPECT_GT(results[1].stats.searches, results[0].stats.searches);
+  EXPECT_LT(results[1].stats.edges_checked, results[0].stats.edges_checked / 2);  // 55 of 268
+  EXPECT_GT(results[1].stats.searches, results[0].stats.searches);  // blocked edges re-routed
 }
 
 TEST(RoadmapTest, SameResultWithOneAndTwoThreads) {
