@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <nanoflann.hpp>
 
@@ -56,16 +57,7 @@ PointIndex& PointIndex::operator=(PointIndex&&) noexcept = default;
 int PointIndex::size() const { return static_cast<int>(impl_->data.points.cols()); }
 
 std::vector<PointNeighbour> PointIndex::Nearest(const Eigen::VectorXd& query, int k) const {
-  TASKSEQ_DEMAND(query.size() == impl_->data.points.rows());
-  const int n = std::min(k, size());
-  if (n <= 0) return {};
-  std::vector<int> indices(n);
-  std::vector<double> dist_sq(n);
-  const size_t found = impl_->tree.knnSearch(query.data(), n, indices.data(), dist_sq.data());
-  std::vector<PointNeighbour> out(found);
-  for (size_t i = 0; i < found; ++i) out[i] = {indices[i], std::sqrt(dist_sq[i])};
-  SortByDistanceThenIndex(out);
-  return out;
+  return NearestWithin(query, k, std::numeric_limits<double>::infinity());
 }
 
 std::vector<PointNeighbour> PointIndex::NearestWithin(const Eigen::VectorXd& query, int k,
