@@ -104,8 +104,9 @@ StompResult SmoothPath(const std::vector<Eigen::VectorXd>& path,
   std::vector<Eigen::MatrixXd> noise(options.rollouts, Eigen::MatrixXd(interior, dof));
   Eigen::MatrixXd S(options.rollouts, n);
   Eigen::VectorXd q;
+  int last_gain = 0;
   for (int it = 0; it < options.iterations; ++it) {
-    if (stop.ShouldStop()) break;
+    if (stop.ShouldStop() || it - last_gain >= options.stall_iterations) break;
     for (int k = 0; k < options.rollouts; ++k) {
       for (int d = 0; d < dof; ++d) {
         Eigen::VectorXd z(interior);
@@ -139,6 +140,7 @@ StompResult SmoothPath(const std::vector<Eigen::VectorXd>& path,
     for (int i = 0; i < interior; ++i) theta[i + 1] += delta.row(i).transpose();
     const double cost = total_cost(theta);
     if (cost < best_cost && IsPathValid(theta, motion)) {
+      last_gain = it;
       best_cost = cost;
       result.path = theta;
     }

@@ -20,6 +20,9 @@ namespace taskseq::refine {
 struct StompOptions {
   int waypoints = 32;  ///< Trajectory samples, end points included.
   int iterations = 40;
+  /// Iterations in a row that may find no cheaper valid trajectory before the search ends
+  /// (converged: a leg it cannot shorten costs a fraction of the iterations).
+  int stall_iterations = 10;
   int rollouts = 12;             ///< Noisy trajectories per iteration.
   double noise_stddev = 0.08;    ///< [rad], scales the smooth noise.
   double collision_cost = 20.0;  ///< Per waypoint in collision [rad-equivalent].

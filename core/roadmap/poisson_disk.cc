@@ -54,7 +54,7 @@ absl::StatusOr<PoissonDiskSamples> SamplePoissonDisk(const kinematics::JointSpac
   int too_close = 0;
   while (static_cast<int>(samples.qs.size()) < options.target_count &&
          out.collision_checks < budget) {
-    if ((samples.qs.size() & 63) == 0 && stop.ShouldStop()) break;
+    if (stop.ShouldStop()) break;  // every turn: in a nearly blocked space the count stalls
     for (int c = 0; c < options.candidates; ++c) {
       for (int d = 0; d < dof; ++d) candidates[c][d] = rng.Uniform(lo[d], hi[d]);
       d2[c] = std::numeric_limits<double>::infinity();

@@ -76,8 +76,9 @@ struct SequencingOptions {
   roadmap::EdgeCostOptions edge_costs;
   /// Motion resolution [rad] of edge-cost estimation and refinement.
   double resolution = collision::MotionChecker::kDefaultResolution;
-  /// Resolution [rad] at which every returned leg is validated.
-  double validation_resolution = 0.002;
+  /// Resolution [rad] at which every returned leg is validated: 1 mrad, the bar a cell's
+  /// legs are held to (at 2 mrad a refined cage leg grazed a bar between two samples).
+  double validation_resolution = 0.001;
   /// Unset: kDefault with eager edge costs, kFast with lazy ones (whose GTSP solves run on
   /// provisional costs and repeat).
   std::optional<gtsp::GtspMode> gtsp_mode;
@@ -89,6 +90,10 @@ struct SequencingOptions {
   EdgeCostMode edge_cost_mode = EdgeCostMode::kAuto;
   /// Lazy edge costs: most GTSP re-solves before the best checked tour is taken.
   int lazy_rounds = 40;
+  /// Lazy edge costs: re-solves in a row that may find no passable tour 0.1 % cheaper than
+  /// the cheapest one checked before that one is taken (in clutter every tour can have a few
+  /// legs whose checks raise them, so the rounds would otherwise run to lazy_rounds).
+  int lazy_patience = 5;
   refine::ShortcutOptions shortcut;
   refine::StompOptions stomp;
   bool smooth = true;  ///< Run STOMP after shortcutting.

@@ -18,6 +18,9 @@ namespace taskseq::sequencing {
 
 namespace {
 
+// The least relative gain of a lazy round's passable tour that keeps the rounds going.
+constexpr double kLazyGain = 1e-3;
+
 // Whether `cost` rose above `bound`, past rounding.
 bool RoseAbove(double cost, double bound) { return cost > bound + 1e-9 * std::max(1.0, bound); }
 
@@ -88,9 +91,10 @@ absl::Status ConfirmCheckedTour(SolveState& state) {
   // Every unchecked pair's cost is a lower bound, so once checking leaves the tour's cost
   // where it was, no unchecked leg can make it cheaper: it is the GTSP's answer on exact
   // costs. Eager costs are all checked: the first round ends it. A passable tour's checked
-  // cost is exact, so the cheapest seen is kept for when the rounds run out.
+  // cost is exact, so the cheapest seen is kept for when the rounds run out, or stop paying.
   std::vector<int> best_passable;
   double best_passable_cost = std::numeric_limits<double>::infinity();
+  int best_passable_round = 0;
   for (int round = 0;; ++round) {
     const long unchecked = state.edge_costs->num_unchecked();
     const std::vector<roadmap::PairKey> legs = LegKeys(state.tour);
@@ -101,10 +105,13 @@ absl::Status ConfirmCheckedTour(SolveState& state) {
     const double cost = std::accumulate(costs.begin(), costs.end(), 0.0);
     if (passable && !RoseAbove(cost, bound)) return absl::OkStatus();
     if (passable && cost < best_passable_cost) {
+      if (cost < best_passable_cost * (1.0 - kLazyGain)) best_passable_round = round;
       best_passable = state.tour;
       best_passable_cost = cost;
     }
-    if (round == state.options.lazy_rounds) {
+    const bool stalled =
+        !best_passable.empty() && round - best_passable_round >= state.options.lazy_patience;
+    if (round == state.options.lazy_rounds || stalled) {
       if (best_passable.empty()) {
         return absl::NotFoundError(
             absl::StrCat("no collision-free tour: every tour had a blocked leg after ", round,
@@ -133,6 +140,15 @@ absl::Status RefineTour(SolveState& state, const std::vector<int>& tour) {
   for (const roadmap::PairKey& key : LegKeys(tour)) {
     if (!state.refined.count(key) && listed.insert(key).second) keys.push_back(key);
   }
+  // Detours cost the most to refine (straight legs need no shortcut, STOMP or fresh plan):
+  // started first, they do not leave one thread finishing the longest alone.
+  const auto waypoints = [&state](const roadmap::PairKey& key) {
+    return state.edge_costs->estimate(key).path.size();
+  };
+  std::stable_sort(keys.begin(), keys.end(),
+                   [&](const roadmap::PairKey& a, const roadmap::PairKey& b) {
+                     return waypoints(a) > waypoints(b);
+                   });
   std::vector<absl::StatusOr<refine::RefinedLeg>> legs(keys.size(),
                                                        absl::CancelledError("refine: cancelled"));
   std::mutex progress_mutex;

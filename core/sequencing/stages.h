@@ -68,7 +68,8 @@ std::vector<int> BestConfigurationsForOrder(const SolveState& state, const std::
 
 /// Lazy confirmation of the GTSP's tour: its unchecked legs are estimated and the GTSP
 /// re-solved on what was learned until its tour uses checked legs only (at most
-/// options.lazy_rounds re-solves; then the cheapest passable tour it checked is kept).
+/// options.lazy_rounds re-solves, or options.lazy_patience in a row that find no cheaper
+/// passable tour; then the cheapest passable tour it checked is kept).
 absl::Status ConfirmCheckedTour(SolveState& state);
 
 /// Step 4: refines every leg of `tour` not refined yet (the leg cache first).

@@ -3,18 +3,14 @@
 #include <gtest/gtest.h>
 
 #include "core/refine/path_validation.h"
+#include "tests/refine/disk_cell.h"
 #include "tests/roadmap/fake_worlds.h"
 
 namespace taskseq::refine {
 namespace {
 
 using roadmap::testing::DiskWorld;
-
-struct DiskCell {
-  kinematics::JointSpace space = kinematics::JointSpace::Symmetric(2, 2.0);
-  DiskWorld world{{{Eigen::Vector2d(0, 0), 0.5}}};
-  collision::MotionChecker fine{space, world, 0.002};
-};
+using testing::DiskCell;
 
 // A pin on the straight line from (-1, 0) to (1, 0), and a path round it: a coarse resolution
 // steps over the pin, the fine one does not.

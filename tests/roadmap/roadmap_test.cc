@@ -58,6 +58,37 @@ TEST(PoissonDiskTest, MinSpacingIsHonouredAndSaturates) {
   EXPECT_LT(samples->qs.size(), 120u);
 }
 
+// Free for its first `free_checks` checks, blocked after them; cancels `stop` at its
+// `cancel_at`-th check.
+class NarrowingWorld final : public collision::ConfigurationChecker {
+ public:
+  NarrowingWorld(long free_checks, long cancel_at, common::Termination stop)
+      : free_checks_(free_checks), cancel_at_(cancel_at), stop_(std::move(stop)) {}
+  bool IsFree(const Eigen::VectorXd& /*q*/) const override {
+    CountCheck();
+    if (num_checks() == cancel_at_) stop_.Cancel();
+    return num_checks() <= free_checks_;
+  }
+
+ private:
+  long free_checks_;
+  long cancel_at_;
+  common::Termination stop_;
+};
+
+TEST(PoissonDiskTest, AStopEndsSamplingWhereNoFreeSampleIsFound) {
+  // Three samples, then a space where no candidate is free: the count never moves again, and
+  // the stop must still be seen within a sample's candidates, not at the check budget.
+  const common::Termination stop;
+  const NarrowingWorld world(/*free_checks=*/3, /*cancel_at=*/500, stop);
+  PoissonDiskOptions options;
+  options.target_count = 1000;  // a budget of 200,000 checks
+  const auto samples = SamplePoissonDisk(Box2d(), world, options, stop);
+  ASSERT_TRUE(samples.ok());
+  EXPECT_EQ(samples->qs.size(), 3u);
+  EXPECT_LE(samples->collision_checks, 500 + options.candidates);
+}
+
 TEST(PoissonDiskTest, WorksInSevenDimensions) {
   const DiskWorld world({});
   PoissonDiskOptions options;

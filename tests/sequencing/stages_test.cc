@@ -6,6 +6,7 @@
 #include <set>
 
 #include <gtest/gtest.h>
+#include "absl/strings/match.h"
 
 #include "core/refine/path_validation.h"
 #include "tests/sequencing/planar_fixture.h"
@@ -141,6 +142,17 @@ TEST(StagesTest, LazyConfirmationLeavesATourOfCheckedLegsThatRefinementKeepsVali
   }
 }
 
+// Steps 1-3 on lazy costs: `state` holds the GTSP's first tour, its legs unchecked.
+void SolveOnLazyCosts(SolveState& state) {
+  ASSERT_TRUE(ComputeConfigurations(state, true).ok());
+  ASSERT_TRUE(BuildRoadmap(state).ok());
+  ASSERT_TRUE(MakeEdgeCosts(state, /*lazy=*/true).ok());
+  ASSERT_TRUE(CorrelatePairs(state, state.options.correlation).ok());
+  const auto gtsp = SolveGtsp(state, {}, false);
+  ASSERT_TRUE(gtsp.ok()) << gtsp.status();
+  state.tour = gtsp->vertices;
+}
+
 TEST(StagesTest, LazyRoundsThatRunOutKeepTheCheapestCheckedTourAtItsCheckedCost) {
   // At +-pi the planar tour's legs keep rising for several rounds: a bound on them ends the
   // loop early, with a tour of checked legs whose recorded cost is the checked one.
@@ -150,13 +162,8 @@ TEST(StagesTest, LazyRoundsThatRunOutKeepTheCheapestCheckedTourAtItsCheckedCost)
     SequencingOptions options = SmallOptions();
     options.lazy_rounds = rounds;
     SolveState state(f.problem, options, {}, {});
-    ASSERT_TRUE(ComputeConfigurations(state, true).ok());
-    ASSERT_TRUE(BuildRoadmap(state).ok());
-    ASSERT_TRUE(MakeEdgeCosts(state, /*lazy=*/true).ok());
-    ASSERT_TRUE(CorrelatePairs(state, options.correlation).ok());
-    const auto gtsp = SolveGtsp(state, {}, false);
-    ASSERT_TRUE(gtsp.ok()) << gtsp.status();
-    state.tour = gtsp->vertices;
+    SolveOnLazyCosts(state);
+    if (HasFatalFailure()) return;
     ASSERT_TRUE(ConfirmCheckedTour(state).ok()) << "lazy_rounds " << rounds;
     double checked = 0.0;
     for (const roadmap::PairKey& key : LegKeys(state.tour)) {
@@ -167,6 +174,37 @@ TEST(StagesTest, LazyRoundsThatRunOutKeepTheCheapestCheckedTourAtItsCheckedCost)
     if (rounds == 0) first_checked = checked;
     EXPECT_LE(checked, first_checked + 1e-9) << "lazy_rounds " << rounds;
   }
+}
+
+TEST(StagesTest, LazyRoundsEndOnceTheyStopFindingCheaperPassableTours) {
+  // With patience p the rounds end at most p re-solves after the one that found the cheapest
+  // passable tour, so more patience never means fewer rounds, and a tour it keeps costs no
+  // more than one kept sooner.
+  const testing::PlanarFixture f = testing::LoadPlanar(std::numbers::pi, /*with_home=*/true);
+  std::vector<int> rounds_run;
+  std::vector<double> kept_costs;
+  for (const int patience : {0, 1, 2, 40}) {
+    SequencingOptions options = SmallOptions();
+    options.lazy_patience = patience;
+    int resolves = 0;
+    const common::ProgressSink count = [&resolves](const common::ProgressEvent& e) {
+      if (e.stage == "gtsp" && absl::EndsWith(e.message, "legs checked")) ++resolves;
+    };
+    SolveState state(f.problem, options, {}, count);
+    SolveOnLazyCosts(state);
+    if (HasFatalFailure()) return;
+    ASSERT_TRUE(ConfirmCheckedTour(state).ok()) << "lazy_patience " << patience;
+    for (const roadmap::PairKey& key : LegKeys(state.tour)) {
+      ASSERT_TRUE(state.edge_costs->IsChecked(key));
+    }
+    rounds_run.push_back(resolves);
+    kept_costs.push_back(state.result.stats.estimated_tour_cost);
+  }
+  for (size_t i = 1; i < rounds_run.size(); ++i) {
+    EXPECT_LE(rounds_run[i - 1], rounds_run[i]) << "patience index " << i;
+    EXPECT_LE(kept_costs[i], kept_costs[i - 1] + 1e-9) << "patience index " << i;
+  }
+  EXPECT_LT(rounds_run.front(), rounds_run.back()) << "the planar rounds keep finding tours";
 }
 
 }  // namespace
