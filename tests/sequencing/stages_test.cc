@@ -112,18 +112,25 @@ TEST(StagesTest, TheSeedsConsecutiveTasksAreCorrelatedSoItsTourIsAGtspTour) {
   EXPECT_EQ(tour->vertices.size(), state.clusters.size());
 }
 
+// Steps 1-3 on lazy costs: `state` holds the GTSP's first tour, its legs unchecked.
+void SolveOnLazyCosts(SolveState& state) {
+  ASSERT_TRUE(ComputeConfigurations(state, true).ok());
+  ASSERT_TRUE(BuildRoadmap(state).ok());
+  ASSERT_TRUE(MakeEdgeCosts(state, /*lazy=*/true).ok());
+  ASSERT_TRUE(CorrelatePairs(state, state.options.correlation).ok());
+  const auto gtsp = SolveGtsp(state, {}, false);
+  ASSERT_TRUE(gtsp.ok()) << gtsp.status();
+  state.tour = gtsp->vertices;
+}
+
 TEST(StagesTest, LazyConfirmationLeavesATourOfCheckedLegsThatRefinementKeepsValid) {
   const testing::PlanarFixture f = FirstTasks(10, /*with_home=*/true);
   const SequencingOptions options = SmallOptions();
   SolveState state(f.problem, options, {}, {});
-  ASSERT_TRUE(ComputeConfigurations(state, true).ok());
-  ASSERT_TRUE(BuildRoadmap(state).ok());
-  ASSERT_TRUE(MakeEdgeCosts(state, /*lazy=*/true).ok());
-  ASSERT_TRUE(CorrelatePairs(state, options.correlation).ok());
+  SolveOnLazyCosts(state);
+  if (HasFatalFailure()) return;
+  // The GTSP solves on bounds; it checks nothing itself.
   EXPECT_EQ(state.edge_costs->num_unchecked(), state.result.stats.configuration_pairs);
-  const auto gtsp = SolveGtsp(state, {}, false);
-  ASSERT_TRUE(gtsp.ok()) << gtsp.status();
-  state.tour = gtsp->vertices;
   ASSERT_TRUE(ConfirmCheckedTour(state).ok());
   for (const roadmap::PairKey& key : LegKeys(state.tour)) {
     EXPECT_TRUE(state.edge_costs->IsChecked(key));
@@ -140,17 +147,6 @@ TEST(StagesTest, LazyConfirmationLeavesATourOfCheckedLegsThatRefinementKeepsVali
   for (const Leg& leg : result.legs) {
     EXPECT_EQ(refine::WhyPathInvalid(leg.path, state.fine), "");
   }
-}
-
-// Steps 1-3 on lazy costs: `state` holds the GTSP's first tour, its legs unchecked.
-void SolveOnLazyCosts(SolveState& state) {
-  ASSERT_TRUE(ComputeConfigurations(state, true).ok());
-  ASSERT_TRUE(BuildRoadmap(state).ok());
-  ASSERT_TRUE(MakeEdgeCosts(state, /*lazy=*/true).ok());
-  ASSERT_TRUE(CorrelatePairs(state, state.options.correlation).ok());
-  const auto gtsp = SolveGtsp(state, {}, false);
-  ASSERT_TRUE(gtsp.ok()) << gtsp.status();
-  state.tour = gtsp->vertices;
 }
 
 TEST(StagesTest, LazyRoundsThatRunOutKeepTheCheapestCheckedTourAtItsCheckedCost) {
