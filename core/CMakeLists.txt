@@ -17,10 +17,12 @@ taskseq_add_module(kinematics
   DEPS taskseq_geometry)
 
 find_package(fcl REQUIRED)
+find_package(Qhull CONFIG REQUIRED)
 taskseq_add_module(collision
-  SOURCES collision/motion_checker.cc collision/sphere_model.cc collision/fcl_world.cc collision/planar_scene.cc
+  SOURCES collision/motion_checker.cc collision/sphere_model.cc collision/convex_hull.cc
+          collision/fcl_world.cc collision/planar_scene.cc
   DEPS taskseq_kinematics
-  PRIVATE_DEPS fcl)
+  PRIVATE_DEPS fcl Qhull::qhull_r)
 
 # Robot models from files: URDF (urdfdom), meshes (assimp), SRDF (TinyXML), MoveIt YAML.
 find_package(urdfdom REQUIRED)

@@ -25,7 +25,8 @@ taskseq_add_test(gtsp_test
   DEPS taskseq_gtsp)
 
 taskseq_add_test(collision_test
-  SOURCES collision/fcl_world_test.cc collision/planar_scene_test.cc collision/sphere_model_test.cc
+  SOURCES collision/convex_hull_test.cc collision/fcl_world_test.cc collision/planar_scene_test.cc
+          collision/sphere_model_test.cc
   DEPS taskseq_collision nlohmann_json::nlohmann_json)
 
 taskseq_add_test(roadmap_test

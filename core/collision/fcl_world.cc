@@ -5,16 +5,19 @@
 #include <exception>
 #include <map>
 #include <mutex>
+#include <optional>
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/convex.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
 
 #include "absl/strings/str_cat.h"
+#include "core/collision/convex_hull.h"
 #include "core/collision/sphere_model.h"
 #include "core/common/parallel_for.h"
 #include "core/common/status_macros.h"
@@ -25,19 +28,35 @@ namespace {
 
 using Geometry = std::shared_ptr<fcl::CollisionGeometryd>;
 
-// The BVH of a mesh, built once per mesh object and shared by every world that uses it:
-// building dominates world creation for large meshes.
+// Values made from a mesh object, kept while it lives: building them dominates a world's
+// creation for large meshes, and every world of a robot shares its meshes.
+template <typename Key, typename Value>
+class PerMeshCache {
+ public:
+  std::optional<Value> Find(const Key& key, const std::shared_ptr<const TriangleMesh>& mesh) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    auto it = entries_.find(key);
+    if (it == entries_.end() || it->second.first.lock() != mesh) return std::nullopt;
+    return it->second.second;
+  }
+  void Put(const Key& key, const std::shared_ptr<const TriangleMesh>& mesh, Value value) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    for (auto it = entries_.begin(); it != entries_.end();) {
+      it = it->second.first.expired() ? entries_.erase(it) : std::next(it);
+    }
+    entries_[key] = {mesh, std::move(value)};
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<Key, std::pair<std::weak_ptr<const TriangleMesh>, Value>> entries_;
+};
+
+// The BVH of a mesh, once per mesh object.
 absl::StatusOr<Geometry> MeshBvh(const std::shared_ptr<const TriangleMesh>& shared,
                                  const std::string& field) {
-  static std::mutex mutex;
-  static std::map<const TriangleMesh*, std::pair<std::weak_ptr<const TriangleMesh>,
-                                                 std::shared_ptr<fcl::BVHModel<fcl::OBBRSSd>>>>
-      cache;
-  {
-    const std::lock_guard<std::mutex> lock(mutex);
-    auto it = cache.find(shared.get());
-    if (it != cache.end() && it->second.first.lock() == shared) return Geometry(it->second.second);
-  }
+  static PerMeshCache<const TriangleMesh*, Geometry> cache;
+  if (std::optional<Geometry> known = cache.Find(shared.get(), shared)) return *known;
   const auto& mesh = *shared;
   std::vector<fcl::Triangle> triangles;
   triangles.reserve(mesh.triangles.size());
@@ -61,35 +80,42 @@ absl::StatusOr<Geometry> MeshBvh(const std::shared_ptr<const TriangleMesh>& shar
   model->addSubModel(mesh.vertices, triangles);
   model->endModel();
   model->computeLocalAABB();
-  const std::lock_guard<std::mutex> lock(mutex);
-  for (auto it = cache.begin(); it != cache.end();) {
-    it = it->second.first.expired() ? cache.erase(it) : std::next(it);
-  }
-  cache[shared.get()] = {shared, model};
+  cache.Put(shared.get(), shared, model);
   return Geometry(model);
 }
 
 // The bounding spheres of a shape, fitted once per mesh object and count (fitting a large
-// mesh takes milliseconds, and every world of a robot shares its meshes).
+// mesh takes milliseconds).
 SphereSet CachedSpheres(const Shape& shape, int max_spheres) {
   if (shape.kind != ShapeKind::kMesh) return EnclosingSpheres(shape, max_spheres);
-  static std::mutex mutex;
-  static std::map<std::pair<const TriangleMesh*, int>,
-                  std::pair<std::weak_ptr<const TriangleMesh>, SphereSet>>
-      cache;
+  static PerMeshCache<std::pair<const TriangleMesh*, int>, SphereSet> cache;
   const auto key = std::pair(shape.mesh.get(), max_spheres);
-  {
-    const std::lock_guard<std::mutex> lock(mutex);
-    auto it = cache.find(key);
-    if (it != cache.end() && it->second.first.lock() == shape.mesh) return it->second.second;
-  }
+  if (std::optional<SphereSet> known = cache.Find(key, shape.mesh)) return *known;
   SphereSet spheres = EnclosingSpheres(shape, max_spheres);
-  const std::lock_guard<std::mutex> lock(mutex);
-  for (auto it = cache.begin(); it != cache.end();) {
-    it = it->second.first.expired() ? cache.erase(it) : std::next(it);
-  }
-  cache[key] = {shape.mesh, spheres};
+  cache.Put(key, shape.mesh, spheres);
   return spheres;
+}
+
+// The convex bound the exact check is tried against first: a mesh's hull (null when it has
+// none), or a primitive itself.
+Geometry HullBound(const Shape& shape, const Geometry& exact) {
+  if (shape.kind != ShapeKind::kMesh) return exact;
+  static PerMeshCache<const TriangleMesh*, Geometry> cache;
+  if (std::optional<Geometry> known = cache.Find(shape.mesh.get(), shape.mesh)) return *known;
+  Geometry bound;
+  if (std::optional<ConvexHull> hull = HullOf(*shape.mesh)) {
+    auto faces = std::make_shared<std::vector<int>>();
+    faces->reserve(4 * hull->triangles.size());
+    for (const std::array<int, 3>& t : hull->triangles)
+      faces->insert(faces->end(), {3, t[0], t[1], t[2]});
+    const int num_faces = static_cast<int>(hull->triangles.size());
+    bound = std::make_shared<fcl::Convexd>(
+        std::make_shared<const std::vector<Eigen::Vector3d>>(std::move(hull->vertices)), num_faces,
+        std::move(faces));
+    bound->computeLocalAABB();
+  }
+  cache.Put(shape.mesh.get(), shape.mesh, bound);
+  return bound;
 }
 
 absl::StatusOr<Geometry> ToFcl(const Shape& shape, const std::string& field) {
@@ -128,6 +154,7 @@ struct LinkShape {
   int link;
   Geometry geometry;
   Eigen::Isometry3d X_LG;
+  Geometry hull;  // HullBound of geometry, with the sphere prefilter
 };
 
 bool Collides(const fcl::CollisionGeometryd* a, const Eigen::Isometry3d& X_WA,
@@ -169,6 +196,7 @@ struct FclWorld::Impl {
   FclWorldOptions options;
   std::vector<LinkShape> links;
   std::vector<Geometry> obstacle_geometry;
+  std::vector<Geometry> obstacle_hulls;  // HullBound of each, with the sphere prefilter
   std::vector<Eigen::Isometry3d> X_WO;
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacle_objects;
   std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager;
@@ -222,14 +250,20 @@ void FclWorld::Impl::BuildSpheres(const std::vector<LinkGeometry>& geometry,
   // Fitting dominates a robot world's creation: the geometries are fitted side by side.
   std::vector<SphereSet> outers(geometry.size());
   std::vector<SphereSet> sets(geometry.size());
-  common::ParallelFor(static_cast<int>(2 * n), 0, [&](int k, int /*worker*/) {
-    const Shape& shape = geometry[k / 2].shape;
-    if (k % 2 == 0) {
-      outers[k / 2] = CachedSpheres(shape, 1);
+  common::ParallelFor(static_cast<int>(3 * n), 0, [&](int k, int /*worker*/) {
+    const int i = k / 3;
+    const Shape& shape = geometry[i].shape;
+    if (k % 3 == 0) {
+      outers[i] = CachedSpheres(shape, 1);
+    } else if (k % 3 == 1) {
+      sets[i] = CachedSpheres(shape, options.spheres_per_geometry);
     } else {
-      sets[k / 2] = CachedSpheres(shape, options.spheres_per_geometry);
+      links[i].hull = HullBound(shape, links[i].geometry);
     }
   });
+  for (size_t o = 0; o < obstacles.size(); ++o) {
+    obstacle_hulls.push_back(HullBound(obstacles[o].shape, obstacle_geometry[o]));
+  }
   Eigen::Index total = 0;
   outer_centers_G.resize(3, n);
   outer_radii.resize(n);
@@ -401,14 +435,18 @@ bool FclWorld::Impl::FilteredIsFree(const std::vector<Eigen::Isometry3d>& X_WG) 
   if (base_blocked) return false;
   thread_local std::vector<Candidate> candidates;
   SpherePass(X_WG, candidates);
-  if (candidates.empty()) return true;
-  exact_checks.fetch_add(1, std::memory_order_relaxed);
+  bool counted = false;
   for (const Candidate& c : candidates) {
-    const bool collides = c.self ? Collides(links[c.a].geometry.get(), X_WG[c.a],
-                                            links[c.b].geometry.get(), X_WG[c.b])
-                                 : Collides(links[c.a].geometry.get(), X_WG[c.a],
-                                            obstacle_geometry[c.b].get(), X_WO[c.b]);
-    if (collides) return false;
+    const LinkShape& a = links[c.a];
+    const Geometry& b = c.self ? links[c.b].geometry : obstacle_geometry[c.b];
+    const Geometry& b_hull = c.self ? links[c.b].hull : obstacle_hulls[c.b];
+    const Eigen::Isometry3d& X_W_b = c.self ? X_WG[c.b] : X_WO[c.b];
+    // Hulls apart, the meshes inside them are too (two primitives are their own hulls).
+    const bool hulls_decide = a.hull && b_hull && (a.hull != a.geometry || b_hull != b);
+    if (hulls_decide && !Collides(a.hull.get(), X_WG[c.a], b_hull.get(), X_W_b)) continue;
+    if (!counted) exact_checks.fetch_add(1, std::memory_order_relaxed);
+    counted = true;
+    if (Collides(a.geometry.get(), X_WG[c.a], b.get(), X_W_b)) return false;
   }
   return true;
 }
@@ -432,7 +470,7 @@ absl::StatusOr<std::unique_ptr<FclWorld>> FclWorld::Create(const kinematics::Ser
       }
       auto geometry = ToFcl(links[i].shape, field);
       if (!geometry.ok()) return geometry.status();
-      impl->links.push_back({links[i].link, *std::move(geometry), links[i].X_LG});
+      impl->links.push_back({links[i].link, *std::move(geometry), links[i].X_LG, nullptr});
     }
     impl->manager = std::make_unique<fcl::DynamicAABBTreeCollisionManagerd>();
     for (size_t i = 0; i < obstacles.size(); ++i) {

@@ -1,12 +1,15 @@
 #include "core/sequencing/pipeline.h"
 
 #include <algorithm>
+#include <chrono>
 #include <set>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/random.h"
 #include "core/common/status_macros.h"
 #include "core/common/stop_status.h"
 #include "core/sequencing/robotsp.h"
+#include "core/sequencing/solve_state.h"
 #include "core/sequencing/stages.h"
 #include "core/sequencing/torus_lift.h"
 
@@ -90,11 +93,49 @@ void AddWork(const SequencingResult& earlier, SequencingResult& result) {
   result.stats.collision_checks += earlier.stats.collision_checks;
 }
 
+// At most this many legs are planned the long way round a joint for a winding torus tour.
+constexpr int kLongWayPlans = 4;
+
+// Lifts the torus tour `lifted` into `limits`; a leg sent the long way round is the straight
+// motion when it is free at the validation resolution, else refined from it (repaired by a
+// fresh plan, shortened). NotFound when the tour does not lift.
+absl::Status LiftTorusTour(const Problem& problem, const SequencingOptions& options,
+                           const common::Termination& stop, const common::ProgressSink& progress,
+                           SequencingResult& lifted) {
+  const kinematics::JointSpace& limits = problem.cell->joint_space();
+  const collision::ConfigurationChecker& checker = problem.cell->checker();
+  const collision::MotionChecker fine(limits, checker, options.validation_resolution);
+  const refine::LegRefiner refiner(fine, RefineOptionsOf(options));
+  const LegPlanner long_way =
+      [&](int leg, const Eigen::VectorXd& q_from,
+          const Eigen::VectorXd& q_to) -> absl::StatusOr<std::vector<Eigen::VectorXd>> {
+    common::Report(progress, {"lift", 0, 1, lifted.cost,
+                              absl::StrCat("the torus tour winds round a joint: leg ", leg,
+                                           " planned the long way round")});
+    if (fine.IsFree(q_from, q_to)) return std::vector<Eigen::VectorXd>{q_from, q_to};
+    absl::StatusOr<refine::RefinedLeg> planned = refiner.Refine(
+        {q_from, q_to}, common::DeriveSeed(options.seed, static_cast<uint64_t>(leg)), stop);
+    if (!planned.ok()) return planned.status();
+    return std::move(planned->path);
+  };
+  const auto start = std::chrono::steady_clock::now();
+  const long checks_before = checker.num_checks();
+  absl::StatusOr<bool> lifts =
+      LiftIntoLimits(limits, problem.q_home, long_way, kLongWayPlans, lifted);
+  AddStageTime(lifted.timings, "lift",
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  lifted.stats.collision_checks += checker.num_checks() - checks_before;
+  if (!lifts.ok()) return lifts.status();
+  if (!*lifts) {
+    common::Report(progress, {"lift", 1, 1, lifted.cost, "the torus tour does not lift"});
+    return absl::NotFoundError("no collision-free tour: the torus tour does not lift");
+  }
+  return absl::OkStatus();
+}
+
 // Torus C-space: first the solve in a 2pi window of the limits (every configuration has a
 // copy there), then the solve on the torus seeded with its order, its tour lifted into the
-// limits. The cheaper of the two is the answer, so a wider range never costs more; a torus
-// tour that does not lift (it winds round a joint, or sweeps more than the joint's range)
-// leaves the window's.
+// limits. The cheaper of the two is the answer, so a wider range never costs more.
 absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
                                                  const SequencingOptions& options,
                                                  const common::Termination& stop,
@@ -115,9 +156,16 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
     for (const TourStop& s : window->stops) on_torus.warm_start_order.push_back(s.task_id);
   }
   absl::StatusOr<SequencingResult> lifted = SolveStages(on_torus, options, stop, progress);
-  if (lifted.ok() && !LiftIntoLimits(limits, problem.q_home, *lifted)) {
-    common::Report(progress, {"lift", 1, 1, lifted->cost, "the torus tour winds round a joint"});
-    lifted = absl::NotFoundError("no collision-free tour: the torus tour does not lift");
+  if (lifted.ok()) {
+    const absl::Status lift = LiftTorusTour(problem, options, stop, progress, *lifted);
+    // A time budget spent while lifting leaves the window's tour, marked.
+    if (absl::IsDeadlineExceeded(lift) && window.ok()) {
+      window->stop_reason = common::StopReason::kBudget;
+      AddWork(*lifted, *window);
+      return window;
+    }
+    if (!lift.ok() && !absl::IsNotFound(lift)) return lift;
+    if (!lift.ok()) lifted = lift;
   }
   if (!window.ok()) return lifted;
   if (!lifted.ok() || lifted->cost >= window->cost) {

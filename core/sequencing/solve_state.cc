@@ -4,8 +4,6 @@
 
 namespace taskseq::sequencing {
 
-namespace {
-
 refine::LegRefineOptions RefineOptionsOf(const SequencingOptions& options) {
   refine::LegRefineOptions o;
   o.shortcut = options.shortcut;
@@ -15,8 +13,6 @@ refine::LegRefineOptions RefineOptionsOf(const SequencingOptions& options) {
   o.fresh_plan_resolution = options.resolution;  // the roadmap's: a candidate, checked finely
   return o;
 }
-
-}  // namespace
 
 void StageClock::Next(const std::string& stage) {
   const auto now = std::chrono::steady_clock::now();

@@ -36,6 +36,9 @@ struct Configurations {
   int home = -1;                          ///< Index into qs; -1: no home.
 };
 
+/// How step 4 refines legs under `options`.
+refine::LegRefineOptions RefineOptionsOf(const SequencingOptions& options);
+
 /// Wall time per stage into a timing list; a stage entered again adds to its first entry.
 class StageClock {
  public:

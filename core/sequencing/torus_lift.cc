@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
+#include <vector>
 
 namespace taskseq::sequencing {
 
@@ -59,36 +61,48 @@ kinematics::JointSpace WindowSpace(const kinematics::JointSpace& limits,
   return *kinematics::JointSpace::Create(std::move(joints));
 }
 
-bool LiftIntoLimits(const kinematics::JointSpace& limits,
-                    const std::optional<Eigen::VectorXd>& q_home, SequencingResult& result) {
-  if (result.legs.empty()) return true;
-  const int dof = limits.dof();
-  std::vector<bool> wide(dof);
-  for (int i = 0; i < dof; ++i) wide[i] = IsWide(limits.joints()[i]);
-  // Unwrap the legs in order, each from where the last one ended.
-  const Eigen::VectorXd q_first = result.legs.front().path.front();
+namespace {
+
+// The tour's legs unwrapped one after another, relative to its first configuration: each
+// step as the torus took it, so a winding tour ends whole turns from where it began.
+std::vector<std::vector<Eigen::VectorXd>> Unwrap(const std::vector<bool>& wide,
+                                                 const SequencingResult& result) {
+  const auto dof = static_cast<Eigen::Index>(wide.size());
   std::vector<std::vector<Eigen::VectorXd>> paths;
-  Eigen::VectorXd at = q_first;
-  Eigen::VectorXd low = Eigen::VectorXd::Zero(dof);
-  Eigen::VectorXd high = Eigen::VectorXd::Zero(dof);
+  Eigen::VectorXd at = Eigen::VectorXd::Zero(dof);
   for (const Leg& leg : result.legs) {
     std::vector<Eigen::VectorXd>& path = paths.emplace_back();
     path.push_back(at);
     for (size_t k = 1; k < leg.path.size(); ++k) {
       Eigen::VectorXd step = leg.path[k] - leg.path[k - 1];
-      for (int i = 0; i < dof; ++i) {
+      for (Eigen::Index i = 0; i < dof; ++i) {
         if (wide[i]) step[i] = kinematics::WrapToPi(step[i]);
       }
       at = path.back() + step;
       path.push_back(at);
-      low = low.cwiseMin(at - q_first);
-      high = high.cwiseMax(at - q_first);
     }
   }
-  // A tour that winds round a joint does not close in the limits.
-  if ((at - q_first).cwiseAbs().maxCoeff() > 1e-6) return false;
+  return paths;
+}
+
+// The copy shift (2 pi k per wide joint) of q_first that keeps `paths` (relative to it)
+// inside the limits: home's own copy with a home, else the one nearest the range's middle.
+std::optional<Eigen::VectorXd> TourShift(const kinematics::JointSpace& limits,
+                                         const std::vector<bool>& wide,
+                                         const std::optional<Eigen::VectorXd>& q_home,
+                                         const Eigen::VectorXd& q_first,
+                                         const std::vector<std::vector<Eigen::VectorXd>>& paths) {
+  const Eigen::Index dof = q_first.size();
+  Eigen::VectorXd low = Eigen::VectorXd::Zero(dof);
+  Eigen::VectorXd high = Eigen::VectorXd::Zero(dof);
+  for (const auto& path : paths) {
+    for (const Eigen::VectorXd& q : path) {
+      low = low.cwiseMin(q);
+      high = high.cwiseMax(q);
+    }
+  }
   Eigen::VectorXd shift = Eigen::VectorXd::Zero(dof);
-  for (int i = 0; i < dof; ++i) {
+  for (Eigen::Index i = 0; i < dof; ++i) {
     if (!wide[i]) continue;
     const kinematics::JointLimit& j = limits.joints()[i];
     std::optional<double> k;
@@ -96,25 +110,104 @@ bool LiftIntoLimits(const kinematics::JointSpace& limits,
       k = std::round(((*q_home)[i] - q_first[i]) / kTwoPi);
       const double start = q_first[i] + kTwoPi * *k;
       if (start + low[i] < j.lower - kTolerance || start + high[i] > j.upper + kTolerance) {
-        return false;
+        return std::nullopt;
       }
     } else {
       k = CopyShift(q_first[i], low[i], high[i], j.lower, j.upper);
-      if (!k) return false;
+      if (!k) return std::nullopt;
     }
     shift[i] = kTwoPi * *k;
   }
+  return shift;
+}
+
+// `result` with its legs' paths replaced by `paths` (relative to q_first) at `shift`, and
+// leg `planned` (if any) by its absolute path `planned_path`.
+void Apply(const kinematics::JointSpace& limits, const std::optional<Eigen::VectorXd>& q_home,
+           const Eigen::VectorXd& q_first, const Eigen::VectorXd& shift,
+           std::vector<std::vector<Eigen::VectorXd>> paths, int planned,
+           std::vector<Eigen::VectorXd> planned_path, SequencingResult& result) {
   result.cost = 0.0;
   for (size_t l = 0; l < result.legs.size(); ++l) {
     Leg& leg = result.legs[l];
-    leg.path = std::move(paths[l]);
-    for (Eigen::VectorXd& q : leg.path) q = limits.Normalize(q + shift);
+    if (static_cast<int>(l) == planned) {
+      leg.estimated_cost = limits.Distance(paths[l].front(), paths[l].back());
+      leg.path.swap(planned_path);
+    } else {
+      leg.path = std::move(paths[l]);
+      for (Eigen::VectorXd& q : leg.path) q = limits.Normalize(q + q_first + shift);
+    }
     if (q_home && l == 0) leg.path.front() = *q_home;
     if (q_home && l + 1 == result.legs.size()) leg.path.back() = *q_home;
     leg.cost = limits.PathLength(leg.path);
     result.cost += leg.cost;
     result.stops[l].q = leg.path.front();
   }
+}
+
+}  // namespace
+
+absl::StatusOr<bool> LiftIntoLimits(const kinematics::JointSpace& limits,
+                                    const std::optional<Eigen::VectorXd>& q_home,
+                                    const LegPlanner& plan, int max_plans,
+                                    SequencingResult& result) {
+  if (result.legs.empty()) return true;
+  const int dof = limits.dof();
+  std::vector<bool> wide(dof);
+  for (int i = 0; i < dof; ++i) wide[i] = IsWide(limits.joints()[i]);
+  const Eigen::VectorXd q_first = result.legs.front().path.front();
+  std::vector<std::vector<Eigen::VectorXd>> paths = Unwrap(wide, result);
+  const Eigen::VectorXd turns = (paths.back().back() / kTwoPi).array().round().matrix();
+  if (turns.isZero()) {
+    const std::optional<Eigen::VectorXd> shift = TourShift(limits, wide, q_home, q_first, paths);
+    if (!shift) return false;
+    Apply(limits, q_home, q_first, *shift, std::move(paths), -1, {}, result);
+    return true;
+  }
+  // The tour winds: one leg goes back the long way round, taking the turns off every leg
+  // after it. Its straight motion that way bounds its cost from below.
+  const Eigen::VectorXd unwind = -kTwoPi * turns;
+  std::vector<std::pair<double, int>> by_bound;
+  for (size_t l = 0; l < paths.size(); ++l) {
+    const Eigen::VectorXd motion = paths[l].back() - paths[l].front() + unwind;
+    by_bound.emplace_back(motion.norm() - result.legs[l].cost, static_cast<int>(l));
+  }
+  std::sort(by_bound.begin(), by_bound.end());
+  struct Best {
+    double extra;
+    int leg;
+    Eigen::VectorXd shift;
+    std::vector<Eigen::VectorXd> path;
+  };
+  std::optional<Best> best;
+  int plans = 0;
+  for (const auto& [bound, l] : by_bound) {
+    if ((best && bound >= best->extra) || plans == max_plans) break;
+    std::vector<std::vector<Eigen::VectorXd>> trial = paths;
+    trial[l] = {paths[l].front(), paths[l].back() + unwind};
+    for (size_t after = l + 1; after < trial.size(); ++after) {
+      for (Eigen::VectorXd& q : trial[after]) q += unwind;
+    }
+    const std::optional<Eigen::VectorXd> shift = TourShift(limits, wide, q_home, q_first, trial);
+    if (!shift) continue;
+    Eigen::VectorXd q_from = q_first + *shift + trial[l].front();
+    Eigen::VectorXd q_to = q_first + *shift + trial[l].back();
+    if (q_home && l == 0) q_from = *q_home;
+    if (q_home && l + 1 == static_cast<int>(trial.size())) q_to = *q_home;
+    ++plans;
+    absl::StatusOr<std::vector<Eigen::VectorXd>> path = plan(l, q_from, q_to);
+    if (absl::IsNotFound(path.status())) continue;
+    if (!path.ok()) return path.status();
+    const double extra = limits.PathLength(*path) - result.legs[l].cost;
+    if (!best || extra < best->extra) best = Best{extra, l, *shift, *std::move(path)};
+  }
+  if (!best) return false;
+  paths[best->leg] = {paths[best->leg].front(), paths[best->leg].back() + unwind};
+  for (size_t after = best->leg + 1; after < paths.size(); ++after) {
+    for (Eigen::VectorXd& q : paths[after]) q += unwind;
+  }
+  Apply(limits, q_home, q_first, best->shift, std::move(paths), best->leg, std::move(best->path),
+        result);
   return true;
 }
 

@@ -9,10 +9,16 @@
 /// every leg unwrapped from the copy of the first stop that keeps the whole tour inside
 /// them. For a tour that does not wind round a joint and sweeps less than its range this is
 /// exact: the lifted tour has the torus tour's cost and collisions, as copies share them.
+/// A tour that winds (a cell round the robot, visited in a circle) cannot close inside the
+/// limits: one leg must go back the long way round, and is planned anew.
 
+#include <functional>
 #include <optional>
+#include <vector>
 
 #include <Eigen/Core>
+
+#include "absl/status/statusor.h"
 
 #include "core/kinematics/joint_space.h"
 #include "core/sequencing/problem.h"
@@ -48,11 +54,21 @@ class CellInSpace final : public RobotCell {
   kinematics::JointSpace space_;
 };
 
+/// Plans leg `leg` of a tour inside the limits from q_from to q_to: a collision-free path
+/// from one to the other, NotFound when there is none, any other error to stop.
+using LegPlanner = std::function<absl::StatusOr<std::vector<Eigen::VectorXd>>(
+    int leg, const Eigen::VectorXd& q_from, const Eigen::VectorXd& q_to)>;
+
 /// Lifts `result`, a tour solved in TorusSpace(limits), into `limits`: stops and legs
 /// unwrapped from the copy of the first stop (home's own value, with a home) that keeps the
-/// tour inside the limits. False, with `result` untouched, when the tour winds round a joint
-/// or no copy keeps it inside.
-bool LiftIntoLimits(const kinematics::JointSpace& limits,
-                    const std::optional<Eigen::VectorXd>& q_home, SequencingResult& result);
+/// tour inside the limits. A tour that winds round joints closes with one leg sent the long
+/// way round them, planned by `plan`: legs are tried cheapest first by the joint distance of
+/// that way (a lower bound), until the cheapest planned beats every untried bound or
+/// `max_plans` were planned. False, with `result` untouched, when no copy keeps the tour
+/// inside or no leg could be planned; an error from `plan` other than NotFound is returned.
+absl::StatusOr<bool> LiftIntoLimits(const kinematics::JointSpace& limits,
+                                    const std::optional<Eigen::VectorXd>& q_home,
+                                    const LegPlanner& plan, int max_plans,
+                                    SequencingResult& result);
 
 }  // namespace taskseq::sequencing

@@ -8,6 +8,7 @@
 
 #include "core/collision/fcl_world.h"
 #include "core/common/random.h"
+#include "tests/collision/same_verdicts.h"
 
 namespace taskseq::collision {
 namespace {
@@ -206,14 +207,7 @@ TEST(SphereModelTest, PrefilterKeepsFclVerdictsOnAnArmAmongBoxes) {
   ASSERT_TRUE(exact.ok() && spheres.ok());
   EXPECT_EQ((*exact)->num_spheres(), 0);
   EXPECT_GT((*spheres)->num_spheres(), 3);
-  int colliding = 0;
-  for (int k = 0; k < 5000; ++k) {
-    const Eigen::VectorXd q =
-        Eigen::Vector3d(rng.Uniform(-kPi, kPi), rng.Uniform(-kPi, kPi), rng.Uniform(-kPi, kPi));
-    const bool free = (*exact)->IsFree(q);
-    ASSERT_EQ((*spheres)->IsFree(q), free) << q.transpose();
-    colliding += !free;
-  }
+  const int colliding = testing::CollidingWithTheSameVerdicts(**exact, **spheres, rng, 5000);
   EXPECT_GT(colliding, 500);
   EXPECT_EQ((*exact)->num_exact_checks(), 5000);
   EXPECT_LT((*spheres)->num_exact_checks(), 5000);

@@ -1,5 +1,6 @@
 #include "core/sequencing/torus_lift.h"
 
+#include <functional>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -40,6 +41,26 @@ SequencingResult TwoStops(bool back_the_long_way) {
   return r;
 }
 
+// A planner for tours that do not wind: it must not be asked.
+absl::StatusOr<std::vector<Eigen::VectorXd>> NoPlan(int leg, const Eigen::VectorXd& /*q_from*/,
+                                                    const Eigen::VectorXd& /*q_to*/) {
+  ADD_FAILURE() << "leg " << leg << " planned";
+  return absl::NotFoundError("no plan");
+}
+
+// The lifted tour is one closed motion inside the limits, through its stops.
+void ExpectClosedInside(const kinematics::JointSpace& limits, const SequencingResult& r) {
+  double cost = 0.0;
+  for (size_t l = 0; l < r.legs.size(); ++l) {
+    const Leg& leg = r.legs[l];
+    EXPECT_EQ(leg.path.front(), r.stops[l].q);
+    EXPECT_LT((leg.path.back() - r.legs[(l + 1) % r.legs.size()].path.front()).norm(), 1e-9);
+    for (const Eigen::VectorXd& q : leg.path) EXPECT_TRUE(limits.Contains(q)) << q.transpose();
+    cost += leg.cost;
+  }
+  EXPECT_NEAR(r.cost, cost, 1e-9);
+}
+
 TEST(TorusLiftTest, OnlyJointsWiderThanTwoPiBecomeContinuous) {
   EXPECT_FALSE(TorusSpace(kinematics::JointSpace::Symmetric(2, kPi)).has_value());
   auto mixed =
@@ -69,13 +90,11 @@ TEST(TorusLiftTest, WindowsAreTwoPiWideInsideTheLimitsAndHoldTheirCentre) {
 TEST(TorusLiftTest, ATourAcrossTheCutLiftsWithItsCostAndInsideTheLimits) {
   const auto limits = kinematics::JointSpace::Symmetric(2, 2 * kPi);
   SequencingResult r = TwoStops(false);
-  ASSERT_TRUE(LiftIntoLimits(limits, std::nullopt, r));
+  ASSERT_TRUE(*LiftIntoLimits(limits, std::nullopt, NoPlan, 4, r));
   EXPECT_NEAR(kinematics::WrapToPi(r.stops[0].q[0]), 3.0, 1e-12);  // A copy of the first stop,
   // and the second where the motion takes it: across pi, not back round to the wrapped value.
   EXPECT_NEAR(r.stops[1].q[0] - r.stops[0].q[0], 0.2832, 1e-12);
-  for (const Leg& leg : r.legs) {
-    for (const Eigen::VectorXd& q : leg.path) EXPECT_TRUE(limits.Contains(q));
-  }
+  ExpectClosedInside(limits, r);
   EXPECT_NEAR(r.cost, 2 * std::hypot(0.2832, 0.1), 1e-9);
 }
 
@@ -83,18 +102,71 @@ TEST(TorusLiftTest, HomeKeepsItsOwnCopy) {
   const auto limits = kinematics::JointSpace::Symmetric(2, 2 * kPi);
   SequencingResult r = TwoStops(false);
   const Eigen::VectorXd home = Q(3.0 - 2 * kPi, 0.0);
-  ASSERT_TRUE(LiftIntoLimits(limits, home, r));
+  ASSERT_TRUE(*LiftIntoLimits(limits, home, NoPlan, 4, r));
   EXPECT_EQ(r.stops[0].q, home);
   EXPECT_NEAR(r.stops[1].q[0], 3.2832 - 2 * kPi, 1e-12);
   EXPECT_EQ(r.legs.back().path.back(), home);
 }
 
-TEST(TorusLiftTest, ATourThatWindsRoundAJointDoesNotLift) {
+// A planner that draws the straight motion, recording which legs it was asked for.
+struct StraightPlanner {
+  std::vector<int> asked;
+  absl::StatusOr<std::vector<Eigen::VectorXd>> operator()(int leg, const Eigen::VectorXd& q_from,
+                                                          const Eigen::VectorXd& q_to) {
+    asked.push_back(leg);
+    return std::vector<Eigen::VectorXd>{q_from, q_to};
+  }
+};
+
+TEST(TorusLiftTest, AWindingTourClosesWithTheLegWhoseLongWayIsCheapestPlannedThatWay) {
+  // Back from b the long way round the torus winds once; sent the other way, that leg is the
+  // short way back, so it is the only one planned.
+  const auto limits = kinematics::JointSpace::Symmetric(2, 2 * kPi);
+  SequencingResult r = TwoStops(true);
+  StraightPlanner planner;
+  ASSERT_TRUE(*LiftIntoLimits(limits, std::nullopt, std::ref(planner), 4, r));
+  EXPECT_EQ(planner.asked, std::vector<int>{1});
+  ExpectClosedInside(limits, r);
+  EXPECT_NEAR(r.cost, 2 * std::hypot(0.2832, 0.1), 1e-9);
+}
+
+TEST(TorusLiftTest, ALongWayPlannedDearerThanAnotherLegsBoundSendsThatLegToo) {
+  const auto limits = kinematics::JointSpace::Symmetric(2, 2 * kPi);
+  SequencingResult r = TwoStops(true);
+  std::vector<int> asked;
+  const LegPlanner planner = [&](int leg, const Eigen::VectorXd& q_from,
+                                 const Eigen::VectorXd& q_to) {
+    asked.push_back(leg);
+    if (leg == 0) return absl::StatusOr<std::vector<Eigen::VectorXd>>({q_from, q_to});
+    // Leg 1's way is blocked: its plan detours 10 rad out and back on joint 1.
+    const Eigen::VectorXd out = Q(q_from[0], 5.0);
+    return absl::StatusOr<std::vector<Eigen::VectorXd>>({q_from, out, q_to});
+  };
+  ASSERT_TRUE(*LiftIntoLimits(limits, std::nullopt, planner, 4, r));
+  EXPECT_EQ(asked, (std::vector<int>{1, 0}));
+  ExpectClosedInside(limits, r);
+  // Both legs round the long way: there on leg 0, back on leg 1 as the torus had it.
+  EXPECT_NEAR(r.cost, 2 * std::hypot(2 * kPi - 0.2832, 0.1), 1e-9);
+}
+
+TEST(TorusLiftTest, AWindingTourNoLegOfWhichCanBePlannedTheLongWayDoesNotLift) {
   const auto limits = kinematics::JointSpace::Symmetric(2, 2 * kPi);
   SequencingResult r = TwoStops(true);
   const SequencingResult before = r;
-  EXPECT_FALSE(LiftIntoLimits(limits, std::nullopt, r));
+  int asked = 0;
+  const LegPlanner blocked = [&](int, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+    ++asked;
+    return absl::StatusOr<std::vector<Eigen::VectorXd>>(absl::NotFoundError("blocked"));
+  };
+  EXPECT_FALSE(*LiftIntoLimits(limits, std::nullopt, blocked, 4, r));
+  EXPECT_EQ(asked, 2);
   EXPECT_EQ(r.stops[1].q, before.stops[1].q);
+  EXPECT_EQ(r.legs[1].path, before.legs[1].path);
+  // A stop while planning is returned.
+  const LegPlanner cancelled = [](int, const Eigen::VectorXd&, const Eigen::VectorXd&) {
+    return absl::StatusOr<std::vector<Eigen::VectorXd>>(absl::CancelledError("stop"));
+  };
+  EXPECT_TRUE(absl::IsCancelled(LiftIntoLimits(limits, std::nullopt, cancelled, 4, r).status()));
 }
 
 }  // namespace
