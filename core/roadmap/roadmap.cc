@@ -162,25 +162,67 @@ bool Roadmap::Connect(int max_neighbours, const common::Termination& stop) {
   return true;
 }
 
+namespace {
+
+absl::Status CheckOptions(const RoadmapOptions& options) {
+  if (options.max_neighbours <= 0 || !(options.connection_factor > 0.0) ||
+      !(options.connection_radius >= 0.0)) {
+    return absl::InvalidArgumentError(
+        "roadmap: max_neighbours, connection_factor must be > 0 and connection_radius >= 0");
+  }
+  return absl::OkStatus();
+}
+
+// `build()`'s roadmap, with what building it needs at its peak charged to `memory` first and
+// what the roadmap does not keep released after.
+template <typename BuildFn>
+absl::StatusOr<Roadmap> Charged(common::MemoryBudget* memory, int dof,
+                                const RoadmapOptions& options, long nodes, BuildFn build) {
+  if (memory == nullptr) return build();
+  const double build_bytes = Roadmap::EstimateBuildBytes(dof, options);
+  TASKSEQ_RETURN_IF_ERROR(
+      memory->Charge(build_bytes, absl::StrCat("the roadmap (", nodes, " nodes)")));
+  absl::StatusOr<Roadmap> built = build();
+  memory->Release(build_bytes - (built.ok() ? static_cast<double>(built->memory_bytes()) : 0.0));
+  return built;
+}
+
+absl::Status Stopped(const common::Termination& stop) {
+  return stop.Check() == common::StopReason::kCancelled
+             ? absl::CancelledError("roadmap: cancelled")
+             : absl::DeadlineExceededError("roadmap: the deadline passed");
+}
+
+}  // namespace
+
 absl::StatusOr<Roadmap> Roadmap::Build(const kinematics::JointSpace& space,
                                        const collision::ConfigurationChecker& checker,
                                        const RoadmapOptions& options,
                                        const common::Termination& stop,
                                        const common::ProgressSink& progress,
                                        common::MemoryBudget* memory) {
-  if (options.max_neighbours <= 0 || !(options.connection_factor > 0.0) ||
-      !(options.connection_radius >= 0.0)) {
-    return absl::InvalidArgumentError(
-        "roadmap: max_neighbours, connection_factor must be > 0 and connection_radius >= 0");
+  TASKSEQ_RETURN_IF_ERROR(CheckOptions(options));
+  return Charged(memory, space.dof(), options, options.sampling.target_count,
+                 [&] { return SampleAndConnect(space, checker, options, stop, progress); });
+}
+
+absl::StatusOr<Roadmap> Roadmap::FromFreeNodes(const kinematics::JointSpace& space,
+                                               std::vector<Eigen::VectorXd> nodes,
+                                               const RoadmapOptions& options,
+                                               const common::Termination& stop,
+                                               const common::ProgressSink& progress,
+                                               common::MemoryBudget* memory) {
+  TASKSEQ_RETURN_IF_ERROR(CheckOptions(options));
+  for (Eigen::VectorXd& q : nodes) {
+    if (q.size() != space.dof()) {
+      return absl::InvalidArgumentError("roadmap: a node has the wrong number of joints");
+    }
+    space.NormalizeInPlace(q);
   }
-  if (memory == nullptr) return SampleAndConnect(space, checker, options, stop, progress);
-  const double build_bytes = EstimateBuildBytes(space.dof(), options);
-  TASKSEQ_RETURN_IF_ERROR(memory->Charge(
-      build_bytes, absl::StrCat("the roadmap (", options.sampling.target_count, " nodes)")));
-  auto built = SampleAndConnect(space, checker, options, stop, progress);
-  // What the build needed beyond what the roadmap keeps is free again.
-  memory->Release(build_bytes - (built.ok() ? static_cast<double>(built->memory_bytes()) : 0.0));
-  return built;
+  RoadmapOptions sized = options;
+  sized.sampling.target_count = static_cast<int>(nodes.size());
+  return Charged(memory, space.dof(), sized, static_cast<long>(nodes.size()),
+                 [&] { return ConnectNodes(space, std::move(nodes), options, stop, progress); });
 }
 
 absl::StatusOr<Roadmap> Roadmap::SampleAndConnect(const kinematics::JointSpace& space,
@@ -190,20 +232,23 @@ absl::StatusOr<Roadmap> Roadmap::SampleAndConnect(const kinematics::JointSpace& 
                                                   const common::ProgressSink& progress) {
   common::Report(progress, {"roadmap", 0.0, 1.0, std::numeric_limits<double>::infinity(),
                             "sampling the free joint space"});
-  const auto stopped = [&stop]() {
-    return stop.Check() == common::StopReason::kCancelled
-               ? absl::CancelledError("roadmap: cancelled")
-               : absl::DeadlineExceededError("roadmap: the deadline passed");
-  };
   auto samples = SamplePoissonDisk(space, checker, options.sampling, stop);
   if (!samples.ok()) return samples.status();
-  if (stop.ShouldStop()) return stopped();
-  if (samples->qs.empty()) {
+  if (stop.ShouldStop()) return Stopped(stop);
+  return ConnectNodes(space, std::move(samples->qs), options, stop, progress);
+}
+
+absl::StatusOr<Roadmap> Roadmap::ConnectNodes(const kinematics::JointSpace& space,
+                                              std::vector<Eigen::VectorXd> nodes,
+                                              const RoadmapOptions& options,
+                                              const common::Termination& stop,
+                                              const common::ProgressSink& progress) {
+  if (nodes.empty()) {
     return absl::FailedPreconditionError(
         "roadmap: no collision-free configuration found inside the joint limits");
   }
   Roadmap roadmap(space);
-  roadmap.nodes_ = std::move(samples->qs);
+  roadmap.nodes_ = std::move(nodes);
   // Mean spacing of n well-spread points in a box of volume V: (V / n)^(1/d).
   double volume = 1.0;
   const Eigen::VectorXd extent = space.upper() - space.lower();
@@ -216,7 +261,7 @@ absl::StatusOr<Roadmap> Roadmap::SampleAndConnect(const kinematics::JointSpace& 
   common::Report(progress, {"roadmap", 0.5, 1.0, std::numeric_limits<double>::infinity(),
                             absl::StrCat(roadmap.num_nodes(), " nodes; connecting")});
   roadmap.BuildIndex();
-  if (!roadmap.Connect(options.max_neighbours, stop)) return stopped();
+  if (!roadmap.Connect(options.max_neighbours, stop)) return Stopped(stop);
   common::Report(progress,
                  {"roadmap", 1.0, 1.0, std::numeric_limits<double>::infinity(),
                   absl::StrCat(roadmap.num_nodes(), " nodes, ", roadmap.num_edges(), " edges")});

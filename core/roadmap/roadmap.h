@@ -52,6 +52,19 @@ class Roadmap {
                                        const common::ProgressSink& progress = {},
                                        common::MemoryBudget* memory = nullptr);
 
+  /// A roadmap on `nodes` (free configurations of `space`, such as another roadmap's over a
+  /// window of it: a window 2pi wide is a fundamental domain of the torus) connected as Build
+  /// connects its samples, without sampling. Errors as Build's.
+  static absl::StatusOr<Roadmap> FromFreeNodes(const kinematics::JointSpace& space,
+                                               std::vector<Eigen::VectorXd> nodes,
+                                               const RoadmapOptions& options,
+                                               const common::Termination& stop = {},
+                                               const common::ProgressSink& progress = {},
+                                               common::MemoryBudget* memory = nullptr);
+
+  /// The nodes.
+  const std::vector<Eigen::VectorXd>& nodes() const { return nodes_; }
+
   /// What Build needs at its peak [bytes] for `dof` joints, estimated from the node count
   /// and neighbour cap (it errs high).
   static double EstimateBuildBytes(int dof, const RoadmapOptions& options);
@@ -117,6 +130,12 @@ class Roadmap {
                                                   const RoadmapOptions& options,
                                                   const common::Termination& stop,
                                                   const common::ProgressSink& progress);
+  // FromFreeNodes without its memory accounting.
+  static absl::StatusOr<Roadmap> ConnectNodes(const kinematics::JointSpace& space,
+                                              std::vector<Eigen::VectorXd> nodes,
+                                              const RoadmapOptions& options,
+                                              const common::Termination& stop,
+                                              const common::ProgressSink& progress);
   void BuildIndex();
   // False when `stop` tripped first (the roadmap is then unusable).
   bool Connect(int max_neighbours, const common::Termination& stop);

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <set>
 
 #include "absl/strings/str_cat.h"
 #include "core/common/random.h"
 #include "core/common/status_macros.h"
 #include "core/common/stop_status.h"
+#include "core/refine/fresh_plan.h"
 #include "core/sequencing/robotsp.h"
 #include "core/sequencing/solve_state.h"
 #include "core/sequencing/stages.h"
@@ -57,27 +59,31 @@ absl::Status ChooseTour(SolveState& state) {
   }
 }
 
-// The method: configurations, roadmap, steps 1-3, lazy confirmation, step 4, confirmation
-// with refined costs.
-absl::Status RunTaskseq(SolveState& state) {
+// Our method up to refinement: configurations, roadmap, steps 1-3, lazy confirmation.
+absl::Status ChooseTaskseqTour(SolveState& state) {
   TASKSEQ_RETURN_IF_ERROR(ComputeConfigurations(state, /*torus_copies=*/true));
   if (state.configs.reachable.empty()) return absl::OkStatus();
   TASKSEQ_RETURN_IF_ERROR(BuildRoadmap(state));
   TASKSEQ_RETURN_IF_ERROR(MakeEdgeCosts(state, UsesLazyCosts(state.options, state.space)));
   TASKSEQ_RETURN_IF_ERROR(ChooseTour(state));
-  TASKSEQ_RETURN_IF_ERROR(ConfirmCheckedTour(state));
-  TASKSEQ_RETURN_IF_ERROR(RefineTour(state, state.tour));
-  return ConfirmRefinedTour(state);
+  return ConfirmCheckedTour(state);
 }
 
-// The stages of one method in the problem's joint space.
-absl::StatusOr<SequencingResult> SolveStages(const Problem& problem,
-                                             const SequencingOptions& options,
-                                             const common::Termination& stop,
-                                             const common::ProgressSink& progress) {
-  SolveState state(problem, options, stop, progress);
-  const absl::Status status =
-      options.method == Method::kRoboTsp ? RunRoboTsp(state) : RunTaskseq(state);
+// The method's tour of checked legs (empty when no task is reachable).
+absl::Status ChooseCheckedTour(SolveState& state) {
+  return state.options.method == Method::kRoboTsp ? ChooseRoboTspTour(state)
+                                                  : ChooseTaskseqTour(state);
+}
+
+// Step 4, and for ours the confirmation with refined costs.
+absl::Status RefineCheckedTour(SolveState& state) {
+  if (state.tour.empty()) return absl::OkStatus();
+  TASKSEQ_RETURN_IF_ERROR(RefineTour(state, state.tour));
+  return state.options.method == Method::kRoboTsp ? absl::OkStatus() : ConfirmRefinedTour(state);
+}
+
+// The result of `state`'s solve once its stages ended with `status`.
+absl::StatusOr<SequencingResult> ResultOf(SolveState& state, const absl::Status& status) {
   if (status.ok()) return TakeResult(state);
   // A spent time budget after a refined tour exists returns that tour, marked.
   if (absl::IsDeadlineExceeded(status) && state.tour_refined) {
@@ -87,25 +93,44 @@ absl::StatusOr<SequencingResult> SolveStages(const Problem& problem,
   return status;
 }
 
-// Adds `earlier`'s stage times and collision checks to `result`'s: the work both took.
-void AddWork(const SequencingResult& earlier, SequencingResult& result) {
-  for (const StageTiming& t : earlier.timings) AddStageTime(result.timings, t.stage, t.seconds);
-  result.stats.collision_checks += earlier.stats.collision_checks;
+// The stages of one method in the problem's joint space.
+absl::StatusOr<SequencingResult> SolveStages(const Problem& problem,
+                                             const SequencingOptions& options,
+                                             const common::Termination& stop,
+                                             const common::ProgressSink& progress) {
+  SolveState state(problem, options, stop, progress);
+  absl::Status status = ChooseCheckedTour(state);
+  if (status.ok()) status = RefineCheckedTour(state);
+  return ResultOf(state, status);
 }
 
-// At most this many legs are planned the long way round a joint for a winding torus tour.
-constexpr int kLongWayPlans = 4;
+// Adds stage times and collision checks spent elsewhere to `result`'s: the work both took.
+void AddWork(const std::vector<StageTiming>& timings, long checks, SequencingResult& result) {
+  for (const StageTiming& t : timings) AddStageTime(result.timings, t.stage, t.seconds);
+  result.stats.collision_checks += checks;
+}
 
-// Lifts the torus tour `lifted` into `limits`; a leg sent the long way round is the straight
-// motion when it is free at the validation resolution, else refined from it (repaired by a
-// fresh plan, shortened). NotFound when the tour does not lift.
+// At most this many legs are planned the long way round a joint for a winding torus tour,
+// each by at most this many RRTConnect iterations (the outer safety stop: a second).
+constexpr int kLongWayPlans = 2;
+constexpr long kLongWayPlanIterations = 1000;
+
+// Lifts the torus tour `lifted` into `limits`. A leg sent the long way round is its straight
+// motion when that is free at the validation resolution; else a fresh plan at the estimation
+// resolution, refined as roadmap paths are (but for STOMP). NotFound when the tour does not
+// lift.
 absl::Status LiftTorusTour(const Problem& problem, const SequencingOptions& options,
                            const common::Termination& stop, const common::ProgressSink& progress,
                            SequencingResult& lifted) {
   const kinematics::JointSpace& limits = problem.cell->joint_space();
   const collision::ConfigurationChecker& checker = problem.cell->checker();
+  const collision::MotionChecker coarse(limits, checker, options.resolution);
   const collision::MotionChecker fine(limits, checker, options.validation_resolution);
-  const refine::LegRefiner refiner(fine, RefineOptionsOf(options));
+  // STOMP on a leg round a joint costs seconds at the validation resolution.
+  refine::LegRefineOptions refine_options = RefineOptionsOf(options);
+  refine_options.smooth = false;
+  const refine::LegRefiner refiner(fine, refine_options);
+  bool time_limit_hit = false;
   const LegPlanner long_way =
       [&](int leg, const Eigen::VectorXd& q_from,
           const Eigen::VectorXd& q_to) -> absl::StatusOr<std::vector<Eigen::VectorXd>> {
@@ -113,10 +138,16 @@ absl::Status LiftTorusTour(const Problem& problem, const SequencingOptions& opti
                               absl::StrCat("the torus tour winds round a joint: leg ", leg,
                                            " planned the long way round")});
     if (fine.IsFree(q_from, q_to)) return std::vector<Eigen::VectorXd>{q_from, q_to};
-    absl::StatusOr<refine::RefinedLeg> planned = refiner.Refine(
-        {q_from, q_to}, common::DeriveSeed(options.seed, static_cast<uint64_t>(leg)), stop);
-    if (!planned.ok()) return planned.status();
-    return std::move(planned->path);
+    refine::FreshPlanOptions o;
+    o.max_iterations = kLongWayPlanIterations;
+    o.seed = common::DeriveSeed(options.seed, static_cast<uint64_t>(leg));
+    const refine::FreshPlan plan = refine::PlanFresh(q_from, q_to, coarse, o, stop);
+    TASKSEQ_RETURN_IF_ERROR(common::StopStatus(stop, "lift"));
+    time_limit_hit |= plan.time_limit_hit;
+    if (!plan.found()) return absl::NotFoundError("no plan the long way round");
+    absl::StatusOr<refine::RefinedLeg> refined = refiner.Refine(plan.path, o.seed, stop);
+    if (!refined.ok()) return refined.status();
+    return std::move(refined->path);
   };
   const auto start = std::chrono::steady_clock::now();
   const long checks_before = checker.num_checks();
@@ -126,6 +157,9 @@ absl::Status LiftTorusTour(const Problem& problem, const SequencingOptions& opti
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   lifted.stats.collision_checks += checker.num_checks() - checks_before;
   if (!lifts.ok()) return lifts.status();
+  if (time_limit_hit || refiner.time_limits_hit() > 0) {
+    lifted.stop_reason = common::StopReason::kBudget;
+  }
   if (!*lifts) {
     common::Report(progress, {"lift", 1, 1, lifted.cost, "the torus tour does not lift"});
     return absl::NotFoundError("no collision-free tour: the torus tour does not lift");
@@ -133,9 +167,20 @@ absl::Status LiftTorusTour(const Problem& problem, const SequencingOptions& opti
   return absl::OkStatus();
 }
 
-// Torus C-space: first the solve in a 2pi window of the limits (every configuration has a
-// copy there), then the solve on the torus seeded with its order, its tour lifted into the
-// limits. The cheaper of the two is the answer, so a wider range never costs more.
+// The joint distance of `state`'s tour, leg by leg: no refinement of it can be shorter.
+double TourBound(const SolveState& state) {
+  double bound = 0.0;
+  for (const roadmap::PairKey& key : LegKeys(state.tour)) {
+    bound += state.space.Distance(state.configs.qs[key.first], state.configs.qs[key.second]);
+  }
+  return bound;
+}
+
+// Torus C-space: first the tour in a 2pi window of the limits (every configuration has a
+// copy there), then the solve on the torus seeded with its order and sampled on its roadmap's
+// nodes (the window is a fundamental domain of the torus), the torus tour lifted into the
+// limits. The window's tour is refined only when the lifted one is not below its bound, and
+// the cheaper of the two is the answer: a wider range never costs more.
 absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
                                                  const SequencingOptions& options,
                                                  const common::Termination& stop,
@@ -146,33 +191,62 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
   Problem in_window = problem;
   in_window.cell = &window_cell;
   in_window.roadmap = nullptr;  // A shared roadmap spans the limits: its paths leave the window.
-  absl::StatusOr<SequencingResult> window = SolveStages(in_window, options, stop, progress);
-  if (!window.ok() && !absl::IsNotFound(window.status())) return window.status();
+  SolveState window(in_window, options, stop, progress);
+  const absl::Status chosen = ChooseCheckedTour(window);
+  if (!chosen.ok() && !absl::IsNotFound(chosen)) return chosen;
+  if (chosen.ok() && window.configs.reachable.empty()) return ResultOf(window, chosen);
+  window.clock.Next("");  // Its clock rests while the torus is solved.
+  const long checks_before_torus = problem.cell->checker().num_checks();
+  const long window_checks = checks_before_torus - window.checks_at_start;
+
   const CellInSpace torus_cell(*problem.cell, torus);
   Problem on_torus = problem;
   on_torus.cell = &torus_cell;
   if (problem.q_home) on_torus.q_home = torus.Normalize(*problem.q_home);
-  if (window.ok() && on_torus.warm_start_order.empty()) {
-    for (const TourStop& s : window->stops) on_torus.warm_start_order.push_back(s.task_id);
-  }
-  absl::StatusOr<SequencingResult> lifted = SolveStages(on_torus, options, stop, progress);
-  if (lifted.ok()) {
-    const absl::Status lift = LiftTorusTour(problem, options, stop, progress, *lifted);
-    // A time budget spent while lifting leaves the window's tour, marked.
-    if (absl::IsDeadlineExceeded(lift) && window.ok()) {
-      window->stop_reason = common::StopReason::kBudget;
-      AddWork(*lifted, *window);
-      return window;
+  if (on_torus.warm_start_order.empty()) {
+    for (const int v : window.tour) {
+      const int t = window.configs.task_of[v];
+      on_torus.warm_start_order.push_back(t < 0 ? "home" : problem.tasks[t].id);
     }
+  }
+  // The window's solve stays in memory while the torus is solved: both share the limit.
+  SequencingOptions torus_options = options;
+  if (options.memory_limit_bytes > 0.0) {
+    torus_options.memory_limit_bytes =
+        std::max(1.0, options.memory_limit_bytes - window.memory.used_bytes());
+  }
+  std::optional<roadmap::Roadmap> torus_roadmap;
+  if (problem.roadmap == nullptr && window.roadmap != nullptr) {
+    absl::StatusOr<roadmap::Roadmap> connected = roadmap::Roadmap::FromFreeNodes(
+        torus, window.roadmap->nodes(), options.roadmap, stop, progress, &window.memory);
+    if (!connected.ok()) return connected.status();
+    torus_roadmap = *std::move(connected);
+    on_torus.roadmap = &*torus_roadmap;
+  }
+  absl::StatusOr<SequencingResult> lifted = SolveStages(on_torus, torus_options, stop, progress);
+  if (lifted.ok()) {
+    lifted->stats.estimated_peak_memory_bytes += window.memory.used_bytes();
+    const absl::Status lift = LiftTorusTour(problem, options, stop, progress, *lifted);
     if (!lift.ok() && !absl::IsNotFound(lift)) return lift;
     if (!lift.ok()) lifted = lift;
   }
-  if (!window.ok()) return lifted;
-  if (!lifted.ok() || lifted->cost >= window->cost) {
-    if (lifted.ok()) AddWork(*lifted, *window);
-    return window;
+  if (!lifted.ok() && !absl::IsNotFound(lifted.status())) return lifted.status();
+  if (!chosen.ok()) return lifted;
+  if (lifted.ok() && lifted->cost <= TourBound(window)) {
+    AddWork(window.result.timings, window_checks, *lifted);
+    if (window.result.stop_reason == common::StopReason::kBudget) {
+      lifted->stop_reason = common::StopReason::kBudget;
+    }
+    return lifted;
   }
-  AddWork(*window, *lifted);
+  window.checks_at_start += problem.cell->checker().num_checks() - checks_before_torus;
+  absl::StatusOr<SequencingResult> refined = ResultOf(window, RefineCheckedTour(window));
+  if (!refined.ok()) return refined.status();
+  if (!lifted.ok() || lifted->cost >= refined->cost) {
+    if (lifted.ok()) AddWork(lifted->timings, lifted->stats.collision_checks, *refined);
+    return refined;
+  }
+  AddWork(refined->timings, refined->stats.collision_checks, *lifted);
   return lifted;
 }
 

@@ -16,7 +16,7 @@ constexpr int kMaxRechoices = 100;
 
 }  // namespace
 
-absl::Status RunRoboTsp(SolveState& state) {
+absl::Status ChooseRoboTspTour(SolveState& state) {
   TASKSEQ_RETURN_IF_ERROR(ComputeConfigurations(state, /*torus_copies=*/false));
   if (state.configs.reachable.empty()) return absl::OkStatus();
   state.clock.Next("gtsp");
@@ -46,9 +46,8 @@ absl::Status RunRoboTsp(SolveState& state) {
       estimated += cost;
     }
     state.result.stats.estimated_tour_cost = estimated;
-    if (blocked.size() == before) break;
+    if (blocked.size() == before) return absl::OkStatus();
   }
-  return RefineTour(state, state.tour);
 }
 
 }  // namespace taskseq::sequencing

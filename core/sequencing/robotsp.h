@@ -11,7 +11,8 @@
 
 namespace taskseq::sequencing {
 
-/// Runs RoboTSP on `state`, leaving its refined tour there.
-absl::Status RunRoboTsp(SolveState& state);
+/// RoboTSP up to refinement on `state`: its tour there, every leg checked on the roadmap
+/// (empty when no task is reachable).
+absl::Status ChooseRoboTspTour(SolveState& state);
 
 }  // namespace taskseq::sequencing

@@ -322,5 +322,46 @@ TEST(RoadmapTest, ContinuousJointsConnectAcrossTheSeam) {
   EXPECT_NEAR(costs->estimates[0].cost, 2 * std::numbers::pi - 6.08, 1e-9);
 }
 
+// A window 2pi wide is a fundamental domain of the torus: its roadmap's nodes, connected on
+// the torus, join across the seam the window cuts, with no sampling again.
+TEST(RoadmapTest, AWindowsNodesConnectedOnTheTorusJoinAcrossItsSeam) {
+  const auto window = kinematics::JointSpace::Create(
+      {{"a", kinematics::JointType::kRevolute, -std::numbers::pi, std::numbers::pi},
+       {"b", kinematics::JointType::kRevolute, -1, 1}});
+  const auto torus =
+      kinematics::JointSpace::Create({{"a", kinematics::JointType::kContinuous, 0, 0},
+                                      {"b", kinematics::JointType::kRevolute, -1, 1}});
+  ASSERT_TRUE(window.ok() && torus.ok());
+  const DiskWorld world({{Eigen::Vector2d(0, 0), 0.5}});
+  const auto in_window = Roadmap::Build(*window, world, SmallOptions(300));
+  ASSERT_TRUE(in_window.ok());
+  const long checks = world.num_checks();
+  common::MemoryBudget memory(0.0);
+  const auto on_torus =
+      Roadmap::FromFreeNodes(*torus, in_window->nodes(), SmallOptions(300), {}, {}, &memory);
+  ASSERT_TRUE(on_torus.ok()) << on_torus.status();
+  EXPECT_EQ(world.num_checks(), checks);  // nothing sampled or checked
+  ASSERT_EQ(on_torus->num_nodes(), in_window->num_nodes());
+  EXPECT_GT(on_torus->num_edges(), in_window->num_edges());
+  EXPECT_GT(memory.used_bytes(), 0.0);
+  int across = 0;
+  for (int a = 0; a < on_torus->num_nodes(); ++a) {
+    EXPECT_EQ(on_torus->node(a), in_window->node(a));
+    for (size_t k = on_torus->neighbours_begin(a); k < on_torus->neighbours_end(a); ++k) {
+      across += std::abs(on_torus->node(on_torus->neighbour(k))[0] - on_torus->node(a)[0]) >
+                std::numbers::pi;
+    }
+  }
+  EXPECT_GT(across, 0);
+  EXPECT_TRUE(
+      absl::IsFailedPrecondition(Roadmap::FromFreeNodes(*torus, {}, SmallOptions(300)).status()));
+  EXPECT_TRUE(absl::IsInvalidArgument(
+      Roadmap::FromFreeNodes(*torus, {Eigen::Vector3d::Zero()}, SmallOptions(300)).status()));
+  common::MemoryBudget small(1000.0);
+  EXPECT_TRUE(absl::IsResourceExhausted(
+      Roadmap::FromFreeNodes(*torus, in_window->nodes(), SmallOptions(300), {}, {}, &small)
+          .status()));
+}
+
 }  // namespace
 }  // namespace taskseq::roadmap

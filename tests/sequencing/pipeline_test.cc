@@ -1,5 +1,6 @@
 #include "core/sequencing/pipeline.h"
 
+#include <algorithm>
 #include <numbers>
 #include <string>
 
@@ -26,6 +27,27 @@ SequencingOptions CoarseOptions() {
   SequencingOptions options = FastOptions();
   options.resolution = 0.05;
   return options;
+}
+
+// Limits wider than 2pi with lazy costs: the tour of a 2pi window, then the torus's, lifted;
+// valid inside the wide limits, and no dearer than the job cut to +-pi.
+TEST(PipelineTest, AtPlusMinusTwoPiTheLiftedTorusTourIsValidAndNoDearerThanAtPlusMinusPi) {
+  SequencingOptions options = CoarseOptions();
+  options.edge_cost_mode = EdgeCostMode::kLazy;
+  auto narrow = testing::LoadPlanar(std::numbers::pi, true);
+  auto wide = testing::LoadPlanar(kTwoPi, true);
+  const auto at_pi = Solve(narrow.problem, options);
+  const auto at_two_pi = Solve(wide.problem, options);
+  ASSERT_TRUE(at_pi.ok()) << at_pi.status();
+  ASSERT_TRUE(at_two_pi.ok()) << at_two_pi.status();
+  EXPECT_EQ(at_two_pi->stops.size(), at_pi->stops.size());
+  EXPECT_LE(at_two_pi->cost, at_pi->cost * (1 + 1e-9));
+  const collision::MotionChecker fine(wide.cell->joint_space(), wide.cell->checker(), 0.002);
+  for (const Leg& leg : at_two_pi->legs) EXPECT_EQ(refine::WhyPathInvalid(leg.path, fine), "");
+  EXPECT_EQ(at_two_pi->stops.front().q, *wide.problem.q_home);
+  const auto lift = std::find_if(at_two_pi->timings.begin(), at_two_pi->timings.end(),
+                                 [](const StageTiming& t) { return t.stage == "lift"; });
+  EXPECT_NE(lift, at_two_pi->timings.end());  // the torus was solved, and lifted
 }
 
 TEST(PipelineTest, PlanarTourIsValidReachesItsTasksAndCostsItsPaths) {
