@@ -14,6 +14,10 @@ namespace taskseq::roadmap {
 
 namespace {
 
+// Near scans every node instead of querying the 3^c images of a point on c continuous joints
+// while there are at most this many nodes an image.
+constexpr int kScanNodesPerImage = 200;
+
 constexpr char kMagic[4] = {'T', 'S', 'R', 'M'};
 constexpr uint32_t kVersion = 1;
 
@@ -81,7 +85,60 @@ Roadmap::~Roadmap() = default;
 void Roadmap::BuildIndex() {
   Eigen::MatrixXd points(space_.dof(), num_nodes());
   for (int i = 0; i < num_nodes(); ++i) points.col(i) = nodes_[i];
+  if (ScansForNear()) {
+    node_matrix_ = points.transpose().array();
+    for (int d = 0; d < space_.dof(); ++d) {
+      if (space_.joints()[d].type != kinematics::JointType::kContinuous) continue;
+      node_matrix_.col(d) = node_matrix_.col(d).unaryExpr(&kinematics::WrapToPi);
+    }
+  }
   index_ = std::make_unique<Index>(points);
+}
+
+int Roadmap::NearImages() const {
+  int images = 1;
+  for (const kinematics::JointLimit& j : space_.joints()) {
+    if (j.type == kinematics::JointType::kContinuous) images *= 3;
+  }
+  return images;
+}
+
+bool Roadmap::ScansForNear() const {
+  const int images = NearImages();
+  return images > 3 && num_nodes() <= kScanNodesPerImage * images;
+}
+
+std::vector<std::pair<int, double>> Roadmap::NearByScan(const Eigen::VectorXd& q_normal,
+                                                        double radius, int max_count) const {
+  // Squared distances the short way round (nodes lie in [-pi, pi): one turn at most), for
+  // every node at once.
+  thread_local Eigen::ArrayXd delta;
+  thread_local Eigen::ArrayXd distance2;
+  constexpr double kPi = std::numbers::pi;
+  distance2.setZero(num_nodes());
+  for (int d = 0; d < space_.dof(); ++d) {
+    delta = (node_matrix_.col(d) - q_normal[d]).abs();
+    if (space_.joints()[d].type == kinematics::JointType::kContinuous) {
+      delta = delta.min(2.0 * kPi - delta);  // |delta| < 2pi: both lie in [-pi, pi)
+    }
+    distance2 += delta.square();
+  }
+  std::vector<std::pair<double, int>> within;
+  const double radius2 = radius * radius * (1.0 + 1e-12);
+  for (int i = 0; i < num_nodes(); ++i) {
+    if (distance2[i] <= radius2) within.emplace_back(distance2[i], i);
+  }
+  const auto keep = std::min(within.size(), static_cast<size_t>(std::max(0, max_count)));
+  std::partial_sort(within.begin(), within.begin() + static_cast<long>(keep), within.end());
+  std::vector<std::pair<int, double>> out;
+  for (size_t k = 0; k < keep; ++k) {
+    const double dist = space_.Distance(q_normal, nodes_[within[k].second]);
+    if (dist <= radius) out.emplace_back(within[k].second, dist);
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
+    return a.second < b.second || (a.second == b.second && a.first < b.first);
+  });
+  return out;
 }
 
 std::vector<std::pair<int, double>> Roadmap::Near(const Eigen::VectorXd& q, double radius,
@@ -94,9 +151,34 @@ std::vector<std::pair<int, double>> Roadmap::Near(const Eigen::VectorXd& q, doub
   for (int d = 0; d < space_.dof(); ++d) {
     if (space_.joints()[d].type == kinematics::JointType::kContinuous) wrapped.push_back(d);
   }
-  const int images = static_cast<int>(std::pow(3, wrapped.size()));
+  const Eigen::VectorXd q_normal = space_.Normalize(q);
+  // Up to a few hundred nodes an image, one pass over all nodes costs less than the queries.
+  if (node_matrix_.size() > 0) return NearByScan(q_normal, radius, max_count);
+  const int images = NearImages();
+  // Images nearest first by the least distance any node (inside [-pi, pi)) can have from
+  // them: past the radius, or past the max_count-th nearest found, the rest hold none nearer.
+  std::vector<std::pair<double, int>> by_bound;
+  by_bound.reserve(static_cast<size_t>(images));
   for (int image = 0; image < images; ++image) {
-    Eigen::VectorXd shifted = space_.Normalize(q);
+    double bound2 = 0.0;
+    int code = image;
+    for (int d : wrapped) {
+      const int shift = code % 3 - 1;
+      const double gap =
+          shift > 0 ? q_normal[d] + std::numbers::pi : std::numbers::pi - q_normal[d];
+      if (shift != 0) bound2 += gap * gap;
+      code /= 3;
+    }
+    by_bound.emplace_back(std::sqrt(bound2), image);
+  }
+  std::sort(by_bound.begin(), by_bound.end());
+  const auto nearest_first = [](const auto& a, const auto& b) {
+    return a.second < b.second || (a.second == b.second && a.first < b.first);
+  };
+  for (const auto& [bound, image] : by_bound) {
+    if (bound > radius) break;
+    if (static_cast<int>(out.size()) >= max_count && bound >= out.back().second) break;
+    Eigen::VectorXd shifted = q_normal;
     int code = image;
     for (int d : wrapped) {
       shifted[d] += (code % 3 - 1) * 2.0 * std::numbers::pi;
@@ -106,12 +188,10 @@ std::vector<std::pair<int, double>> Roadmap::Near(const Eigen::VectorXd& q, doub
       const double dist = space_.Distance(q, nodes_[nb.index]);
       if (dist <= radius) out.emplace_back(nb.index, dist);
     }
+    std::sort(out.begin(), out.end(), nearest_first);
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    if (static_cast<int>(out.size()) > max_count) out.resize(max_count);
   }
-  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
-    return a.second < b.second || (a.second == b.second && a.first < b.first);
-  });
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  if (static_cast<int>(out.size()) > max_count) out.resize(max_count);
   return out;
 }
 
@@ -298,6 +378,7 @@ double Roadmap::EstimateBuildBytes(int dof, const RoadmapOptions& options) {
 
 size_t Roadmap::memory_bytes() const {
   return nodes_.size() * (sizeof(Eigen::VectorXd) + space_.dof() * sizeof(double)) +
+         static_cast<size_t>(node_matrix_.size()) * sizeof(double) +
          row_start_.capacity() * sizeof(size_t) + col_.capacity() * sizeof(int) +
          length_.capacity() * sizeof(double) + edge_id_.capacity() * sizeof(int) +
          edge_state_.size();

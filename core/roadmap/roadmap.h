@@ -137,6 +137,13 @@ class Roadmap {
                                               const common::Termination& stop,
                                               const common::ProgressSink& progress);
   void BuildIndex();
+  // 3^c for c continuous joints: the shifted images of a point Near queries.
+  int NearImages() const;
+  // Whether Near scans node_matrix_ rather than querying NearImages() images.
+  bool ScansForNear() const;
+  // Near by one pass over the nodes, for `q_normal` normalised.
+  std::vector<std::pair<int, double>> NearByScan(const Eigen::VectorXd& q_normal, double radius,
+                                                 int max_count) const;
   // False when `stop` tripped first (the roadmap is then unusable).
   bool Connect(int max_neighbours, const common::Termination& stop);
 
@@ -158,6 +165,7 @@ class Roadmap {
   std::vector<int> edge_id_;
   StateArray edge_state_;
   std::unique_ptr<Index> index_;
+  Eigen::ArrayXXd node_matrix_;  // The nodes as rows (a column per joint), when ScansForNear().
 };
 
 }  // namespace taskseq::roadmap
