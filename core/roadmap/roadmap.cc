@@ -18,6 +18,11 @@ namespace {
 // while there are at most this many nodes an image.
 constexpr int kScanNodesPerImage = 200;
 
+// Near's order: (node, distance) pairs by distance, ties by node.
+bool NearestFirst(const std::pair<int, double>& a, const std::pair<int, double>& b) {
+  return a.second < b.second || (a.second == b.second && a.first < b.first);
+}
+
 constexpr char kMagic[4] = {'T', 'S', 'R', 'M'};
 constexpr uint32_t kVersion = 1;
 
@@ -135,9 +140,7 @@ std::vector<std::pair<int, double>> Roadmap::NearByScan(const Eigen::VectorXd& q
     const double dist = space_.Distance(q_normal, nodes_[within[k].second]);
     if (dist <= radius) out.emplace_back(within[k].second, dist);
   }
-  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) {
-    return a.second < b.second || (a.second == b.second && a.first < b.first);
-  });
+  std::sort(out.begin(), out.end(), NearestFirst);
   return out;
 }
 
@@ -172,9 +175,6 @@ std::vector<std::pair<int, double>> Roadmap::Near(const Eigen::VectorXd& q, doub
     by_bound.emplace_back(std::sqrt(bound2), image);
   }
   std::sort(by_bound.begin(), by_bound.end());
-  const auto nearest_first = [](const auto& a, const auto& b) {
-    return a.second < b.second || (a.second == b.second && a.first < b.first);
-  };
   for (const auto& [bound, image] : by_bound) {
     if (bound > radius) break;
     if (static_cast<int>(out.size()) >= max_count && bound >= out.back().second) break;
@@ -188,7 +188,7 @@ std::vector<std::pair<int, double>> Roadmap::Near(const Eigen::VectorXd& q, doub
       const double dist = space_.Distance(q, nodes_[nb.index]);
       if (dist <= radius) out.emplace_back(nb.index, dist);
     }
-    std::sort(out.begin(), out.end(), nearest_first);
+    std::sort(out.begin(), out.end(), NearestFirst);
     out.erase(std::unique(out.begin(), out.end()), out.end());
     if (static_cast<int>(out.size()) > max_count) out.resize(max_count);
   }

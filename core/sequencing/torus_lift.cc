@@ -177,7 +177,8 @@ absl::StatusOr<bool> LiftIntoLimits(const kinematics::JointSpace& limits,
     double extra;
     int leg;
     Eigen::VectorXd shift;
-    std::vector<Eigen::VectorXd> path;
+    std::vector<std::vector<Eigen::VectorXd>> paths;  // relative, that leg the long way
+    std::vector<Eigen::VectorXd> path;                // the leg as planned
   };
   std::optional<Best> best;
   int plans = 0;
@@ -199,15 +200,13 @@ absl::StatusOr<bool> LiftIntoLimits(const kinematics::JointSpace& limits,
     if (absl::IsNotFound(path.status())) continue;
     if (!path.ok()) return path.status();
     const double extra = limits.PathLength(*path) - result.legs[l].cost;
-    if (!best || extra < best->extra) best = Best{extra, l, *shift, *std::move(path)};
+    if (!best || extra < best->extra) {
+      best = Best{extra, l, *shift, std::move(trial), *std::move(path)};
+    }
   }
   if (!best) return false;
-  paths[best->leg] = {paths[best->leg].front(), paths[best->leg].back() + unwind};
-  for (size_t after = best->leg + 1; after < paths.size(); ++after) {
-    for (Eigen::VectorXd& q : paths[after]) q += unwind;
-  }
-  Apply(limits, q_home, q_first, best->shift, std::move(paths), best->leg, std::move(best->path),
-        result);
+  Apply(limits, q_home, q_first, best->shift, std::move(best->paths), best->leg,
+        std::move(best->path), result);
   return true;
 }
 
