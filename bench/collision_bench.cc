@@ -107,7 +107,10 @@ std::unique_ptr<collision::FclWorld> Ur5ShelfWorld(bool spheres) {
                                    {"base_link", "tool0", ReadText(dir + "robots/ur5/ur5.srdf")});
   if (!model.ok()) std::abort();
   std::vector<collision::Obstacle> obstacles;
-  for (const auto& o : nlohmann::json::parse(ReadText(dir + "ur5_shelf.json"))["obstacles"]) {
+  // The parsed job is kept in a local: a range-for over a member of a temporary would read it
+  // after its destruction.
+  const nlohmann::json job = nlohmann::json::parse(ReadText(dir + "ur5_shelf.json"));
+  for (const auto& o : job["obstacles"]) {
     const auto& size = o["box"]["size"];
     const auto& p = o["pose"]["position"];
     const Eigen::Vector3d box_size(size["x"].get<double>(), size["y"].get<double>(),

@@ -221,8 +221,9 @@ struct FclWorld::Impl {
     size_t end;
   };
   std::vector<BallPair> ball_pairs;
-  Eigen::Matrix3Xd sphere_centers_G;
-  Eigen::ArrayXd sphere_radii;
+  // Rows x, y, z [m] in G and radius [m]: each row contiguous, so the passes over one
+  // geometry's spheres run as SIMD.
+  Eigen::Array<double, 4, Eigen::Dynamic, Eigen::RowMajor> spheres_G;
   std::vector<Eigen::Index> sphere_begin;
   std::vector<ObstacleBound> obstacle_bounds;
   bool base_blocked = false;  // geometry on the base (link 0) touches an obstacle
@@ -274,12 +275,11 @@ void FclWorld::Impl::BuildSpheres(const std::vector<LinkGeometry>& geometry,
     outer_radii[i] = outer.radii[0];
     total += sets[i].size();
   }
-  sphere_centers_G.resize(3, total);
-  sphere_radii.resize(total);
+  spheres_G.resize(4, total);
   sphere_begin = {0};
   for (const SphereSet& set : sets) {
-    sphere_centers_G.middleCols(sphere_begin.back(), set.size()) = set.centers;
-    sphere_radii.segment(sphere_begin.back(), set.size()) = set.radii;
+    spheres_G.block(0, sphere_begin.back(), 3, set.size()) = set.centers.array();
+    spheres_G.block(3, sphere_begin.back(), 1, set.size()) = set.radii.transpose();
     sphere_begin.push_back(sphere_begin.back() + set.size());
   }
   BuildLinkBalls();
@@ -376,55 +376,83 @@ bool FclWorld::Impl::ExactIsFree(const std::vector<Eigen::Isometry3d>& X_WG) con
   return true;
 }
 
+namespace {
+
+// One configuration's spheres in W, made only for the geometries the coarser levels cannot
+// clear: rows x, y, z [m]; a geometry's columns are current when its stamp is this pass's.
+struct SpherePassScratch {
+  Eigen::Matrix3Xd balls_W;
+  Eigen::Matrix3Xd outer_W;
+  Eigen::Array<double, 3, Eigen::Dynamic, Eigen::RowMajor> spheres_W;
+  std::vector<uint64_t> stamp_of;
+  std::vector<Eigen::AlignedBox3d> box_W;  // holds the geometry's spheres whole
+  uint64_t stamp = 0;
+};
+
+}  // namespace
+
 void FclWorld::Impl::SpherePass(const std::vector<Eigen::Isometry3d>& X_WG,
                                 std::vector<Candidate>& candidates) const {
-  thread_local Eigen::Matrix3Xd balls_W;
-  thread_local Eigen::Matrix3Xd outer_W;
-  thread_local Eigen::Matrix3Xd centers_W;
-  thread_local Eigen::Array<bool, Eigen::Dynamic, 1> ball_touching;
-  thread_local Eigen::Array<bool, Eigen::Dynamic, 1> outer_touching;
-  thread_local Eigen::Array<bool, Eigen::Dynamic, 1> touching;
+  thread_local SpherePassScratch s;
   candidates.clear();
   const auto n_links = static_cast<Eigen::Index>(links.size());
   const auto n_balls = static_cast<Eigen::Index>(ball_members.size());
-  balls_W.resize(3, n_balls);
+  s.balls_W.resize(3, n_balls);
+  s.outer_W.resize(3, n_links);
+  s.spheres_W.resize(3, spheres_G.cols());
+  s.stamp_of.resize(links.size(), 0);
+  s.box_W.resize(links.size());
+  ++s.stamp;
   for (Eigen::Index k = 0; k < n_balls; ++k) {
-    balls_W.col(k) = X_WG[ball_geometry[k]] * ball_centers_G.col(k);
+    s.balls_W.col(k) = X_WG[ball_geometry[k]] * ball_centers_G.col(k);
   }
-  outer_W.resize(3, n_links);
-  centers_W.resize(3, sphere_centers_G.cols());
-  for (Eigen::Index i = 0; i < n_links; ++i) {
-    outer_W.col(i) = X_WG[i] * outer_centers_G.col(i);
-    auto block = centers_W.middleCols(sphere_begin[i], sphere_begin[i + 1] - sphere_begin[i]);
-    block.noalias() = X_WG[i].linear() * sphere_centers_G.middleCols(sphere_begin[i], block.cols());
-    block.colwise() += X_WG[i].translation();
-  }
-  const auto fine_centers = [&](Eigen::Index i) {
-    return centers_W.middleCols(sphere_begin[i], sphere_begin[i + 1] - sphere_begin[i]);
+  for (Eigen::Index i = 0; i < n_links; ++i) s.outer_W.col(i) = X_WG[i] * outer_centers_G.col(i);
+  const auto fine = [&](int i) -> SphereSpan {
+    const Eigen::Index begin = sphere_begin[i];
+    const Eigen::Index size = sphere_begin[i + 1] - begin;
+    if (s.stamp_of[i] != s.stamp) {
+      s.stamp_of[i] = s.stamp;
+      const Eigen::Matrix3d& R = X_WG[i].linear();
+      const Eigen::Vector3d& p = X_WG[i].translation();
+      const auto x = spheres_G.row(0).segment(begin, size);
+      const auto y = spheres_G.row(1).segment(begin, size);
+      const auto z = spheres_G.row(2).segment(begin, size);
+      const auto r = spheres_G.row(3).segment(begin, size);
+      for (int k = 0; k < 3; ++k) {
+        auto w = s.spheres_W.row(k).segment(begin, size);
+        w = R(k, 0) * x + R(k, 1) * y + R(k, 2) * z + p[k];
+        s.box_W[i].min()[k] = (w - r).minCoeff();
+        s.box_W[i].max()[k] = (w + r).maxCoeff();
+      }
+    }
+    return {&s.spheres_W(0, begin), &s.spheres_W(1, begin), &s.spheres_W(2, begin),
+            &spheres_G(3, begin), size};
   };
-  const auto fine_radii = [&](Eigen::Index i) {
-    return sphere_radii.segment(sphere_begin[i], sphere_begin[i + 1] - sphere_begin[i]);
-  };
+  // Coarse to fine: a link's ball, then each geometry's ball, then its spheres.
   for (size_t o = 0; o < obstacle_bounds.size(); ++o) {
     const ObstacleBound& bound = obstacle_bounds[o];
-    bound.Touching(balls_W, ball_radii, ball_touching);
-    if (!ball_touching.any()) continue;
-    bound.Touching(outer_W, outer_radii, outer_touching);
-    for (Eigen::Index i = 0; i < n_links; ++i) {
-      if (!ball_touching[link_ball_of[i]] || !outer_touching[i] || links[i].link == 0) continue;
-      bound.Touching(fine_centers(i), fine_radii(i), touching);
-      if (touching.any()) candidates.push_back({static_cast<int>(i), static_cast<int>(o), false});
+    for (Eigen::Index k = 0; k < n_balls; ++k) {
+      if (!bound.Touches(s.balls_W.col(k), ball_radii[k])) continue;
+      for (const int i : ball_members[k]) {
+        if (links[i].link == 0 || !bound.Touches(s.outer_W.col(i), outer_radii[i])) continue;
+        if (bound.AnyTouches(fine(i))) candidates.push_back({i, static_cast<int>(o), false});
+      }
     }
   }
+  const auto apart = [](const auto& c_a, double r_a, const auto& c_b, double r_b) {
+    return (c_a - c_b).squaredNorm() >= (r_a + r_b) * (r_a + r_b);
+  };
   for (const BallPair& group : ball_pairs) {
-    if ((balls_W.col(group.a) - balls_W.col(group.b)).norm() >=
-        ball_radii[group.a] + ball_radii[group.b]) {
+    if (apart(s.balls_W.col(group.a), ball_radii[group.a], s.balls_W.col(group.b),
+              ball_radii[group.b])) {
       continue;
     }
     for (size_t p = group.begin; p < group.end; ++p) {
       const auto [a, b] = self_pairs[p];
-      if ((outer_W.col(a) - outer_W.col(b)).norm() >= outer_radii[a] + outer_radii[b]) continue;
-      if (SpheresOverlap(fine_centers(a), fine_radii(a), fine_centers(b), fine_radii(b))) {
+      if (apart(s.outer_W.col(a), outer_radii[a], s.outer_W.col(b), outer_radii[b])) continue;
+      const SphereSpan spheres_a = fine(a);
+      const SphereSpan spheres_b = fine(b);
+      if (SpheresOverlap(spheres_a, s.box_W[a], spheres_b, s.box_W[b])) {
         candidates.push_back({a, b, true});
       }
     }
@@ -508,10 +536,11 @@ absl::StatusOr<std::unique_ptr<FclWorld>> FclWorld::Create(const kinematics::Ser
 
 void FclWorld::Impl::CalcGeometryPoses(const Eigen::VectorXd& q,
                                        std::vector<Eigen::Isometry3d>& X_WG) const {
-  thread_local std::vector<Eigen::Isometry3d> X_BL;
-  chain.CalcLinkPoses(q, X_BL);
+  thread_local std::vector<Eigen::Isometry3d> X_WL;  // link poses in B, then in W
+  chain.CalcLinkPoses(q, X_WL);
+  for (Eigen::Isometry3d& X : X_WL) X = X_WB * X;
   X_WG.resize(links.size());
-  for (size_t i = 0; i < links.size(); ++i) X_WG[i] = X_WB * X_BL[links[i].link] * links[i].X_LG;
+  for (size_t i = 0; i < links.size(); ++i) X_WG[i] = X_WL[links[i].link] * links[i].X_LG;
 }
 
 bool FclWorld::IsFree(const Eigen::VectorXd& q) const {
@@ -534,7 +563,7 @@ const kinematics::SerialChain& FclWorld::chain() const { return impl_->chain; }
 int FclWorld::num_link_geometries() const { return static_cast<int>(impl_->links.size()); }
 int FclWorld::num_obstacles() const { return static_cast<int>(impl_->obstacle_geometry.size()); }
 int FclWorld::num_self_pairs() const { return static_cast<int>(impl_->self_pairs.size()); }
-int FclWorld::num_spheres() const { return static_cast<int>(impl_->sphere_radii.size()); }
+int FclWorld::num_spheres() const { return static_cast<int>(impl_->spheres_G.cols()); }
 long FclWorld::num_exact_checks() const {
   return impl_->exact_checks.load(std::memory_order_relaxed);
 }

@@ -238,7 +238,15 @@ ObstacleBound::ObstacleBound(Kind kind, const Eigen::Isometry3d& X_WG,
       R_GW_(X_WG.linear().transpose()),
       p_GW_(-(X_WG.linear().transpose() * X_WG.translation())),
       half_size_(half_size),
-      radius_(radius) {}
+      radius_(radius) {
+  // The box in W: the bound's own box (a capsule's and a cylinder's: the segment's grown by
+  // the radius) turned into W, grown by the margin so that rounding never culls a toucher.
+  const Eigen::Vector3d half_G = half_size + Eigen::Vector3d::Constant(radius);
+  const Eigen::Vector3d half_W = X_WG.linear().cwiseAbs() * half_G;
+  const Eigen::Vector3d margin = Eigen::Vector3d::Constant(kMargin);
+  box_W_ = Eigen::AlignedBox3d(X_WG.translation() - half_W - margin,
+                               X_WG.translation() + half_W + margin);
+}
 
 ObstacleBound ObstacleBound::Of(const Obstacle& obstacle) {
   const Shape& s = obstacle.shape;
@@ -263,70 +271,93 @@ ObstacleBound ObstacleBound::Of(const Obstacle& obstacle) {
   return {Kind::kBox, X_WBox, box.sizes() / 2, 0.0};
 }
 
-void ObstacleBound::Touching(const Eigen::Ref<const Eigen::Matrix3Xd>& centers_W,
-                             const Eigen::Ref<const Eigen::ArrayXd>& radii,
-                             Eigen::Array<bool, Eigen::Dynamic, 1>& touching) const {
-  thread_local Eigen::Matrix3Xd p_G;
-  thread_local Eigen::ArrayXd d2;
-  p_G.noalias() = R_GW_ * centers_W;
-  p_G.colwise() += p_GW_;
-  const auto x = p_G.row(0).array().transpose();
-  const auto y = p_G.row(1).array().transpose();
-  const auto z = p_G.row(2).array().transpose();
+bool ObstacleBound::Touches(const Eigen::Vector3d& c_W, double r) const {
+  if (((c_W.array() + r) <= box_W_.min().array()).any() ||
+      ((c_W.array() - r) >= box_W_.max().array()).any()) {
+    return false;
+  }
+  const Eigen::Vector3d p = R_GW_ * c_W + p_GW_;
+  const auto gap = [](double v, double half) { return std::max(std::abs(v) - half, 0.0); };
   switch (kind_) {
     case Kind::kBox:
-      d2 = (x.abs() - half_size_.x()).max(0.0).square() +
-           (y.abs() - half_size_.y()).max(0.0).square() +
-           (z.abs() - half_size_.z()).max(0.0).square();
-      touching = d2 < radii.square();
-      return;
+      return Eigen::Vector3d(gap(p.x(), half_size_.x()), gap(p.y(), half_size_.y()),
+                             gap(p.z(), half_size_.z()))
+                 .squaredNorm() < r * r;
     case Kind::kSphere:
-      d2 = x.square() + y.square() + z.square();
-      break;
-    case Kind::kCylinder:
-      d2 = ((x.square() + y.square()).sqrt() - radius_).max(0.0).square() +
-           (z.abs() - half_size_.z()).max(0.0).square();
-      touching = d2 < radii.square();
-      return;
-    case Kind::kCapsule:
-      d2 = x.square() + y.square() + (z - z.max(-half_size_.z()).min(half_size_.z())).square();
-      break;
+      return p.squaredNorm() < (r + radius_) * (r + radius_);
+    case Kind::kCylinder: {
+      const double radial = gap(std::hypot(p.x(), p.y()), radius_);
+      const double axial = gap(p.z(), half_size_.z());
+      return radial * radial + axial * axial < r * r;
+    }
+    case Kind::kCapsule: {
+      const double axial = gap(p.z(), half_size_.z());
+      return p.x() * p.x() + p.y() * p.y() + axial * axial < (r + radius_) * (r + radius_);
+    }
   }
-  touching = d2 < (radii + radius_).square();
+  return true;
 }
 
-bool SpheresOverlap(const Eigen::Ref<const Eigen::Matrix3Xd>& centers_a,
-                    const Eigen::Ref<const Eigen::ArrayXd>& radii_a,
-                    const Eigen::Ref<const Eigen::Matrix3Xd>& centers_b,
-                    const Eigen::Ref<const Eigen::ArrayXd>& radii_b) {
+bool ObstacleBound::AnyTouches(const SphereSpan& spheres) const {
+  using Column = Eigen::Map<const Eigen::ArrayXd>;
+  const Column x_W(spheres.x, spheres.size);
+  const Column y_W(spheres.y, spheres.size);
+  const Column z_W(spheres.z, spheres.size);
+  const Column r(spheres.r, spheres.size);
+  // One fused pass per bound kind: the centres into G and their distance, no temporaries.
+  const auto x = R_GW_(0, 0) * x_W + R_GW_(0, 1) * y_W + R_GW_(0, 2) * z_W + p_GW_.x();
+  const auto y = R_GW_(1, 0) * x_W + R_GW_(1, 1) * y_W + R_GW_(1, 2) * z_W + p_GW_.y();
+  const auto z = R_GW_(2, 0) * x_W + R_GW_(2, 1) * y_W + R_GW_(2, 2) * z_W + p_GW_.z();
+  switch (kind_) {
+    case Kind::kBox:
+      return ((x.abs() - half_size_.x()).max(0.0).square() +
+                  (y.abs() - half_size_.y()).max(0.0).square() +
+                  (z.abs() - half_size_.z()).max(0.0).square() <
+              r.square())
+          .any();
+    case Kind::kSphere:
+      return (x.square() + y.square() + z.square() < (r + radius_).square()).any();
+    case Kind::kCylinder:
+      return (((x.square() + y.square()).sqrt() - radius_).max(0.0).square() +
+                  (z.abs() - half_size_.z()).max(0.0).square() <
+              r.square())
+          .any();
+    case Kind::kCapsule:
+      return (x.square() + y.square() + (z.abs() - half_size_.z()).max(0.0).square() <
+              (r + radius_).square())
+          .any();
+  }
+  return true;
+}
+
+bool SpheresOverlap(const SphereSpan& a, const Eigen::AlignedBox3d& box_a, const SphereSpan& b,
+                    const Eigen::AlignedBox3d& box_b) {
+  if (!box_a.intersects(box_b)) return false;
   // Only spheres that reach the other set's box can overlap one of its spheres: cull both
   // sides first, then test the survivors pairwise.
-  const auto box_of = [](const auto& centers, const auto& radii) {
-    return std::pair<Eigen::Vector3d, Eigen::Vector3d>(
-        (centers.array().rowwise() - radii.transpose()).rowwise().minCoeff(),
-        (centers.array().rowwise() + radii.transpose()).rowwise().maxCoeff());
-  };
-  const auto reaching = [](const auto& centers, const auto& radii,
-                           const std::pair<Eigen::Vector3d, Eigen::Vector3d>& box,
+  const auto reaching = [](const SphereSpan& s, const Eigen::AlignedBox3d& box,
                            std::vector<Eigen::Index>& out) {
     out.clear();
-    for (Eigen::Index i = 0; i < centers.cols(); ++i) {
-      const Eigen::Array3d c = centers.col(i).array();
-      if (((c + radii[i]) > box.first.array()).all() &&
-          ((c - radii[i]) < box.second.array()).all()) {
+    for (Eigen::Index i = 0; i < s.size; ++i) {
+      if (s.x[i] + s.r[i] > box.min().x() && s.x[i] - s.r[i] < box.max().x() &&
+          s.y[i] + s.r[i] > box.min().y() && s.y[i] - s.r[i] < box.max().y() &&
+          s.z[i] + s.r[i] > box.min().z() && s.z[i] - s.r[i] < box.max().z()) {
         out.push_back(i);
       }
     }
   };
   thread_local std::vector<Eigen::Index> near_a;
   thread_local std::vector<Eigen::Index> near_b;
-  reaching(centers_a, radii_a, box_of(centers_b, radii_b), near_a);
+  reaching(a, box_b, near_a);
   if (near_a.empty()) return false;
-  reaching(centers_b, radii_b, box_of(centers_a, radii_a), near_b);
+  reaching(b, box_a, near_b);
   for (const Eigen::Index i : near_a) {
     for (const Eigen::Index j : near_b) {
-      const double r = radii_a[i] + radii_b[j];
-      if ((centers_a.col(i) - centers_b.col(j)).squaredNorm() < r * r) return true;
+      const double dx = a.x[i] - b.x[j];
+      const double dy = a.y[i] - b.y[j];
+      const double dz = a.z[i] - b.z[j];
+      const double r = a.r[i] + b.r[j];
+      if (dx * dx + dy * dy + dz * dz < r * r) return true;
     }
   }
   return false;

@@ -26,16 +26,28 @@ struct SphereSet {
 /// longest axis.
 SphereSet EnclosingSpheres(const Shape& shape, int max_spheres = 16);
 
+/// Spheres as structure of arrays, for passes that SIMD can run over: sphere i has its centre
+/// at (x[i], y[i], z[i]) [m] in one frame and radius r[i] [m].
+struct SphereSpan {
+  const double* x;
+  const double* y;
+  const double* z;
+  const double* r;
+  Eigen::Index size;
+};
+
 /// An obstacle as a primitive that contains it (a mesh by its box in G), posed in the world.
 class ObstacleBound {
  public:
   /// The bound of `obstacle`.
   static ObstacleBound Of(const Obstacle& obstacle);
 
-  /// Sets touching[i] when sphere i (centre in W) comes within its radius of the bound.
-  void Touching(const Eigen::Ref<const Eigen::Matrix3Xd>& centers_W,
-                const Eigen::Ref<const Eigen::ArrayXd>& radii,
-                Eigen::Array<bool, Eigen::Dynamic, 1>& touching) const;
+  /// True when the sphere of radius `r` [m] centred at `c_W` comes within its radius of the
+  /// bound. A box in W around the bound rejects most spheres before the exact distance.
+  bool Touches(const Eigen::Vector3d& c_W, double r) const;
+
+  /// True when some sphere of `spheres` (centres in W) touches the bound.
+  bool AnyTouches(const SphereSpan& spheres) const;
 
  private:
   enum class Kind { kBox, kSphere, kCylinder, kCapsule };
@@ -47,12 +59,12 @@ class ObstacleBound {
   Eigen::Vector3d p_GW_;
   Eigen::Vector3d half_size_;  // box: half edges; cylinder and capsule: z is half the length
   double radius_;
+  Eigen::AlignedBox3d box_W_;  // holds the bound
 };
 
-/// True if some sphere of `a` overlaps some sphere of `b` (both in one frame).
-bool SpheresOverlap(const Eigen::Ref<const Eigen::Matrix3Xd>& centers_a,
-                    const Eigen::Ref<const Eigen::ArrayXd>& radii_a,
-                    const Eigen::Ref<const Eigen::Matrix3Xd>& centers_b,
-                    const Eigen::Ref<const Eigen::ArrayXd>& radii_b);
+/// True if some sphere of `a` overlaps some sphere of `b` (both in one frame), given boxes
+/// `box_a` and `box_b` that hold each set's spheres whole.
+bool SpheresOverlap(const SphereSpan& a, const Eigen::AlignedBox3d& box_a, const SphereSpan& b,
+                    const Eigen::AlignedBox3d& box_b);
 
 }  // namespace taskseq::collision

@@ -20,9 +20,9 @@ constexpr double kRepairTimeFactor = 25.0;
 
 std::string LegRefiner::cache_tag() const {
   return absl::StrCat("r", fine_.resolution(), "/", options_.smooth, "/",
-                      options_.fresh_plan_iterations, "@", search_.resolution(), "/",
-                      options_.stomp.iterations, "/", options_.stomp.smoothness_weight, "/",
-                      options_.shortcut.seed);
+                      options_.fresh_plan_iterations, "+", options_.fresh_plan_min_excess, "@",
+                      search_.resolution(), "/", options_.stomp.iterations, "/",
+                      options_.stomp.smoothness_weight, "/", options_.shortcut.seed);
 }
 
 std::vector<Eigen::VectorXd> LegRefiner::Plan(const Eigen::VectorXd& q_a,
@@ -113,7 +113,10 @@ absl::StatusOr<RefinedLeg> LegRefiner::Refine(const std::vector<Eigen::VectorXd>
   }
   // A fresh plan, shortened, replaces the leg when it is shorter (a roadmap path can sit
   // in the wrong homotopy class of a narrow passage).
-  if (options_.fresh_plan_iterations > 0 && path.size() > 2) {
+  const auto& space = fine_.space();
+  const double straight = space.Distance(path.front(), path.back());
+  if (options_.fresh_plan_iterations > 0 && path.size() > 2 &&
+      space.PathLength(path) > (1.0 + options_.fresh_plan_min_excess) * straight) {
     std::vector<Eigen::VectorXd> fresh = FreshCandidate(path, seed, stop);
     if (!fresh.empty()) path = std::move(fresh);
   }

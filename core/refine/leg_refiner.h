@@ -34,6 +34,9 @@ struct LegRefineOptions {
   bool smooth = true;  ///< Run STOMP after shortcutting.
   /// RRTConnect iterations of the fresh plan that may replace a refined leg; 0: none.
   long fresh_plan_iterations = 200;
+  /// A fresh plan is tried only on a leg longer than its straight line by more than this
+  /// fraction: closer, it has little to gain and costs more than the rest of the refinement.
+  double fresh_plan_min_excess = 0.05;
   /// Outer safety stop [s] of each fresh plan (repairs get 25x): reported when it binds.
   double fresh_plan_time_limit_s = 0.2;
   /// Motion resolution [rad] the fresh plan searches and is shortened at (no finer than the

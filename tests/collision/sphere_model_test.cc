@@ -129,8 +129,8 @@ TEST(SphereModelTest, SpheresCoverEveryMeshTriangleAndManySpheresAreTighter) {
   }
 }
 
-// ObstacleBound::Touching agrees with FCL's exact sphere-against-shape verdict, away from
-// the boundary (within 1e-5 m either way rounding may decide).
+// ObstacleBound::Touches and AnyTouches agree with FCL's exact sphere-against-shape verdict, away
+// from the boundary (within 1e-5 m either way rounding may decide).
 TEST(SphereModelTest, TouchingAgreesWithFclForEveryObstacleKind) {
   auto mesh = std::make_shared<TriangleMesh>();
   mesh->vertices = {{-0.1, -0.2, -0.05}, {0.3, -0.2, -0.05}, {0, 0.1, -0.05}, {0, 0, 0.2}};
@@ -147,23 +147,25 @@ TEST(SphereModelTest, TouchingAgreesWithFclForEveryObstacleKind) {
     int touching_count = 0;
     for (int k = 0; k < 2000; ++k) {
       const double r = rng.Uniform(0.01, 0.1);
-      Eigen::Matrix3Xd centre(3, 1);
-      centre.col(0) = o.X_WG.translation() + rng.Uniform(0, 0.5) * UnitVector(rng);
-      Eigen::Array<bool, Eigen::Dynamic, 1> touching;
-      bound.Touching(centre, Eigen::ArrayXd::Constant(1, r), touching);
+      const Eigen::Vector3d centre = o.X_WG.translation() + rng.Uniform(0, 0.5) * UnitVector(rng);
+      const bool touching = bound.Touches(centre, r);
+      // The same verdict as one of three spheres, the others far away.
+      const Eigen::Array3d x(centre.x(), 9, -9), y(centre.y(), 9, -9), z(centre.z(), 9, -9);
+      const Eigen::Array3d radii(r, r, r);
+      ASSERT_EQ(bound.AnyTouches({x.data(), y.data(), z.data(), radii.data(), 3}), touching);
       const auto fcl_touching = [&](double radius) {
         Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
-        X_WB.translation() = centre.col(0);
+        X_WB.translation() = centre;
         FclWorldOptions exact;
         exact.sphere_prefilter = false;
         auto world = FclWorld::Create(chain, X_WB, {{0, Shape::Sphere(radius), {}}}, {o}, exact);
         return !(*world)->IsFree(Eigen::VectorXd::Zero(1));
       };
       if (fcl_touching(r - 1e-5) == fcl_touching(r + 1e-5)) {
-        ASSERT_EQ(touching[0], fcl_touching(r))
+        ASSERT_EQ(touching, fcl_touching(r))
             << static_cast<int>(shape.kind) << " at " << centre.transpose() << " r " << r;
       }
-      touching_count += touching[0];
+      touching_count += touching;
     }
     EXPECT_GT(touching_count, 200);
     EXPECT_LT(touching_count, 1800);
@@ -173,10 +175,49 @@ TEST(SphereModelTest, TouchingAgreesWithFclForEveryObstacleKind) {
   o.X_WG.translate(Eigen::Vector3d(0.2, 0, 0));
   const ObstacleBound bound = ObstacleBound::Of(o);
   for (const auto& v : mesh->vertices) {
-    Eigen::Array<bool, Eigen::Dynamic, 1> touching;
-    bound.Touching(o.X_WG * v, Eigen::ArrayXd::Constant(1, 1e-3), touching);
-    EXPECT_TRUE(touching[0]);
+    EXPECT_TRUE(bound.Touches(o.X_WG * v, 1e-3));
   }
+}
+
+// SpheresOverlap culls each set by the other's box before testing pairs: the same answer as
+// every pair tested, on random sets that overlap about half the time.
+TEST(SphereModelTest, SpheresOverlapAgreesWithEveryPairTested) {
+  common::Rng rng(12);
+  const auto random_set = [&](const Eigen::Vector3d& around, std::vector<double>(&rows)[4],
+                              Eigen::AlignedBox3d& box) {
+    box.setEmpty();
+    for (auto& row : rows) row.clear();
+    const int n = 1 + static_cast<int>(rng.Below(16));
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d c = around + 0.3 * rng.Uniform() * UnitVector(rng);
+      const double r = rng.Uniform(0.01, 0.08);
+      for (int k = 0; k < 3; ++k) rows[k].push_back(c[k]);
+      rows[3].push_back(r);
+      box.extend(c - Eigen::Vector3d::Constant(r));
+      box.extend(c + Eigen::Vector3d::Constant(r));
+    }
+    return SphereSpan{rows[0].data(), rows[1].data(), rows[2].data(), rows[3].data(), n};
+  };
+  int overlapping = 0;
+  for (int k = 0; k < 2000; ++k) {
+    std::vector<double> rows_a[4];
+    std::vector<double> rows_b[4];
+    Eigen::AlignedBox3d box_a;
+    Eigen::AlignedBox3d box_b;
+    const SphereSpan a = random_set(Eigen::Vector3d::Zero(), rows_a, box_a);
+    const SphereSpan b = random_set(Eigen::Vector3d(rng.Uniform(0, 0.6), 0, 0), rows_b, box_b);
+    bool any = false;
+    for (Eigen::Index i = 0; i < a.size; ++i) {
+      for (Eigen::Index j = 0; j < b.size; ++j) {
+        const Eigen::Vector3d d(a.x[i] - b.x[j], a.y[i] - b.y[j], a.z[i] - b.z[j]);
+        any = any || d.norm() < a.r[i] + b.r[j];
+      }
+    }
+    ASSERT_EQ(SpheresOverlap(a, box_a, b, box_b), any) << k;
+    overlapping += any;
+  }
+  EXPECT_GT(overlapping, 400);
+  EXPECT_LT(overlapping, 1600);
 }
 
 // A UR5-like arm of boxes and capsules: with or without the prefilter, the same verdicts.

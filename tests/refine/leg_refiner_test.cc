@@ -73,10 +73,30 @@ TEST(LegRefinerTest, AFreshPlanThatOnlyPassesTheCoarseResolutionIsNotUsed) {
   options.smooth = false;
   options.shortcut.random_attempts = 0;
   options.fresh_plan_resolution = 0.5;
+  options.fresh_plan_min_excess = 0.0;  // `around` is 2 % longer than the straight line
   const auto leg = LegRefiner(cell.fine, options).Refine(cell.around, 3, {});
   ASSERT_TRUE(leg.ok()) << leg.status();
   EXPECT_EQ(WhyPathInvalid(leg->path, cell.fine), "");
   EXPECT_GT(leg->cost, 2.0 + 1e-3);  // not the straight line through the pin
+  EXPECT_NE(LegRefiner(cell.fine, options).cache_tag(), LegRefiner(cell.fine, {}).cache_tag());
+}
+
+// A leg within fresh_plan_min_excess of its straight line gets no fresh plan (its checks are
+// the rest of the refinement's); past it, one is searched.
+TEST(LegRefinerTest, AFreshPlanIsTriedOnlyOnALegWellAboveItsStraightLine) {
+  const PinCell cell;
+  LegRefineOptions options;
+  options.smooth = false;
+  options.shortcut.random_attempts = 0;
+  const auto checks_to_refine = [&](double min_excess) {
+    options.fresh_plan_min_excess = min_excess;
+    const long before = cell.world.num_checks();
+    EXPECT_TRUE(LegRefiner(cell.fine, options).Refine(cell.around, 3, {}).ok());
+    return cell.world.num_checks() - before;
+  };
+  const long gated = checks_to_refine(0.05);
+  EXPECT_EQ(checks_to_refine(0.05), gated);
+  EXPECT_GT(checks_to_refine(0.0), gated + 10);
   EXPECT_NE(LegRefiner(cell.fine, options).cache_tag(), LegRefiner(cell.fine, {}).cache_tag());
 }
 
