@@ -108,7 +108,7 @@ absl::StatusOr<RefinedLeg> LegRefiner::Refine(const std::vector<Eigen::VectorXd>
   if (options_.smooth && path.size() > 2) {
     StompOptions stomp = options_.stomp;
     stomp.seed = seed;
-    StompResult smoothed = SmoothPath(path, fine_, stomp, stop);
+    StompResult smoothed = SmoothPath(path, search_, fine_, stomp, stop);
     if (smoothed.improved) path = std::move(smoothed.path);
   }
   // A fresh plan, shortened, replaces the leg when it is shorter (a roadmap path can sit

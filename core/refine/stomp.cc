@@ -37,9 +37,9 @@ std::vector<Eigen::VectorXd> Resample(const std::vector<Eigen::VectorXd>& path,
 }  // namespace
 
 StompResult SmoothPath(const std::vector<Eigen::VectorXd>& path,
-                       const collision::MotionChecker& motion, const StompOptions& options,
-                       const common::Termination& stop) {
-  const kinematics::JointSpace& space = motion.space();
+                       const collision::MotionChecker& search, const collision::MotionChecker& fine,
+                       const StompOptions& options, const common::Termination& stop) {
+  const kinematics::JointSpace& space = fine.space();
   StompResult result;
   result.path = path;
   result.length = space.PathLength(path);
@@ -66,7 +66,7 @@ StompResult SmoothPath(const std::vector<Eigen::VectorXd>& path,
   const Eigen::MatrixXd L = Eigen::LLT<Eigen::MatrixXd>(R_inv).matrixL();
   const double scale = options.noise_stddev / std::sqrt(R_inv.diagonal().maxCoeff());
 
-  const collision::ConfigurationChecker& checker = motion.checker();
+  const collision::ConfigurationChecker& checker = fine.checker();
   // Per-waypoint cost: the segment arriving at it plus the collision penalty.
   const auto waypoint_costs = [&](const std::vector<Eigen::VectorXd>& traj, Eigen::VectorXd& q) {
     q.resize(n);
@@ -95,9 +95,12 @@ StompResult SmoothPath(const std::vector<Eigen::VectorXd>& path,
   common::Rng rng(options.seed);
   double best_cost = std::numeric_limits<double>::infinity();
   const std::vector<Eigen::VectorXd> start = theta;
-  if (IsPathValid(start, motion)) {
+  // Each cheaper than the one before and free at the search resolution: a whole trajectory
+  // checked at the fine one costs ten times the checks, so only the winner pays that.
+  std::vector<std::vector<Eigen::VectorXd>> improving;
+  if (IsPathValid(start, search)) {
     best_cost = total_cost(start);
-    result.path = start;
+    improving.push_back(start);
   }
   const double input_length = result.length;
   std::vector<std::vector<Eigen::VectorXd>> rollout(options.rollouts, theta);
@@ -139,18 +142,20 @@ StompResult SmoothPath(const std::vector<Eigen::VectorXd>& path,
     delta = M * delta;
     for (int i = 0; i < interior; ++i) theta[i + 1] += delta.row(i).transpose();
     const double cost = total_cost(theta);
-    if (cost < best_cost && IsPathValid(theta, motion)) {
+    if (cost < best_cost && IsPathValid(theta, search)) {
       last_gain = it;
       best_cost = cost;
-      result.path = theta;
+      improving.push_back(theta);
     }
   }
-  result.length = space.PathLength(result.path);
-  result.improved = result.length < input_length - 1e-12 && result.path != start;
-  if (!IsPathValid(result.path, motion)) {
-    result.path = path;
-    result.length = input_length;
-    result.improved = false;
+  // The cheapest candidate that the fine resolution passes (the search's can step over a
+  // thin obstacle).
+  for (auto candidate = improving.rbegin(); candidate != improving.rend(); ++candidate) {
+    if (!IsPathValid(*candidate, fine)) continue;
+    result.path = *candidate;
+    result.length = space.PathLength(result.path);
+    result.improved = result.length < input_length - 1e-12 && result.path != start;
+    break;
   }
   return result;
 }

@@ -38,10 +38,12 @@ struct StompResult {
   bool improved = false;              ///< False: no valid trajectory beat the input.
 };
 
-/// Optimises `path` (end points fixed). Waypoints and segments of the returned path are
-/// free at `motion`'s resolution; when nothing better is found it is the input, resampled.
+/// Optimises `path` (end points fixed). Candidates are screened at `search`'s resolution;
+/// the returned path's waypoints and segments are free at `fine`'s: the cheapest candidate
+/// that passes it (when nothing better does, the input resampled, or the input itself).
+/// `search` and `fine` share one space and checker.
 StompResult SmoothPath(const std::vector<Eigen::VectorXd>& path,
-                       const collision::MotionChecker& motion, const StompOptions& options = {},
-                       const common::Termination& stop = {});
+                       const collision::MotionChecker& search, const collision::MotionChecker& fine,
+                       const StompOptions& options = {}, const common::Termination& stop = {});
 
 }  // namespace taskseq::refine
