@@ -84,6 +84,22 @@ absl::StatusOr<Geometry> MeshBvh(const std::shared_ptr<const TriangleMesh>& shar
   return Geometry(model);
 }
 
+// Builds the BVHs of the meshes in `shapes` side by side, largest first, into MeshBvh's
+// cache: two large gripper meshes made most of a robot world's creation one after the other.
+// A mesh that fails is left for the caller's own MeshBvh call to report.
+void PrebuildBvhs(const std::vector<const Shape*>& shapes) {
+  std::vector<std::shared_ptr<const TriangleMesh>> meshes;
+  for (const Shape* shape : shapes) {
+    if (shape->kind == ShapeKind::kMesh && shape->mesh) meshes.push_back(shape->mesh);
+  }
+  std::sort(meshes.begin(), meshes.end(), [](const auto& a, const auto& b) {
+    return std::pair(a->triangles.size(), a.get()) > std::pair(b->triangles.size(), b.get());
+  });
+  meshes.erase(std::unique(meshes.begin(), meshes.end()), meshes.end());
+  common::ParallelFor(static_cast<int>(meshes.size()), 0,
+                      [&](int i, int /*worker*/) { MeshBvh(meshes[i], "").IgnoreError(); });
+}
+
 // The bounding spheres of a shape, fitted once per mesh object and count (fitting a large
 // mesh takes milliseconds).
 SphereSet CachedSpheres(const Shape& shape, int max_spheres) {
@@ -489,6 +505,10 @@ absl::StatusOr<std::unique_ptr<FclWorld>> FclWorld::Create(const kinematics::Ser
                                                            FclWorldOptions options) {
   try {
     auto impl = std::make_unique<Impl>(next_world_id.fetch_add(1), chain, X_WB, std::move(options));
+    std::vector<const Shape*> shapes;
+    for (const LinkGeometry& link : links) shapes.push_back(&link.shape);
+    for (const Obstacle& obstacle : obstacles) shapes.push_back(&obstacle.shape);
+    PrebuildBvhs(shapes);
     for (size_t i = 0; i < links.size(); ++i) {
       const std::string field = absl::StrCat("links[", i, "]");
       if (links[i].link < 0 || links[i].link >= chain.num_links()) {

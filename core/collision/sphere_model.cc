@@ -271,6 +271,8 @@ ObstacleBound ObstacleBound::Of(const Obstacle& obstacle) {
   return {Kind::kBox, X_WBox, box.sizes() / 2, 0.0};
 }
 
+// Scalar on purpose: the same per-kind distances as AnyTouches, but passing one sphere as a
+// span to it made the sphere pass 7 % slower (most calls are a link's ball, one at a time).
 bool ObstacleBound::Touches(const Eigen::Vector3d& c_W, double r) const {
   if (((c_W.array() + r) <= box_W_.min().array()).any() ||
       ((c_W.array() - r) >= box_W_.max().array()).any()) {
@@ -333,31 +335,33 @@ bool ObstacleBound::AnyTouches(const SphereSpan& spheres) const {
 bool SpheresOverlap(const SphereSpan& a, const Eigen::AlignedBox3d& box_a, const SphereSpan& b,
                     const Eigen::AlignedBox3d& box_b) {
   if (!box_a.intersects(box_b)) return false;
-  // Only spheres that reach the other set's box can overlap one of its spheres: cull both
-  // sides first, then test the survivors pairwise.
-  const auto reaching = [](const SphereSpan& s, const Eigen::AlignedBox3d& box,
-                           std::vector<Eigen::Index>& out) {
-    out.clear();
-    for (Eigen::Index i = 0; i < s.size; ++i) {
-      if (s.x[i] + s.r[i] > box.min().x() && s.x[i] - s.r[i] < box.max().x() &&
-          s.y[i] + s.r[i] > box.min().y() && s.y[i] - s.r[i] < box.max().y() &&
-          s.z[i] + s.r[i] > box.min().z() && s.z[i] - s.r[i] < box.max().z()) {
-        out.push_back(i);
-      }
-    }
+  // Only spheres that reach the other set's box can overlap one of its spheres. b's are
+  // gathered into contiguous rows, so that each of a's that reaches box_b meets them all in
+  // one vector pass.
+  const auto reaches = [](const SphereSpan& s, Eigen::Index i, const Eigen::AlignedBox3d& box) {
+    return s.x[i] + s.r[i] > box.min().x() && s.x[i] - s.r[i] < box.max().x() &&
+           s.y[i] + s.r[i] > box.min().y() && s.y[i] - s.r[i] < box.max().y() &&
+           s.z[i] + s.r[i] > box.min().z() && s.z[i] - s.r[i] < box.max().z();
   };
-  thread_local std::vector<Eigen::Index> near_a;
-  thread_local std::vector<Eigen::Index> near_b;
-  reaching(a, box_b, near_a);
-  if (near_a.empty()) return false;
-  reaching(b, box_a, near_b);
-  for (const Eigen::Index i : near_a) {
-    for (const Eigen::Index j : near_b) {
-      const double dx = a.x[i] - b.x[j];
-      const double dy = a.y[i] - b.y[j];
-      const double dz = a.z[i] - b.z[j];
-      const double r = a.r[i] + b.r[j];
-      if (dx * dx + dy * dy + dz * dz < r * r) return true;
+  thread_local Eigen::Array<double, 4, Eigen::Dynamic, Eigen::RowMajor> near_b;
+  near_b.resize(4, b.size);
+  Eigen::Index n = 0;
+  for (Eigen::Index j = 0; j < b.size; ++j) {
+    if (reaches(b, j, box_a)) {
+      near_b.col(n++) << b.x[j], b.y[j], b.z[j], b.r[j];
+    }
+  }
+  if (n == 0) return false;
+  const auto x = near_b.row(0).head(n);
+  const auto y = near_b.row(1).head(n);
+  const auto z = near_b.row(2).head(n);
+  const auto r = near_b.row(3).head(n);
+  for (Eigen::Index i = 0; i < a.size; ++i) {
+    if (reaches(a, i, box_b) &&
+        ((x - a.x[i]).square() + (y - a.y[i]).square() + (z - a.z[i]).square() <
+         (r + a.r[i]).square())
+            .any()) {
+      return true;
     }
   }
   return false;
