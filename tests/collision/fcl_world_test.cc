@@ -1,5 +1,6 @@
 #include "core/collision/fcl_world.h"
 
+#include <limits>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -126,6 +127,36 @@ TEST(FclWorldTest, BadGeometryIsAnErrorNamingIt) {
                    .ok());
   EXPECT_FALSE(
       MakePlanarFclWorld({2.0}, -1, 1, {{Eigen::Vector2d(1, 1), Eigen::Vector2d(0, 2)}}).ok());
+}
+
+// Meshes are built side by side before the links are read in order: a bad mesh is still
+// reported under its own field, after good ones, and never reaches the sphere fitting.
+TEST(FclWorldTest, ABadLinkMeshIsAnErrorNamingItsField) {
+  const auto chain = kinematics::SerialChain::Planar({1.0}, -kPi, kPi);
+  auto good = std::make_shared<TriangleMesh>();
+  good->vertices = {{0, 0, 0}, {0.1, 0, 0}, {0, 0.1, 0}, {0, 0, 0.1}};
+  good->triangles = {{0, 1, 2}, {0, 1, 3}, {0, 2, 3}, {1, 2, 3}};
+  auto not_finite = std::make_shared<TriangleMesh>(*good);
+  not_finite->vertices[3].z() = std::numeric_limits<double>::quiet_NaN();
+  auto bad_index = std::make_shared<TriangleMesh>(*good);
+  bad_index->triangles[1][2] = 7;
+  const Eigen::Isometry3d I = Eigen::Isometry3d::Identity();
+  for (const bool spheres : {true, false}) {
+    FclWorldOptions options;
+    options.sphere_prefilter = spheres;
+    auto nan = FclWorld::Create(
+        chain, I, {{1, Shape::Mesh(good), I}, {1, Shape::Mesh(not_finite), I}}, {}, options);
+    ASSERT_FALSE(nan.ok());
+    EXPECT_NE(nan.status().message().find("links[1]: mesh vertex is not finite"), std::string::npos)
+        << nan.status();
+    auto index = FclWorld::Create(chain, I, {{1, Shape::Mesh(good), I}},
+                                  {{"o", Shape::Mesh(bad_index), I}}, options);
+    ASSERT_FALSE(index.ok());
+    EXPECT_NE(index.status().message().find("obstacles[0]: triangle 1 names vertex 7 of 4"),
+              std::string::npos)
+        << index.status();
+    EXPECT_TRUE(FclWorld::Create(chain, I, {{1, Shape::Mesh(good), I}}, {}, options).ok());
+  }
 }
 
 TEST(MotionCheckerTest, FindsAThinWallBetweenFreeEnds) {
