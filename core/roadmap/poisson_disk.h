@@ -30,6 +30,10 @@ struct PoissonDiskOptions {
   uint64_t seed = 1;
   /// Give up after this many collision checks per wanted sample (a nearly blocked space).
   int max_checks_per_sample = 200;
+  /// Rounds whose candidates are checked side by side before they are taken in turn; 1 checks
+  /// one round at a time. Samples do not depend on it, nor on num_threads.
+  int rounds_ahead = 64;
+  int num_threads = 0;  ///< 0: all cores.
 };
 
 /// Collision-free, well-spread samples, and what it took.

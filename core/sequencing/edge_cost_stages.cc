@@ -48,6 +48,7 @@ absl::Status BuildRoadmap(SolveState& state) {
   if (state.roadmap == nullptr) {
     roadmap::RoadmapOptions o = state.options.roadmap;
     o.sampling.seed = common::DeriveSeed(state.options.seed, 1);
+    o.sampling.num_threads = state.options.num_threads;
     TASKSEQ_ASSIGN_OR_RETURN(roadmap::Roadmap built,
                              roadmap::Roadmap::Build(state.space, state.problem.cell->checker(), o,
                                                      state.stop, state.progress, &state.memory));

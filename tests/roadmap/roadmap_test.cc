@@ -45,6 +45,40 @@ TEST(PoissonDiskTest, FreeWellSpreadAndDeterministic) {
   EXPECT_FALSE(SamplePoissonDisk(space, world, options).ok());
 }
 
+// Rounds are checked ahead side by side on a guess of their order, then taken in turn: the
+// samples, and the checks the sampler counts, are those of one round at a time (rounds_ahead
+// 1, one thread), with obstacles, at saturation and when the check budget runs out.
+TEST(PoissonDiskTest, SamplesDoNotDependOnRoundsAheadOrThreads) {
+  const DiskWorld world({{Eigen::Vector2d(0.3, 0.2), 0.5}, {Eigen::Vector2d(-0.6, -0.5), 0.3}});
+  const DiskWorld nearly_blocked({{Eigen::Vector2d(0, 0), 1.3}});
+  struct Case {
+    const DiskWorld* world;
+    int target_count;
+    double min_spacing;
+  };
+  for (const Case& c :
+       {Case{&world, 700, 0.0}, Case{&world, 100000, 0.15}, Case{&nearly_blocked, 300, 0.0}}) {
+    PoissonDiskOptions serial;
+    serial.target_count = c.target_count;
+    serial.min_spacing = c.min_spacing;
+    serial.max_checks_per_sample = 20;
+    serial.rounds_ahead = 1;
+    serial.num_threads = 1;
+    const auto expected = SamplePoissonDisk(Box2d(), *c.world, serial);
+    ASSERT_TRUE(expected.ok());
+    ASSERT_GT(expected->qs.size(), 10u);
+    for (const auto& [rounds_ahead, threads] : {std::pair(64, 2), std::pair(7, 0)}) {
+      PoissonDiskOptions batched = serial;
+      batched.rounds_ahead = rounds_ahead;
+      batched.num_threads = threads;
+      const auto samples = SamplePoissonDisk(Box2d(), *c.world, batched);
+      ASSERT_TRUE(samples.ok());
+      EXPECT_EQ(samples->qs, expected->qs) << c.target_count << " " << rounds_ahead;
+      EXPECT_EQ(samples->collision_checks, expected->collision_checks);
+    }
+  }
+}
+
 TEST(PoissonDiskTest, MinSpacingIsHonouredAndSaturates) {
   const DiskWorld world({});
   PoissonDiskOptions options;
