@@ -64,16 +64,20 @@ std::vector<Eigen::VectorXd> LegRefiner::Repair(const std::vector<Eigen::VectorX
 }
 
 // Shortcuts are tried at the coarser resolution (a fifth of the checks, on the long segments
-// random shortcuts cut) and the result must pass the fine one; where it grazes, the
-// shortening is redone at the fine resolution.
-std::vector<Eigen::VectorXd> LegRefiner::Shorten(const std::vector<Eigen::VectorXd>& path,
-                                                 uint64_t seed,
-                                                 const common::Termination& stop) const {
+// random shortcuts cut) and the result must pass the fine one. The roadmap path is shortened
+// before it is repaired: nearly every one passes the fine resolution, and then only what the
+// shortcuts leave of it is checked finely. Where the shortened path grazes, the roadmap path
+// is repaired and shortened at the fine resolution.
+std::vector<Eigen::VectorXd> LegRefiner::ShortenAndRepair(const std::vector<Eigen::VectorXd>& rough,
+                                                          uint64_t seed,
+                                                          const common::Termination& stop) const {
   ShortcutOptions shortcut = options_.shortcut;
   shortcut.seed = seed;
-  std::vector<Eigen::VectorXd> shorter = ShortenPath(path, search_, shortcut, stop);
-  if (shorter == path || WhyPathInvalid(shorter, fine_).empty()) return shorter;
-  return ShortenPath(path, fine_, shortcut, stop);
+  std::vector<Eigen::VectorXd> shorter = ShortenPath(rough, search_, shortcut, stop);
+  if (WhyPathInvalid(shorter, fine_).empty()) return shorter;
+  const std::vector<Eigen::VectorXd> repaired = Repair(rough, seed, stop);
+  if (repaired.empty()) return {};
+  return ShortenPath(repaired, fine_, shortcut, stop);
 }
 
 // Searching and shortening at the coarser resolution costs a fraction of the checks (most of
@@ -97,14 +101,13 @@ absl::StatusOr<RefinedLeg> LegRefiner::Refine(const std::vector<Eigen::VectorXd>
                                               uint64_t seed,
                                               const common::Termination& stop) const {
   if (rough.empty()) return absl::InternalError("refinement: a leg has no path to refine");
-  std::vector<Eigen::VectorXd> path = Repair(rough, seed, stop);
+  std::vector<Eigen::VectorXd> path = ShortenAndRepair(rough, seed, stop);
   TASKSEQ_RETURN_IF_ERROR(common::StopStatus(stop, "refine"));
   if (path.empty()) {
     return absl::NotFoundError(
         "no collision-free tour: a leg's roadmap path fails fine validation and no fresh plan "
         "was found");
   }
-  path = Shorten(path, seed, stop);
   if (options_.smooth && path.size() > 2) {
     StompOptions stomp = options_.stomp;
     stomp.seed = seed;
@@ -121,7 +124,8 @@ absl::StatusOr<RefinedLeg> LegRefiner::Refine(const std::vector<Eigen::VectorXd>
     if (!fresh.empty()) path = std::move(fresh);
   }
   TASKSEQ_RETURN_IF_ERROR(common::StopStatus(stop, "refine"));
-  // A leg still the roadmap's path had every segment pass the fine resolution in Repair.
+  // A leg still the roadmap's path has passed the fine resolution (as the shortened path, or
+  // segment by segment in Repair).
   const std::string why =
       path == rough ? WhyOutsideLimits(path, fine_.space()) : WhyPathInvalid(path, fine_);
   if (!why.empty()) {

@@ -73,8 +73,9 @@ class LegRefiner {
                                     const collision::MotionChecker& motion, long iterations,
                                     double time_limit_s, uint64_t seed,
                                     const common::Termination& stop) const;
-  std::vector<Eigen::VectorXd> Shorten(const std::vector<Eigen::VectorXd>& path, uint64_t seed,
-                                       const common::Termination& stop) const;
+  std::vector<Eigen::VectorXd> ShortenAndRepair(const std::vector<Eigen::VectorXd>& rough,
+                                                uint64_t seed,
+                                                const common::Termination& stop) const;
   std::vector<Eigen::VectorXd> FreshCandidate(const std::vector<Eigen::VectorXd>& path,
                                               uint64_t seed, const common::Termination& stop) const;
 
