@@ -86,7 +86,8 @@ absl::StatusOr<Geometry> MeshBvh(const std::shared_ptr<const TriangleMesh>& shar
 
 // Builds the BVHs of the meshes in `shapes` side by side, largest first, into MeshBvh's
 // cache: two large gripper meshes made most of a robot world's creation one after the other.
-// A mesh that fails is left for the caller's own MeshBvh call to report.
+// A mesh that fails (or throws: no exception may leave a worker thread) is left for the
+// caller's own MeshBvh call to report.
 void PrebuildBvhs(const std::vector<const Shape*>& shapes) {
   std::vector<std::shared_ptr<const TriangleMesh>> meshes;
   for (const Shape* shape : shapes) {
@@ -96,8 +97,12 @@ void PrebuildBvhs(const std::vector<const Shape*>& shapes) {
     return std::pair(a->triangles.size(), a.get()) > std::pair(b->triangles.size(), b.get());
   });
   meshes.erase(std::unique(meshes.begin(), meshes.end()), meshes.end());
-  common::ParallelFor(static_cast<int>(meshes.size()), 0,
-                      [&](int i, int /*worker*/) { MeshBvh(meshes[i], "").IgnoreError(); });
+  common::ParallelFor(static_cast<int>(meshes.size()), 0, [&](int i, int /*worker*/) {
+    try {
+      MeshBvh(meshes[i], "").IgnoreError();
+    } catch (const std::exception&) {  // NOLINT(bugprone-empty-catch)
+    }
+  });
 }
 
 // The bounding spheres of a shape, fitted once per mesh object and count (fitting a large
@@ -267,15 +272,20 @@ void FclWorld::Impl::BuildSpheres(const std::vector<LinkGeometry>& geometry,
   // Fitting dominates a robot world's creation: the geometries are fitted side by side.
   std::vector<SphereSet> outers(geometry.size());
   std::vector<SphereSet> sets(geometry.size());
+  // A fit that throws (out of memory) may not leave its worker thread: its slot stays empty,
+  // and an empty sphere set or hull only means exact checks, with the same verdicts.
   common::ParallelFor(static_cast<int>(3 * n), 0, [&](int k, int /*worker*/) {
     const int i = k / 3;
     const Shape& shape = geometry[i].shape;
-    if (k % 3 == 0) {
-      outers[i] = CachedSpheres(shape, 1);
-    } else if (k % 3 == 1) {
-      sets[i] = CachedSpheres(shape, options.spheres_per_geometry);
-    } else {
-      links[i].hull = HullBound(shape, links[i].geometry);
+    try {
+      if (k % 3 == 0) {
+        outers[i] = CachedSpheres(shape, 1);
+      } else if (k % 3 == 1) {
+        sets[i] = CachedSpheres(shape, options.spheres_per_geometry);
+      } else {
+        links[i].hull = HullBound(shape, links[i].geometry);
+      }
+    } catch (const std::exception&) {  // NOLINT(bugprone-empty-catch)
     }
   });
   for (size_t o = 0; o < obstacles.size(); ++o) {
