@@ -8,7 +8,22 @@
 namespace taskseq::gtsp {
 
 namespace {
+
 constexpr int kCallbackCacheLimit = 2048;
+
+// InvalidArgument naming edges[i] when it leaves 0..n-1 or its cost is NaN or negative.
+absl::Status ValidateEdge(size_t i, const GtspEdge& e, int n) {
+  if (e.from < 0 || e.from >= n || e.to < 0 || e.to >= n) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("gtsp: edges[", i, "] joins ", e.from, " and ", e.to, ", outside 0..", n - 1));
+  }
+  if (std::isnan(e.cost) || e.cost < 0.0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("gtsp: edges[", i, "] costs ", e.cost, ", must be >= 0 or +inf"));
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::Status GtspInstance::ValidateClusters(const std::vector<std::vector<int>>& clusters,
@@ -84,14 +99,7 @@ absl::StatusOr<GtspInstance> GtspInstance::FromEdges(std::vector<std::vector<int
   all.reserve(edges.size() * (symmetric ? 2 : 1));
   for (size_t i = 0; i < edges.size(); ++i) {
     const GtspEdge& e = edges[i];
-    if (e.from < 0 || e.from >= n || e.to < 0 || e.to >= n) {
-      return absl::InvalidArgumentError(absl::StrCat("gtsp: edges[", i, "] joins ", e.from, " and ",
-                                                     e.to, ", outside 0..", n - 1));
-    }
-    if (std::isnan(e.cost) || e.cost < 0.0) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("gtsp: edges[", i, "] costs ", e.cost, ", must be >= 0 or +inf"));
-    }
+    if (absl::Status s = ValidateEdge(i, e, n); !s.ok()) return s;
     if (!std::isfinite(e.cost) || e.from == e.to) continue;
     all.push_back(e);
     if (symmetric) all.push_back({e.to, e.from, e.cost});
@@ -155,6 +163,35 @@ absl::StatusOr<GtspInstance> GtspInstance::FromCallback(std::vector<std::vector<
   inst.max_finite_cost_ = 1e9;
   inst.callback_ = std::move(cost);
   return inst;
+}
+
+absl::Status GtspInstance::SetSymmetricCosts(const std::vector<GtspEdge>& edges) {
+  if (storage_ != CostStorage::kDense || !symmetric_) {
+    return absl::FailedPreconditionError(
+        "gtsp: costs are set in place only in a dense symmetric instance");
+  }
+  for (size_t i = 0; i < edges.size(); ++i) {
+    if (absl::Status s = ValidateEdge(i, edges[i], num_vertices_); !s.ok()) return s;
+  }
+  // The largest finite cost grows with the edges set; only when an edge that held it
+  // changes can it shrink, and then the matrix is read again.
+  const auto n = static_cast<size_t>(num_vertices_);
+  bool max_may_shrink = false;
+  for (const GtspEdge& e : edges) {
+    if (e.from == e.to) continue;
+    double& forth = dense_[static_cast<size_t>(e.from) * n + e.to];
+    max_may_shrink |= forth == max_finite_cost_ && e.cost != forth;
+    forth = e.cost;
+    dense_[static_cast<size_t>(e.to) * n + e.from] = e.cost;
+    if (std::isfinite(e.cost)) max_finite_cost_ = std::max(max_finite_cost_, e.cost);
+  }
+  if (max_may_shrink) {
+    max_finite_cost_ = 0.0;
+    for (const double c : dense_) {
+      if (std::isfinite(c)) max_finite_cost_ = std::max(max_finite_cost_, c);
+    }
+  }
+  return absl::OkStatus();
 }
 
 void GtspInstance::BuildClusterDirectory() {

@@ -55,6 +55,13 @@ class GtspInstance {
   GtspInstance(const GtspInstance&) = delete;
   GtspInstance& operator=(const GtspInstance&) = delete;
 
+  /// Dense symmetric storage only: sets each edge's cost both ways (an edge from a vertex to
+  /// itself is passed over), leaving the instance as FromMatrix would build it with these
+  /// costs. For costs that change between solves, e.g. legs checked in a lazy loop.
+  /// InvalidArgument naming the first bad edge, and nothing changed; FailedPrecondition for
+  /// other storages.
+  absl::Status SetSymmetricCosts(const std::vector<GtspEdge>& edges);
+
   /// Number of vertices.
   int num_vertices() const { return num_vertices_; }
 

@@ -4,7 +4,9 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -52,14 +54,12 @@ class CostView {
  public:
   explicit CostView(const GtspInstance& instance) : instance_(instance) {
     const size_t n = instance.num_vertices();
-    const size_t m = instance.num_clusters();
-    penalty_ = std::max(1.0, instance.max_finite_cost()) * (m + 1.0) * 4.0;
+    penalty_ = PenaltyOf(instance);
     if (instance.storage() == CostStorage::kDense) {
       dense_.resize(n * n);
       for (size_t u = 0; u < n; ++u) {
         for (size_t v = 0; v < n; ++v) {
-          const double c = instance.Cost(static_cast<int>(u), static_cast<int>(v));
-          dense_[u * n + v] = std::isfinite(c) ? c : penalty_;
+          dense_[u * n + v] = WithPenalty(instance.Cost(static_cast<int>(u), static_cast<int>(v)));
         }
       }
       // A symmetric matrix is its own transpose.
@@ -69,18 +69,7 @@ class CostView {
           for (size_t v = 0; v < n; ++v) dense_t_[v * n + u] = dense_[u * n + v];
         }
       }
-      to_set_.assign(m * n, kInf);
-      from_set_.assign(m * n, kInf);
-      for (size_t s = 0; s < m; ++s) {
-        for (int w : instance.cluster(static_cast<int>(s))) {
-          const double* row = dense_.data() + static_cast<size_t>(w) * n;
-          const double* col = Col(w);  // Row-wise reads either way.
-          for (size_t u = 0; u < n; ++u) {
-            to_set_[s * n + u] = std::min(to_set_[s * n + u], col[u]);
-            from_set_[s * n + u] = std::min(from_set_[s * n + u], row[u]);
-          }
-        }
-      }
+      BuildSetBounds();
     }
     if (instance.storage() == CostStorage::kSparse && !instance.symmetric()) {
       in_.resize(n);
@@ -90,6 +79,35 @@ class CostView {
       }
     }
     BuildNeighbourLists();
+  }
+
+  // Whether costs set in place in the instance since this view was built can be mended into
+  // it: not when they moved the largest finite cost, which scales the penalty.
+  bool CanMend() const {
+    return dense() && instance_.symmetric() && PenaltyOf(instance_) == penalty_;
+  }
+
+  // Takes in `edges` (CanMend() holds): their entries, the cluster bounds they enter and
+  // their ends' neighbour lists, each as the constructor computes it.
+  void Mend(const std::vector<GtspEdge>& edges) {
+    const size_t n = instance_.num_vertices();
+    std::vector<int> ends;
+    for (const GtspEdge& e : edges) {
+      if (e.from == e.to) continue;
+      dense_[Offset(e.from) + e.to] = dense_[Offset(e.to) + e.from] = WithPenalty(e.cost);
+      ends.push_back(e.from);
+      ends.push_back(e.to);
+    }
+    for (const GtspEdge& e : edges) {
+      if (e.from == e.to) continue;
+      SetBound(instance_.cluster_of(e.to), e.from);
+      SetBound(instance_.cluster_of(e.from), e.to);
+    }
+    std::sort(ends.begin(), ends.end());
+    ends.erase(std::unique(ends.begin(), ends.end()), ends.end());
+    std::vector<std::pair<double, int>> scratch;
+    scratch.reserve(n);
+    for (const int u : ends) FindNeighbours(u, scratch);
   }
 
   double operator()(int u, int v) const {
@@ -132,31 +150,71 @@ class CostView {
  private:
   static constexpr size_t kNeighbours = 10;
 
+  static double PenaltyOf(const GtspInstance& instance) {
+    return std::max(1.0, instance.max_finite_cost()) * (instance.num_clusters() + 1.0) * 4.0;
+  }
+
+  double WithPenalty(double cost) const { return std::isfinite(cost) ? cost : penalty_; }
+
   size_t Offset(int row) const { return static_cast<size_t>(row) * instance_.num_vertices(); }
+
+  // Dense only: for every cluster, the cheapest cost from and to each vertex.
+  void BuildSetBounds() {
+    const size_t n = instance_.num_vertices();
+    const size_t m = instance_.num_clusters();
+    to_set_.assign(m * n, kInf);
+    from_set_.assign(m * n, kInf);
+    for (size_t s = 0; s < m; ++s) {
+      for (int w : instance_.cluster(static_cast<int>(s))) {
+        const double* row = Row(w);
+        const double* col = Col(w);  // Row-wise reads either way.
+        for (size_t u = 0; u < n; ++u) {
+          to_set_[s * n + u] = std::min(to_set_[s * n + u], col[u]);
+          from_set_[s * n + u] = std::min(from_set_[s * n + u], row[u]);
+        }
+      }
+    }
+  }
+
+  // Cluster s's bounds for vertex u, read again.
+  void SetBound(int s, int u) {
+    double to = kInf;
+    double from = kInf;
+    for (int w : instance_.cluster(s)) {
+      to = std::min(to, Col(w)[u]);
+      from = std::min(from, Row(w)[u]);
+    }
+    to_set_[Offset(s) + u] = to;
+    from_set_[Offset(s) + u] = from;
+  }
 
   void BuildNeighbourLists() {
     const int n = instance_.num_vertices();
     neighbours_.assign(n, {});
     std::vector<std::pair<double, int>> scratch;
-    for (int u = 0; u < n; ++u) {
-      scratch.clear();
-      const auto add = [&](int v) {
-        if (instance_.cluster_of(v) == instance_.cluster_of(u)) return;
-        scratch.emplace_back(
-            instance_.symmetric() ? (*this)(u, v) : std::min((*this)(u, v), (*this)(v, u)), v);
-      };
-      if (sparse()) {
-        for (auto [it, end] = Out(u); it != end; ++it) add(*it);
-        for (auto [it, end] = In(u); it != end; ++it) add(*it);
-        std::sort(scratch.begin(), scratch.end());
-        scratch.erase(std::unique(scratch.begin(), scratch.end()), scratch.end());
-      } else {
-        for (int v = 0; v < n; ++v) add(v);
-      }
-      const size_t k = std::min(kNeighbours, scratch.size());
-      std::partial_sort(scratch.begin(), scratch.begin() + static_cast<long>(k), scratch.end());
-      for (size_t i = 0; i < k; ++i) neighbours_[u].push_back(scratch[i].second);
+    for (int u = 0; u < n; ++u) FindNeighbours(u, scratch);
+  }
+
+  // Vertex u's neighbour list; `scratch` is reused between calls.
+  void FindNeighbours(int u, std::vector<std::pair<double, int>>& scratch) {
+    scratch.clear();
+    const auto add = [&](int v) {
+      if (instance_.cluster_of(v) == instance_.cluster_of(u)) return;
+      scratch.emplace_back(
+          instance_.symmetric() ? (*this)(u, v) : std::min((*this)(u, v), (*this)(v, u)), v);
+    };
+    if (sparse()) {
+      for (auto [it, end] = Out(u); it != end; ++it) add(*it);
+      for (auto [it, end] = In(u); it != end; ++it) add(*it);
+      std::sort(scratch.begin(), scratch.end());
+      scratch.erase(std::unique(scratch.begin(), scratch.end()), scratch.end());
+    } else {
+      for (int v = 0; v < instance_.num_vertices(); ++v) add(v);
     }
+    const size_t k = std::min(kNeighbours, scratch.size());
+    std::partial_sort(scratch.begin(), scratch.begin() + static_cast<long>(k), scratch.end());
+    neighbours_[u].clear();
+    for (size_t i = 0; i < k; ++i) neighbours_[u].push_back(scratch[i].second);
   }
 
   const GtspInstance& instance_;
@@ -971,10 +1029,8 @@ std::vector<int> RotateToCluster(const GtspInstance& instance, std::vector<int> 
   return tour;
 }
 
-}  // namespace
-
-absl::StatusOr<GtspTour> SolveGtsp(const GtspInstance& instance, const GtspOptions& options,
-                                   const Termination& stop, const common::ProgressSink& progress) {
+// InvalidArgument when `options` do not fit `instance`.
+absl::Status ValidateOptions(const GtspInstance& instance, const GtspOptions& options) {
   if (options.start_cluster >= instance.num_clusters()) {
     return absl::InvalidArgumentError(absl::StrCat("gtsp.start_cluster: ", options.start_cluster,
                                                    " is not a cluster (there are ",
@@ -988,13 +1044,19 @@ absl::StatusOr<GtspTour> SolveGtsp(const GtspInstance& instance, const GtspOptio
     return absl::InvalidArgumentError(
         "gtsp: max_iterations, num_threads and cold_trials must be >= 0");
   }
+  return absl::OkStatus();
+}
+
+// SolveGtsp on `instance` as `cost` views it (valid options).
+absl::StatusOr<GtspTour> SolveOnView(const GtspInstance& instance, const CostView& cost,
+                                     const GtspOptions& options, const Termination& stop,
+                                     const common::ProgressSink& progress) {
   const auto start = Clock::now();
   const Termination budget = Termination::After(options.time_limit_s);
   const Termination any = Termination::Any(stop, budget);
 
   GtspTour out;
   const int m = instance.num_clusters();
-  const CostView cost(instance);
   if (m <= 3) {
     auto exact = SolveGtspExact(instance);
     if (!exact.ok()) return exact.status();
@@ -1053,6 +1115,51 @@ absl::StatusOr<GtspTour> SolveGtsp(const GtspInstance& instance, const GtspOptio
   done.best_cost = out.cost;
   common::Report(progress, done);
   return out;
+}
+
+}  // namespace
+
+absl::StatusOr<GtspTour> SolveGtsp(const GtspInstance& instance, const GtspOptions& options,
+                                   const Termination& stop, const common::ProgressSink& progress) {
+  if (absl::Status valid = ValidateOptions(instance, options); !valid.ok()) return valid;
+  const CostView cost(instance);
+  return SolveOnView(instance, cost, options, stop, progress);
+}
+
+// The instance and the search's view of it, together at a fixed address: the view reads the
+// instance.
+struct GtspSolver::Parts {
+  explicit Parts(GtspInstance i) : instance(std::move(i)) { cost.emplace(instance); }
+  GtspInstance instance;
+  std::optional<CostView> cost;  // Rebuilt in place when it cannot be mended.
+};
+
+GtspSolver::GtspSolver(GtspInstance instance)
+    : parts_(std::make_unique<Parts>(std::move(instance))) {}
+GtspSolver::GtspSolver(GtspSolver&&) noexcept = default;
+GtspSolver& GtspSolver::operator=(GtspSolver&&) noexcept = default;
+GtspSolver::~GtspSolver() = default;
+
+const GtspInstance& GtspSolver::instance() const { return parts_->instance; }
+
+absl::Status GtspSolver::SetSymmetricCosts(const std::vector<GtspEdge>& edges) {
+  if (absl::Status set = parts_->instance.SetSymmetricCosts(edges); !set.ok()) return set;
+  if (parts_->cost->CanMend()) {
+    parts_->cost->Mend(edges);
+  } else {
+    parts_->cost.emplace(parts_->instance);
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<GtspTour> GtspSolver::Solve(const GtspOptions& options, const Termination& stop,
+                                           const common::ProgressSink& progress) const {
+  if (absl::Status valid = ValidateOptions(parts_->instance, options); !valid.ok()) return valid;
+  return SolveOnView(parts_->instance, *parts_->cost, options, stop, progress);
+}
+
+size_t GtspSolver::memory_bytes() const {
+  return parts_->instance.memory_bytes() + parts_->cost->memory_bytes();
 }
 
 }  // namespace taskseq::gtsp

@@ -7,8 +7,10 @@
 /// acceptance, adaptive heuristic weights, cold trials and warm restarts, and local search
 /// (exact vertex re-optimisation for a fixed cluster order, move-to-best-position, 2-opt).
 
+#include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -58,5 +60,38 @@ struct GtspOptions {
 absl::StatusOr<GtspTour> SolveGtsp(const GtspInstance& instance, const GtspOptions& options,
                                    const common::Termination& stop = common::Termination(),
                                    const common::ProgressSink& progress = {});
+
+/// A solver bound to one instance, for solves between which some of its costs change (a lazy
+/// loop's re-solves): the search's view of the costs (a copy with missing edges priced, bounds
+/// per cluster, neighbour lists) is built once and mended where costs change, not rebuilt.
+class GtspSolver {
+ public:
+  /// A solver of `instance`; the search's view of it is built here.
+  explicit GtspSolver(GtspInstance instance);
+  GtspSolver(GtspSolver&&) noexcept;
+  GtspSolver& operator=(GtspSolver&&) noexcept;
+  GtspSolver(const GtspSolver&) = delete;
+  GtspSolver& operator=(const GtspSolver&) = delete;
+  ~GtspSolver();
+
+  /// The instance, with its costs as they are now.
+  const GtspInstance& instance() const;
+
+  /// GtspInstance::SetSymmetricCosts on the instance (the same errors), and the search's view
+  /// mended: after it, every solve is the one SolveGtsp gives on a new instance of these costs.
+  absl::Status SetSymmetricCosts(const std::vector<GtspEdge>& edges);
+
+  /// SolveGtsp(instance(), options, stop, progress).
+  absl::StatusOr<GtspTour> Solve(const GtspOptions& options,
+                                 const common::Termination& stop = common::Termination(),
+                                 const common::ProgressSink& progress = {}) const;
+
+  /// Bytes held by the instance and the search's view of it.
+  size_t memory_bytes() const;
+
+ private:
+  struct Parts;
+  std::unique_ptr<Parts> parts_;
+};
 
 }  // namespace taskseq::gtsp

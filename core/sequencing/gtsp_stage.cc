@@ -1,5 +1,7 @@
 // Step 3: the GTSP over the clusters, on the current edge costs.
 #include <cmath>
+#include <optional>
+#include <vector>
 
 #include "core/common/status_macros.h"
 #include "core/gtsp/symmetric_instance.h"
@@ -24,17 +26,62 @@ void FillEdgeList(const SolveState& state, std::vector<gtsp::GtspEdge>& edges) {
   });
 }
 
-std::vector<gtsp::GtspEdge> EdgeList(const SolveState& state) {
-  std::vector<gtsp::GtspEdge> edges;
-  FillEdgeList(state, edges);
-  return edges;
-}
-
 // The time limit is an outer safety stop: when it ends a search, the result says so.
 void MarkBudgetStop(SolveState& state, const gtsp::GtspTour& tour) {
   if (tour.stats.stop_reason == common::StopReason::kBudget && !state.stop.ShouldStop()) {
     state.result.stop_reason = common::StopReason::kBudget;
   }
+}
+
+// The GTSP search's progress as the stage's.
+common::ProgressSink GtspProgress(const SolveState& state) {
+  return [&state](const common::ProgressEvent& e) {
+    state.Report("gtsp", e.done, e.total, e.best_cost);
+  };
+}
+
+// The edges whose costs differ between `before` and `now`; nullopt when their pairs differ.
+std::optional<std::vector<gtsp::GtspEdge>> ChangedCosts(const std::vector<gtsp::GtspEdge>& before,
+                                                        const std::vector<gtsp::GtspEdge>& now) {
+  if (before.size() != now.size()) return std::nullopt;
+  std::vector<gtsp::GtspEdge> changed;
+  for (size_t i = 0; i < now.size(); ++i) {
+    if (before[i].from != now[i].from || before[i].to != now[i].to) return std::nullopt;
+    if (before[i].cost != now[i].cost) changed.push_back(now[i]);
+  }
+  return changed;
+}
+
+// The whole instance, solved on the solver kept from the solve before when the pairs are
+// the same (its changed costs set in it: a lazy round changes a few hundred of half a
+// million), else on one built anew, kept when it is dense.
+absl::StatusOr<gtsp::GtspTour> SolveWhole(SolveState& state, const gtsp::GtspOptions& options) {
+  std::vector<gtsp::GtspEdge> before;
+  if (state.gtsp_solver) before = state.gtsp_edges;
+  FillEdgeList(state, state.gtsp_edges);
+  if (state.gtsp_solver) {
+    if (const auto changed = ChangedCosts(before, state.gtsp_edges)) {
+      TASKSEQ_RETURN_IF_ERROR(state.gtsp_solver->SetSymmetricCosts(*changed));
+    } else {
+      state.gtsp_solver.reset();
+      state.gtsp_solver_charge = {};  // given back before the next is charged
+    }
+  }
+  if (!state.gtsp_solver) {
+    TASKSEQ_ASSIGN_OR_RETURN(
+        gtsp::ChargedInstance charged,
+        gtsp::BuildSymmetricInstance(state.clusters, static_cast<int>(state.configs.qs.size()),
+                                     state.gtsp_edges, state.memory));
+    if (charged.instance.storage() != gtsp::CostStorage::kDense) {
+      return RunGtsp(state, charged.instance, options);
+    }
+    state.gtsp_solver.emplace(std::move(charged.instance));
+    state.gtsp_solver_charge = std::move(charged.charge);
+  }
+  TASKSEQ_ASSIGN_OR_RETURN(gtsp::GtspTour tour,
+                           state.gtsp_solver->Solve(options, state.stop, GtspProgress(state)));
+  MarkBudgetStop(state, tour);
+  return tour;
 }
 
 }  // namespace
@@ -52,11 +99,8 @@ gtsp::GtspOptions GtspOptionsOf(const SolveState& state) {
 
 absl::StatusOr<gtsp::GtspTour> RunGtsp(SolveState& state, const gtsp::GtspInstance& instance,
                                        const gtsp::GtspOptions& options) {
-  const auto progress = [&state](const common::ProgressEvent& e) {
-    state.Report("gtsp", e.done, e.total, e.best_cost);
-  };
   TASKSEQ_ASSIGN_OR_RETURN(gtsp::GtspTour tour,
-                           gtsp::SolveGtsp(instance, options, state.stop, progress));
+                           gtsp::SolveGtsp(instance, options, state.stop, GtspProgress(state)));
   MarkBudgetStop(state, tour);
   return tour;
 }
@@ -89,24 +133,21 @@ absl::StatusOr<gtsp::GtspTour> SolveGtsp(SolveState& state, const std::vector<in
     const auto progress = [&state](const common::ProgressEvent& e) {
       state.Report("gtsp", e.done, e.total, e.best_cost, e.message);
     };
-    FillEdgeList(state, state.window_edges);
-    if (!state.window_graph || state.window_graph->num_edges() != state.window_edges.size()) {
+    FillEdgeList(state, state.gtsp_edges);
+    if (!state.window_graph || state.window_graph->num_edges() != state.gtsp_edges.size()) {
       state.window_graph.reset();  // its charge given back first
       TASKSEQ_ASSIGN_OR_RETURN(
           state.window_graph,
-          WindowGraph::Build(state.clusters, num_vertices, state.window_edges, state.memory));
+          WindowGraph::Build(state.clusters, num_vertices, state.gtsp_edges, state.memory));
     }
     TASKSEQ_ASSIGN_OR_RETURN(gtsp::GtspTour tour,
-                             SolveGtspInWindows(*state.window_graph, state.window_edges, warm, o,
+                             SolveGtspInWindows(*state.window_graph, state.gtsp_edges, warm, o,
                                                 windows, state.memory, state.stop, progress));
     MarkBudgetStop(state, tour);
     return tour;
   }
-  TASKSEQ_ASSIGN_OR_RETURN(
-      const gtsp::ChargedInstance charged,
-      gtsp::BuildSymmetricInstance(state.clusters, num_vertices, EdgeList(state), state.memory));
   o.warm_start = warm;
-  return RunGtsp(state, charged.instance, o);
+  return SolveWhole(state, o);
 }
 
 }  // namespace taskseq::sequencing

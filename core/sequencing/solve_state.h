@@ -18,6 +18,7 @@
 #include "core/common/memory_budget.h"
 #include "core/common/progress.h"
 #include "core/common/termination.h"
+#include "core/gtsp/solver.h"
 #include "core/refine/leg_refiner.h"
 #include "core/roadmap/edge_cost_oracle.h"
 #include "core/roadmap/roadmap.h"
@@ -91,10 +92,15 @@ struct SolveState {
   double charged_pairs = 0.0;  ///< Configuration pairs charged to the budget so far.
   refine::LegRefiner refiner;
   std::map<roadmap::PairKey, refine::RefinedLeg> refined;  ///< Paths from first to second.
-  /// The GTSP windows' graph of every added pair, once built, and its edge list (costs
-  /// refreshed for each solve); both rebuilt when pairs are added.
+  /// The GTSP's edges, one per added pair in key order, costs refreshed for each solve.
+  std::vector<gtsp::GtspEdge> gtsp_edges;
+  /// The windows' graph of those edges, once built; rebuilt when pairs are added.
   std::optional<WindowGraph> window_graph;
-  std::vector<gtsp::GtspEdge> window_edges;
+  /// The solver of the whole instance on those edges when it is dense, once built, and the
+  /// memory charged for it: a re-solve sets only the costs that changed. Rebuilt when pairs
+  /// are added.
+  std::optional<gtsp::GtspSolver> gtsp_solver;
+  common::ScopedCharge gtsp_solver_charge;
 
   std::vector<int> tour;  ///< Configuration indices; refined once `tour_refined`.
   bool tour_refined = false;

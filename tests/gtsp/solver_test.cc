@@ -202,5 +202,98 @@ TEST(SolverTest, CallbackCostsMatchTheMatrix) {
   EXPECT_EQ(a->cost, b->cost);
 }
 
+// The instance's clusters, as FromMatrix takes them.
+std::vector<std::vector<int>> ClustersOf(const GtspInstance& inst) {
+  std::vector<std::vector<int>> clusters;
+  for (int c = 0; c < inst.num_clusters(); ++c) clusters.push_back(inst.cluster(c));
+  return clusters;
+}
+
+// The instance's costs, as FromMatrix takes them.
+std::vector<double> MatrixOf(const GtspInstance& inst) {
+  const int n = inst.num_vertices();
+  std::vector<double> costs(static_cast<size_t>(n) * n);
+  for (int u = 0; u < n; ++u) {
+    for (int v = 0; v < n; ++v) costs[static_cast<size_t>(u) * n + v] = inst.Cost(u, v);
+  }
+  return costs;
+}
+
+// Costs changed in place, in rounds as a lazy loop changes them (raised, blocked, lowered,
+// the largest one raised and then lowered, which reprices the missing edges), solve as a
+// new instance of the same costs does: the same tour for the same seed.
+TEST(GtspSolverTest, CostsSetInPlaceSolveAsANewInstanceOfThemDoes) {
+  GtspInstance start = RandomInstance(60, 6, true, 21);
+  const int n = start.num_vertices();
+  GtspSolver solver(std::move(start));
+  common::Rng rng(5);
+  // A short search, so that its path and not only its optimum shows what it read.
+  GtspOptions options;
+  options.mode = GtspMode::kFast;
+  options.cold_trials = 1;
+  options.max_iterations = 1000;
+  options.seed = 3;
+  for (int round = 0; round < 6; ++round) {
+    std::vector<GtspEdge> edges;
+    for (int k = 0; k < 200; ++k) {
+      const int u = static_cast<int>(rng.Below(n));
+      const int v = static_cast<int>(rng.Below(n));
+      const double old = solver.instance().Cost(u, v);
+      const double raised = std::isfinite(old) ? old * rng.Uniform(1.0, 3.0) : 50.0;
+      // Lowered ones become their clusters' cheapest and their ends' nearest.
+      edges.push_back({u, v, k % 5 == 0 ? kNoEdge : k % 3 == 0 ? raised * 0.02 : raised});
+    }
+    if (round == 2) edges.push_back({0, n - 1, 1e4});  // a new largest cost
+    if (round == 4) edges.push_back({0, n - 1, 1.0});  // and it goes again
+    ASSERT_TRUE(solver.SetSymmetricCosts(edges).ok());
+    const auto fresh =
+        GtspInstance::FromMatrix(ClustersOf(solver.instance()), MatrixOf(solver.instance()));
+    ASSERT_TRUE(fresh.ok());
+    ASSERT_TRUE(fresh->symmetric());
+    EXPECT_EQ(solver.instance().max_finite_cost(), fresh->max_finite_cost()) << "round " << round;
+    const auto mended = solver.Solve(options);
+    const auto anew = SolveGtsp(*fresh, options);
+    ASSERT_TRUE(mended.ok() && anew.ok()) << "round " << round;
+    EXPECT_EQ(mended->vertices, anew->vertices) << "round " << round;
+    EXPECT_EQ(mended->cost, anew->cost) << "round " << round;
+  }
+}
+
+// Missing edges are priced above every finite cost: a cost set above that price reprices
+// them, so a finite tour through it still beats one through a missing edge.
+TEST(GtspSolverTest, ACostSetAboveTheMissingEdgesPriceRepricesThem) {
+  std::vector<double> costs(25, 1.0);
+  for (int v = 0; v < 5; ++v) costs[v * 5 + v] = 0.0;
+  GtspSolver solver(*GtspInstance::FromMatrix({{0}, {1}, {2}, {3}, {4}}, std::move(costs)));
+  // Vertex 4 is left two edges, each dearer than a missing edge was priced before.
+  ASSERT_TRUE(
+      solver.SetSymmetricCosts({{4, 0, kNoEdge}, {4, 1, kNoEdge}, {4, 2, 1e7}, {4, 3, 1e7}}).ok());
+  const auto tour = solver.Solve({});
+  ASSERT_TRUE(tour.ok()) << tour.status();
+  EXPECT_EQ(tour->cost, 2e7 + 3.0);
+}
+
+TEST(GtspSolverTest, CostsAreSetInPlaceOnlyInADenseSymmetricInstanceAndOnlyWhenAllAreGood) {
+  GtspSolver solver(*GtspInstance::FromMatrix({{0}, {1}, {2}}, {0, 1, 2, 1, 0, 3, 2, 3, 0}));
+  const absl::Status nan = solver.SetSymmetricCosts({{0, 1, 5.0}, {1, 2, NAN}});
+  EXPECT_EQ(nan.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(nan.message().find("edges[1]"), std::string::npos) << nan;
+  EXPECT_EQ(solver.SetSymmetricCosts({{0, 3, 1.0}}).code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(solver.SetSymmetricCosts({{2, 0, -1.0}}).code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(solver.instance().Cost(0, 1), 1.0);  // nothing changed by a refused batch
+  ASSERT_TRUE(solver.SetSymmetricCosts({{2, 1, 7.0}, {1, 1, 9.0}}).ok());
+  EXPECT_EQ(solver.instance().Cost(1, 2), 7.0);
+  EXPECT_EQ(solver.instance().Cost(1, 1), 0.0);
+  EXPECT_EQ(solver.instance().max_finite_cost(), 7.0);
+
+  auto sparse = GtspInstance::FromEdges({{0}, {1}}, {{0, 1, 1.0}}, true);
+  ASSERT_TRUE(sparse.ok());
+  EXPECT_EQ(sparse->SetSymmetricCosts({{0, 1, 2.0}}).code(), absl::StatusCode::kFailedPrecondition);
+  auto asymmetric = GtspInstance::FromMatrix({{0}, {1}}, {0, 1, 2, 0});
+  ASSERT_TRUE(asymmetric.ok());
+  EXPECT_EQ(asymmetric->SetSymmetricCosts({{0, 1, 2.0}}).code(),
+            absl::StatusCode::kFailedPrecondition);
+}
+
 }  // namespace
 }  // namespace taskseq::gtsp
