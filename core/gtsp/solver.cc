@@ -504,6 +504,29 @@ class Search {
 
   // ---- local search -------------------------------------------------------------------------
 
+  // One layer of a shortest path through clusters: the cheapest cost into each vertex of
+  // `here` from a vertex of `prev` (reached at `prev_cost`), and that vertex's index, the
+  // first in `prev` on a tie. Row by row, so that a dense instance's costs are read in order.
+  void RelaxLayer(const std::vector<int>& prev, const std::vector<double>& prev_cost,
+                  const std::vector<int>& here, std::vector<double>& cost,
+                  std::vector<int>& parent) const {
+    double* cost_j = cost.data();
+    int* parent_j = parent.data();
+    const int* to = here.data();
+    const size_t count = here.size();
+    for (size_t i = 0; i < prev.size(); ++i) {
+      const double base = prev_cost[i];
+      const double* row = c_.dense() ? c_.Row(prev[i]) : nullptr;
+      for (size_t j = 0; j < count; ++j) {
+        const double c = base + (row != nullptr ? row[to[j]] : c_(prev[i], to[j]));
+        if (c < cost_j[j]) {
+          cost_j[j] = c;
+          parent_j[j] = static_cast<int>(i);
+        }
+      }
+    }
+  }
+
   // Exact best vertex per cluster for the current cluster order: a shortest path through
   // the layers, from every vertex of the smallest cluster. Returns true if it improved.
   // Windowed re-optimisation: the vertices at the positions within kWindow of each focus
@@ -536,20 +559,11 @@ class Search {
         const auto& here = layer(k);
         layer_cost_[k].assign(here.size(), kInf);
         layer_parent_[k].assign(here.size(), -1);
-        for (size_t j = 0; j < here.size(); ++j) {
-          if (k == 0) {
-            layer_cost_[0][j] = c_(a, here[j]);
-            continue;
-          }
-          const auto& before = layer(k - 1);
-          for (size_t i = 0; i < before.size(); ++i) {
-            const double cost = layer_cost_[k - 1][i] + c_(before[i], here[j]);
-            if (cost < layer_cost_[k][j]) {
-              layer_cost_[k][j] = cost;
-              layer_parent_[k][j] = static_cast<int>(i);
-            }
-          }
+        if (k == 0) {
+          for (size_t j = 0; j < here.size(); ++j) layer_cost_[0][j] = c_(a, here[j]);
+          continue;
         }
+        RelaxLayer(layer(k - 1), layer_cost_[k - 1], here, layer_cost_[k], layer_parent_[k]);
       }
       const auto& last = layer(len - 1);
       double best = kInf;
@@ -600,20 +614,7 @@ class Search {
           for (size_t j = 0; j < here.size(); ++j) layer_cost_[1][j] = c_(s, here[j]);
           continue;
         }
-        const auto& prev = layer(k - 1);
-        double* cost_k = layer_cost_[k].data();
-        int* parent_k = layer_parent_[k].data();
-        for (size_t i = 0; i < prev.size(); ++i) {
-          const double base = layer_cost_[k - 1][i];
-          const double* row = c_.dense() ? c_.Row(prev[i]) : nullptr;
-          for (size_t j = 0; j < here.size(); ++j) {
-            const double c = base + (row != nullptr ? row[here[j]] : c_(prev[i], here[j]));
-            if (c < cost_k[j]) {
-              cost_k[j] = c;
-              parent_k[j] = static_cast<int>(i);
-            }
-          }
-        }
+        RelaxLayer(layer(k - 1), layer_cost_[k - 1], here, layer_cost_[k], layer_parent_[k]);
       }
       const auto& last = layer(m - 1);
       for (size_t j = 0; j < last.size(); ++j) {
