@@ -1,6 +1,7 @@
 #include "core/gtsp/solver.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -534,6 +535,7 @@ class Search {
   // the whole-tour pass costs |cluster|^2 per position; this touches only what a repair moved.
   bool ReoptimiseAround(const std::vector<int>& focus) {
     constexpr int kWindow = 2;
+    static_assert(kWindowKeySize == 2 * kWindow + 3, "a key holds the window and its ends");
     const int m = static_cast<int>(seq_.size());
     const int len = 2 * kWindow + 1;
     if (m < len + 2) return ReoptimiseVertices();
@@ -543,6 +545,12 @@ class Search {
       const int first = ((pos_[f] - kWindow) % m + m) % m;
       const int a = seq_[(first + m - 1) % m];
       const int b = seq_[(first + len) % m];
+      WindowKey key{};
+      key[0] = a;
+      for (int k = 0; k < len; ++k) key[k + 1] = seq_[(first + k) % m];
+      key[len + 1] = b;
+      WindowKey& known = known_optimal_[WindowSlot(key)];
+      if (known == key) continue;  // This window was searched before: nothing to gain.
       double current = 0.0;
       int prev = a;
       for (int k = 0; k < len; ++k) {
@@ -575,16 +583,34 @@ class Search {
           at = static_cast<int>(j);
         }
       }
-      if (at < 0 || best >= current - 1e-9 * std::abs(current)) continue;
+      if (at < 0 || best >= current - 1e-9 * std::abs(current)) {
+        known = key;
+        continue;
+      }
       best_seq_ = seq_;
       for (int k = len - 1; k >= 0; --k) {
         best_seq_[(first + k) % m] = layer(k)[at];
+        key[k + 1] = best_seq_[(first + k) % m];
         at = layer_parent_[k][at];
       }
       SetTour(best_seq_);
+      // The window now holds the path the search found best: searched again, it keeps it.
+      known_optimal_[WindowSlot(key)] = key;
       improved = true;
     }
     return improved;
+  }
+
+  // A window of ReoptimiseAround as the vertices before, in and after it: what its search
+  // depends on, so one searched before without gain need not be searched again.
+  static constexpr int kWindowKeySize = 7;
+  using WindowKey = std::array<int, kWindowKeySize>;
+  static constexpr size_t kKnownWindows = 4096;
+
+  static size_t WindowSlot(const WindowKey& key) {
+    uint64_t h = 0;
+    for (const int v : key) h = common::SplitMix64(h ^ static_cast<uint32_t>(v));
+    return static_cast<size_t>(h & (kKnownWindows - 1));
   }
 
   bool ReoptimiseVertices() {
@@ -811,6 +837,8 @@ class Search {
   std::vector<int> best_seq_;
   std::vector<std::vector<double>> layer_cost_;
   std::vector<std::vector<int>> layer_parent_;
+  // Windows known to gain nothing, one per slot (a later one takes its slot); -1: none.
+  std::vector<WindowKey> known_optimal_ = std::vector<WindowKey>(kKnownWindows, WindowKey{-1});
 };
 
 // Shared between the trial threads: the global best and progress accounting.

@@ -12,15 +12,15 @@
 namespace taskseq::gtsp {
 namespace {
 
-// m clusters of 1..max_size vertices with Euclidean costs; asymmetric instances stretch
+// m clusters of min_size..max_size vertices with Euclidean costs; asymmetric instances stretch
 // each direction of every edge by its own random factor in [1, 1.5), as real asymmetric
 // instances (travel times, one-way costs) do.
-GtspInstance RandomInstance(int m, int max_size, bool symmetric, uint64_t seed) {
+GtspInstance RandomInstance(int m, int max_size, bool symmetric, uint64_t seed, int min_size = 1) {
   common::Rng rng(seed);
   std::vector<std::vector<int>> clusters(m);
   int n = 0;
   for (int c = 0; c < m; ++c) {
-    const int size = 1 + static_cast<int>(rng.Below(max_size));
+    const int size = min_size + static_cast<int>(rng.Below(max_size - min_size + 1));
     for (int k = 0; k < size; ++k) clusters[c].push_back(n++);
   }
   std::vector<double> xs(n);
@@ -49,26 +49,40 @@ TEST(ExactSolverTest, SmallByHand) {
   EXPECT_TRUE(inst->ValidateTour(tour->vertices).ok());
 }
 
+// The heuristic's tour of `inst` from `seed` is a tour, costs what it says, and is optimal.
+void ExpectOptimal(const GtspInstance& inst, uint64_t seed) {
+  const auto exact = SolveGtspExact(inst);
+  ASSERT_TRUE(exact.ok());
+  GtspOptions options;
+  options.seed = seed;
+  const auto heuristic = SolveGtsp(inst, options);
+  ASSERT_TRUE(heuristic.ok()) << heuristic.status();
+  ASSERT_TRUE(inst.ValidateTour(heuristic->vertices).ok());
+  EXPECT_DOUBLE_EQ(heuristic->cost, inst.TourCost(heuristic->vertices));
+  EXPECT_DOUBLE_EQ(heuristic->cost, exact->cost) << "seed " << seed;
+}
+
 class HeuristicEqualsExact : public ::testing::TestWithParam<bool> {};
 
 TEST_P(HeuristicEqualsExact, OnRandomSmallInstances) {
-  const bool symmetric = GetParam();
   for (uint64_t seed = 1; seed <= 20; ++seed) {
-    const GtspInstance inst = RandomInstance(4 + static_cast<int>(seed % 9), 4, symmetric, seed);
-    const auto exact = SolveGtspExact(inst);
-    ASSERT_TRUE(exact.ok());
-    GtspOptions options;
-    options.seed = seed;
-    const auto heuristic = SolveGtsp(inst, options);
-    ASSERT_TRUE(heuristic.ok()) << heuristic.status();
-    ASSERT_TRUE(inst.ValidateTour(heuristic->vertices).ok());
-    EXPECT_DOUBLE_EQ(heuristic->cost, inst.TourCost(heuristic->vertices));
-    EXPECT_DOUBLE_EQ(heuristic->cost, exact->cost) << "seed " << seed;
+    ExpectOptimal(RandomInstance(4 + static_cast<int>(seed % 9), 4, GetParam(), seed), seed);
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(SymmetricAndAsymmetric, HeuristicEqualsExact, ::testing::Bool(),
                          [](const auto& info) { return info.param ? "symmetric" : "asymmetric"; });
+
+// Clusters of 10 to 16 vertices (a robot task's configurations) take the windowed vertex
+// re-optimisation between repairs, which passes over the windows it has searched before:
+// the search still reaches the optimum.
+TEST(SolverTest, LargeClustersReachTheOptimum) {
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    const GtspInstance inst = RandomInstance(9 + static_cast<int>(seed % 3), 16, true, seed, 10);
+    ASSERT_GT(inst.num_vertices(), 8 * inst.num_clusters()) << "the windowed pass is not used";
+    ExpectOptimal(inst, seed);
+  }
+}
 
 // A ring of m clusters where only consecutive clusters are joined, plus decoy vertices
 // with no edges at all: the only finite tours follow the ring through the real vertices.
