@@ -53,8 +53,8 @@ std::optional<std::vector<gtsp::GtspEdge>> ChangedCosts(const std::vector<gtsp::
 }
 
 // The whole instance, solved on the solver kept from the solve before when the pairs are
-// the same (its changed costs set in it: a lazy round changes a few hundred of half a
-// million), else on one built anew, kept when it is dense.
+// the same (its changed costs set in it: a lazy round on examples/ur5_table.json changes one
+// or two of 484,804), else on one built anew, kept when it is dense.
 absl::StatusOr<gtsp::GtspTour> SolveWhole(SolveState& state, const gtsp::GtspOptions& options) {
   std::vector<gtsp::GtspEdge> before;
   if (state.gtsp_solver) before = state.gtsp_edges;
