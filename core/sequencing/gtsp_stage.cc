@@ -13,17 +13,30 @@ namespace taskseq::sequencing {
 namespace {
 
 // The GTSP's edges, one per added pair in key order (a blocked one at +inf): refined costs
-// where a leg has been refined, estimates elsewhere. `edges` is overwritten in place: when it
-// already holds every pair (a re-solve: only costs changed), no memory is taken again.
-void FillEdgeList(const SolveState& state, std::vector<gtsp::GtspEdge>& edges) {
-  edges.resize(static_cast<size_t>(state.edge_costs->stats().pairs));
+// where a leg has been refined, estimates elsewhere. `edges` is overwritten in place. When it
+// already held every pair (a re-solve: only costs changed), no memory is taken again and the
+// edges whose costs changed are returned; nullopt when the pairs are not those it held.
+std::optional<std::vector<gtsp::GtspEdge>> FillEdgeList(const SolveState& state,
+                                                        std::vector<gtsp::GtspEdge>& edges) {
+  const auto pairs = static_cast<size_t>(state.edge_costs->stats().pairs);
+  bool same_pairs = edges.size() == pairs;
+  edges.resize(pairs);
+  std::vector<gtsp::GtspEdge> changed;
   size_t i = 0;
   auto refined = state.refined.begin();  // both in key order
   state.edge_costs->ForEachPair([&](const roadmap::PairKey& key, double cost) {
     while (refined != state.refined.end() && refined->first < key) ++refined;
     const bool is_refined = refined != state.refined.end() && refined->first == key;
-    edges[i++] = {key.first, key.second, is_refined ? refined->second.cost : cost};
+    const gtsp::GtspEdge now{key.first, key.second, is_refined ? refined->second.cost : cost};
+    gtsp::GtspEdge& edge = edges[i++];
+    if (same_pairs) {
+      same_pairs = edge.from == now.from && edge.to == now.to;
+      if (edge.cost != now.cost) changed.push_back(now);
+    }
+    edge = now;
   });
+  if (!same_pairs) return std::nullopt;
+  return changed;
 }
 
 // The time limit is an outer safety stop: when it ends a search, the result says so.
@@ -40,27 +53,13 @@ common::ProgressSink GtspProgress(const SolveState& state) {
   };
 }
 
-// The edges whose costs differ between `before` and `now`; nullopt when their pairs differ.
-std::optional<std::vector<gtsp::GtspEdge>> ChangedCosts(const std::vector<gtsp::GtspEdge>& before,
-                                                        const std::vector<gtsp::GtspEdge>& now) {
-  if (before.size() != now.size()) return std::nullopt;
-  std::vector<gtsp::GtspEdge> changed;
-  for (size_t i = 0; i < now.size(); ++i) {
-    if (before[i].from != now[i].from || before[i].to != now[i].to) return std::nullopt;
-    if (before[i].cost != now[i].cost) changed.push_back(now[i]);
-  }
-  return changed;
-}
-
 // The whole instance, solved on the solver kept from the solve before when the pairs are
 // the same (its changed costs set in it: a lazy round on examples/ur5_table.json changes one
 // or two of 484,804), else on one built anew, kept when it is dense.
 absl::StatusOr<gtsp::GtspTour> SolveWhole(SolveState& state, const gtsp::GtspOptions& options) {
-  std::vector<gtsp::GtspEdge> before;
-  if (state.gtsp_solver) before = state.gtsp_edges;
-  FillEdgeList(state, state.gtsp_edges);
+  const auto changed = FillEdgeList(state, state.gtsp_edges);
   if (state.gtsp_solver) {
-    if (const auto changed = ChangedCosts(before, state.gtsp_edges)) {
+    if (changed) {
       TASKSEQ_RETURN_IF_ERROR(state.gtsp_solver->SetSymmetricCosts(*changed));
     } else {
       state.gtsp_solver.reset();
