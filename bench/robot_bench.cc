@@ -1,7 +1,7 @@
 // Real robots: collision checks per second (UR5 meshes against its sphere approximation),
 // IK solves per second per family (closed forms against the numeric solver on the same
 // arm), the UR5 table job at 25-200 tasks and the UR5 in cluttered cells at +-pi and +-2pi,
-// ours against RoboTSP in the same run.
+// ours against RoboTSP in the same run (--reps N: N runs a figure; for the jobs, seeds 1..N).
 //   build/bench/robot_bench [--reps 3] [--sizes 25,50,100,200] [--skip-jobs]
 //   build/bench/robot_bench --scale DIR [--reps 1]   (DIR from generate_robot_jobs.py --scale)
 
@@ -199,11 +199,12 @@ struct JobRun {
 };
 
 // `limit` > 0 replaces every joint's limits by [-limit, limit]; `memory_mib` > 0 bounds the
-// solve's memory.
+// solve's memory; `seed` > 0 replaces the job's.
 JobRun SolveJob(const fs::path& file, v1::Method method, bool validate, double limit,
-                double memory_mib = 0.0) {
+                double memory_mib = 0.0, uint64_t seed = 0) {
   auto proto = OrDie(server::ReadJobFile(file.string()), "job");
   proto.mutable_options()->set_method(method);
+  if (seed > 0) proto.mutable_options()->set_seed(seed);
   if (limit > 0.0) {
     proto.clear_joint_limits();
     for (int i = 0; i < 6; ++i) {
@@ -236,29 +237,43 @@ JobRun SolveJob(const fs::path& file, v1::Method method, bool validate, double l
   return run;
 }
 
-// One row: ours and RoboTSP on `file`, `reps` times each (legs validated on the first).
-void JobRow(const std::string& label, const fs::path& file, double limit, int reps) {
-  std::vector<double> ours_t, base_t;
+// The lowest and highest of `values`, as "low-high".
+std::string Range(std::vector<double> values) {
+  const auto [low, high] = std::minmax_element(values.begin(), values.end());
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.2f-%.2f", *low, *high);
+  return text;
+}
+
+// One row: ours and RoboTSP on `file` with seeds 1..`seeds`, every leg validated. Costs
+// depend on the seed, times on it and on the machine: medians of both, and the times' range.
+void JobRow(const std::string& label, const fs::path& file, double limit, int seeds) {
+  std::vector<double> ours_t, base_t, ours_c, base_c;
   JobRun ours, base;
   int invalid[2] = {0, 0};
-  for (int r = 0; r < reps; ++r) {
-    ours = SolveJob(file, v1::METHOD_TASKSEQ, r == 0, limit);
-    base = SolveJob(file, v1::METHOD_ROBOTSP, r == 0, limit);
+  for (int r = 0; r < seeds; ++r) {
+    const uint64_t seed = static_cast<uint64_t>(r) + 1;
+    ours = SolveJob(file, v1::METHOD_TASKSEQ, true, limit, 0.0, seed);
+    base = SolveJob(file, v1::METHOD_ROBOTSP, true, limit, 0.0, seed);
     ours_t.push_back(ours.time_s);
     base_t.push_back(base.time_s);
-    if (r == 0) invalid[0] = ours.invalid_legs, invalid[1] = base.invalid_legs;
+    ours_c.push_back(ours.cost);
+    base_c.push_back(base.cost);
+    invalid[0] += ours.invalid_legs;
+    invalid[1] += base.invalid_legs;
   }
-  std::printf("%-14s | %9.3f %8.2f %3d/%-3d | %9.3f %8.2f %3d/%-3d | %10.3f %10.2f | %d, %d\n",
-              label.c_str(), ours.cost, Median(ours_t), ours.reached, ours.tasks, base.cost,
-              Median(base_t), base.reached, base.tasks, ours.cost / base.cost,
-              Median(ours_t) / Median(base_t), invalid[0], invalid[1]);
+  std::printf("%-14s | %9.3f %8.2f %11s %3d/%-3d | %9.3f %8.2f %3d/%-3d | %10.3f %10.2f | %d, %d\n",
+              label.c_str(), Median(ours_c), Median(ours_t), Range(ours_t).c_str(), ours.reached,
+              ours.tasks, Median(base_c), Median(base_t), base.reached, base.tasks,
+              Median(ours_c) / Median(base_c), Median(ours_t) / Median(base_t), invalid[0],
+              invalid[1]);
 }
 
 void JobHeader(const char* title) {
   std::printf("\n== %s: taskseq vs RoboTSP ==\n", title);
-  std::printf("%-14s | %9s %8s %7s | %9s %8s %7s | %10s %10s | %s\n", "job", "ours rad", "time s",
-              "reached", "rtsp rad", "time s", "reached", "cost ratio", "time ratio",
-              "legs invalid at 1 mrad (ours, rtsp)");
+  std::printf("%-14s | %9s %8s %11s %7s | %9s %8s %7s | %10s %10s | %s\n", "job", "ours rad",
+              "time s", "time range", "reached", "rtsp rad", "time s", "reached", "cost ratio",
+              "time ratio", "legs invalid at 1 mrad (ours, rtsp)");
 }
 
 void JobTables(const std::vector<int>& sizes, int reps) {
@@ -275,8 +290,8 @@ void JobTables(const std::vector<int>& sizes, int reps) {
   JobRow("cage +-2pi", kSource / "examples/ur5_cage.json", kTwoPi, reps);
   JobRow("table96 +-2pi", kSource / "bench/data/ur5_table_100.json", kTwoPi, reps);
   std::printf(
-      "(times: medians over %d runs; costs are deterministic for the seed; cost ratio = "
-      "ours / RoboTSP)\n",
+      "(costs and times: medians over seeds 1-%d, a run each; time range: ours, lowest-highest; "
+      "cost and time ratio: ours / RoboTSP of the medians; invalid legs: over all runs)\n",
       reps);
 }
 
