@@ -1,5 +1,6 @@
 // Stages around step 2: the roadmap, the edge-cost oracle, and step 1's correlated pairs.
 #include <algorithm>
+#include <cmath>
 
 #include "absl/strings/str_cat.h"
 #include "core/common/random.h"
@@ -41,6 +42,20 @@ std::vector<roadmap::PairKey> ConfigurationPairs(const SolveState& state,
   return pairs;
 }
 
+// The configuration of task `task` (-1: home) at `q`, within rounding; -1 when none.
+int ConfigurationAt(const SolveState& state, int task, const Eigen::VectorXd& q) {
+  constexpr double kSame = 1e-9;  // [rad]
+  if (task < 0) {
+    const int home = state.configs.home;
+    return home >= 0 && state.space.Distance(state.configs.qs[home], q) < kSame ? home : -1;
+  }
+  if (task >= static_cast<int>(state.configs.of_task.size())) return -1;
+  for (const int c : state.configs.of_task[task]) {
+    if (state.space.Distance(state.configs.qs[c], q) < kSame) return c;
+  }
+  return -1;
+}
+
 }  // namespace
 
 absl::Status BuildRoadmap(SolveState& state) {
@@ -74,6 +89,38 @@ absl::Status MakeEdgeCosts(SolveState& state, bool lazy) {
     state.edge_costs = std::make_unique<roadmap::EagerEdgeCosts>(context);
   }
   return absl::OkStatus();
+}
+
+std::vector<ConfigurationLeg> RaisedLegsSharedWith(const SolveState& state,
+                                                   const kinematics::JointSpace& other) {
+  std::vector<ConfigurationLeg> raised;
+  if (!state.edge_costs) return raised;
+  const Configurations& configs = state.configs;
+  state.edge_costs->ForEachPair([&](const roadmap::PairKey& key, double cost) {
+    if (!state.edge_costs->IsChecked(key)) return;
+    const Eigen::VectorXd& q_a = configs.qs[key.first];
+    const Eigen::VectorXd& q_b = configs.qs[key.second];
+    const double distance = state.space.Distance(q_a, q_b);
+    const bool same_motion =
+        std::abs(other.Distance(q_a, q_b) - distance) <= 1e-9 * std::max(1.0, distance);
+    if (!same_motion || !RoseAbove(cost, distance)) return;
+    raised.push_back({configs.task_of[key.first], configs.task_of[key.second], q_a, q_b});
+  });
+  return raised;
+}
+
+absl::Status CheckRaisedLegs(SolveState& state) {
+  std::vector<roadmap::PairKey> legs;
+  for (const ConfigurationLeg& leg : state.raised_elsewhere) {
+    const int a = ConfigurationAt(state, leg.task_from, leg.q_from);
+    const int b = ConfigurationAt(state, leg.task_to, leg.q_to);
+    if (a < 0 || b < 0 || a == b) continue;
+    const roadmap::PairKey key = roadmap::MakePairKey(a, b);
+    if (state.edge_costs->Contains(key)) legs.push_back(key);
+  }
+  if (legs.empty()) return absl::OkStatus();
+  state.clock.Next("edge costs");
+  return state.edge_costs->CheckLegs(legs, state.stop, state.progress).status();
 }
 
 absl::Status CorrelatePairs(SolveState& state, const CorrelationOptions& correlation) {

@@ -40,8 +40,9 @@ absl::Status ChooseTour(SolveState& state) {
                            TaskSpaceClusterOrder(state, /*use_warm_start=*/true));
   if (SolvesInWindows(state)) {
     TASKSEQ_RETURN_IF_ERROR(CorrelateConsecutive(state, seed_order));
-    state.clock.Next("gtsp");
   }
+  TASKSEQ_RETURN_IF_ERROR(CheckRaisedLegs(state));
+  state.clock.Next("gtsp");
   const std::vector<int> seed_tour = BestConfigurationsForOrder(state, seed_order, {});
   while (true) {
     absl::StatusOr<gtsp::GtspTour> tour = SolveGtsp(state, seed_tour, /*resolve=*/false);
@@ -93,12 +94,14 @@ absl::StatusOr<SequencingResult> ResultOf(SolveState& state, const absl::Status&
   return status;
 }
 
-// The stages of one method in the problem's joint space.
+// The stages of one method in the problem's joint space; `raised_elsewhere` as in SolveState.
 absl::StatusOr<SequencingResult> SolveStages(const Problem& problem,
                                              const SequencingOptions& options,
                                              const common::Termination& stop,
-                                             const common::ProgressSink& progress) {
+                                             const common::ProgressSink& progress,
+                                             std::vector<ConfigurationLeg> raised_elsewhere = {}) {
   SolveState state(problem, options, stop, progress);
+  state.raised_elsewhere = std::move(raised_elsewhere);
   absl::Status status = ChooseCheckedTour(state);
   if (status.ok()) status = RefineCheckedTour(state);
   return ResultOf(state, status);
@@ -223,7 +226,10 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
     torus_roadmap = *std::move(connected);
     on_torus.roadmap = &*torus_roadmap;
   }
-  absl::StatusOr<SequencingResult> lifted = SolveStages(on_torus, torus_options, stop, progress);
+  // Where the window's legs are the torus's motions, those it found blocked are blocked there
+  // too: checked before the torus's first GTSP solve, not one lazy round each.
+  absl::StatusOr<SequencingResult> lifted =
+      SolveStages(on_torus, torus_options, stop, progress, RaisedLegsSharedWith(window, torus));
   if (lifted.ok()) {
     lifted->stats.estimated_peak_memory_bytes += window.memory.used_bytes();
     const absl::Status lift = LiftTorusTour(problem, options, stop, progress, *lifted);

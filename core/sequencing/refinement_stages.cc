@@ -21,9 +21,6 @@ namespace {
 // The least relative gain of a lazy round's passable tour that keeps the rounds going.
 constexpr double kLazyGain = 1e-3;
 
-// Whether `cost` rose above `bound`, past rounding.
-bool RoseAbove(double cost, double bound) { return cost > bound + 1e-9 * std::max(1.0, bound); }
-
 // The clusters at both ends of the legs for which `pick(leg index)` holds.
 template <typename Pick>
 std::vector<int> ClustersAtEnds(const SolveState& state, const std::vector<roadmap::PairKey>& legs,
@@ -56,7 +53,7 @@ std::vector<int> ClustersOfRaisedLegs(const SolveState& state,
                                       const std::vector<double>& bounds) {
   return ClustersAtEnds(state, legs, [&](size_t i) {
     const double cost = state.edge_costs->cost(legs[i]);
-    return !std::isfinite(cost) || RoseAbove(cost, bounds[i]);
+    return RoseAbove(cost, bounds[i]);
   });
 }
 

@@ -37,6 +37,14 @@ struct Configurations {
   int home = -1;                          ///< Index into qs; -1: no home.
 };
 
+/// A leg between two configurations, by their tasks (indices; -1 for home) and joint values.
+struct ConfigurationLeg {
+  int task_from = -1;
+  int task_to = -1;
+  Eigen::VectorXd q_from;
+  Eigen::VectorXd q_to;
+};
+
 /// How step 4 refines legs under `options`.
 refine::LegRefineOptions RefineOptionsOf(const SequencingOptions& options);
 
@@ -101,6 +109,10 @@ struct SolveState {
   /// are added.
   std::optional<gtsp::GtspSolver> gtsp_solver;
   common::ScopedCharge gtsp_solver_charge;
+
+  /// Legs another solve of the cell found dearer than their joint distance, where its
+  /// motions are this solve's: checked before the first GTSP solve (see CheckRaisedLegs).
+  std::vector<ConfigurationLeg> raised_elsewhere;
 
   std::vector<int> tour;  ///< Configuration indices; refined once `tour_refined`.
   bool tour_refined = false;

@@ -5,6 +5,7 @@
 /// SolveState, reports its own progress and timing, and returns an error only for what
 /// ends the solve (bad input, a stop before a refined tour exists, memory, no tour).
 
+#include <algorithm>
 #include <set>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "core/gtsp/instance.h"
 #include "core/gtsp/solver.h"
 #include "core/gtsp/tour.h"
+#include "core/kinematics/joint_space.h"
 #include "core/sequencing/correlation.h"
 #include "core/sequencing/solve_state.h"
 
@@ -39,6 +41,22 @@ absl::Status CorrelatePairs(SolveState& state, const CorrelationOptions& correla
 /// relation need not contain every leg of a TSP tour. Those not correlated yet are charged
 /// first.
 absl::Status CorrelateConsecutive(SolveState& state, const std::vector<int>& order);
+
+/// Whether the checked `cost` of a leg rose above its `bound`, past rounding (an infinite one
+/// did).
+inline bool RoseAbove(double cost, double bound) {
+  return cost > bound + 1e-9 * std::max(1.0, bound);
+}
+
+/// The checked legs of `state` that cost more than their joint distance (blocked straight:
+/// detours, or no path) and whose straight motion is the same in `other`: blocked there too.
+std::vector<ConfigurationLeg> RaisedLegsSharedWith(const SolveState& state,
+                                                   const kinematics::JointSpace& other);
+
+/// Checks the added pairs among state.raised_elsewhere (ends matched to this solve's
+/// configurations), so that the first GTSP solve prices what another solve learned in a lazy
+/// round a leg.
+absl::Status CheckRaisedLegs(SolveState& state);
 
 /// The GTSP options of this solve (mode, seed, time limit, threads, home first).
 gtsp::GtspOptions GtspOptionsOf(const SolveState& state);

@@ -203,5 +203,61 @@ TEST(StagesTest, LazyRoundsEndOnceTheyStopFindingCheaperPassableTours) {
   EXPECT_LT(rounds_run.front(), rounds_run.back()) << "the planar rounds keep finding tours";
 }
 
+TEST(StagesTest, LegsRaisedInOneSolveAreCheckedFirstInAnotherWhereTheirMotionsAreTheSame) {
+  // At +-pi the planar tour's legs rise: a second solve of the cell told of them checks them
+  // before its first GTSP solve, to the same estimates (the same roadmap), and nothing else.
+  const testing::PlanarFixture f = testing::LoadPlanar(std::numbers::pi, /*with_home=*/true);
+  const SequencingOptions options = SmallOptions();
+  SolveState first(f.problem, options, {}, {});
+  SolveOnLazyCosts(first);
+  if (HasFatalFailure()) return;
+  ASSERT_TRUE(ConfirmCheckedTour(first).ok());
+  const std::vector<ConfigurationLeg> raised = RaisedLegsSharedWith(first, first.space);
+  ASSERT_FALSE(raised.empty());
+  for (const ConfigurationLeg& leg : raised) {
+    EXPECT_GT(first.space.Distance(leg.q_from, leg.q_to), 0.0);
+  }
+  // On the torus a leg that wraps is another motion: it is left out.
+  std::vector<kinematics::JointLimit> joints = first.space.joints();
+  for (kinematics::JointLimit& j : joints) j.type = kinematics::JointType::kContinuous;
+  const auto torus = kinematics::JointSpace::Create(joints);
+  ASSERT_TRUE(torus.ok());
+  const std::vector<ConfigurationLeg> shared = RaisedLegsSharedWith(first, *torus);
+  EXPECT_LE(shared.size(), raised.size());
+  for (const ConfigurationLeg& leg : shared) {
+    EXPECT_NEAR(torus->Distance(leg.q_from, leg.q_to), first.space.Distance(leg.q_from, leg.q_to),
+                1e-9);
+  }
+
+  SolveState second(f.problem, options, {}, {});
+  second.raised_elsewhere = raised;
+  // A leg whose ends are not this solve's configurations is passed over, however near.
+  const auto [a, b] = LegKeys(first.tour).front();
+  ConfigurationLeg elsewhere{first.configs.task_of[a], first.configs.task_of[b],
+                             first.configs.qs[a], first.configs.qs[b]};
+  elsewhere.q_to = elsewhere.q_to.array() + 1e-6;
+  second.raised_elsewhere.push_back(elsewhere);
+  ASSERT_TRUE(ComputeConfigurations(second, true).ok());
+  ASSERT_TRUE(BuildRoadmap(second).ok());
+  ASSERT_TRUE(MakeEdgeCosts(second, /*lazy=*/true).ok());
+  ASSERT_TRUE(CorrelatePairs(second, options.correlation).ok());
+  ASSERT_TRUE(CheckRaisedLegs(second).ok());
+  long raised_checked = 0;
+  first.edge_costs->ForEachPair([&](const roadmap::PairKey& key, double cost) {
+    const Eigen::VectorXd& q_a = first.configs.qs[key.first];
+    const Eigen::VectorXd& q_b = first.configs.qs[key.second];
+    const bool is_raised = first.edge_costs->IsChecked(key) &&
+                           (!std::isfinite(cost) || cost > first.space.Distance(q_a, q_b) + 1e-9);
+    // The configurations of both solves are the same, in the same order.
+    EXPECT_EQ(second.edge_costs->IsChecked(key), is_raised) << key.first << "-" << key.second;
+    if (!is_raised) return;
+    ++raised_checked;
+    EXPECT_EQ(second.edge_costs->cost(key), cost);
+  });
+  EXPECT_EQ(raised_checked, static_cast<long>(raised.size()));
+  EXPECT_EQ(second.edge_costs->num_unchecked(),
+            second.result.stats.configuration_pairs - raised_checked);
+}
+
 }  // namespace
 }  // namespace taskseq::sequencing
