@@ -125,5 +125,6 @@ add_test(NAME service.resource_bounds
 set_tests_properties(service.resource_bounds PROPERTIES TIMEOUT 600)
 
 taskseq_add_test(refine_test
-  SOURCES refine/fresh_plan_test.cc refine/leg_refiner_test.cc refine/stomp_test.cc
+  SOURCES refine/fresh_plan_test.cc refine/leg_refiner_test.cc refine/path_validation_test.cc
+          refine/stomp_test.cc
   DEPS taskseq_refine)

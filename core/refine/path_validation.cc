@@ -33,7 +33,12 @@ std::vector<Eigen::VectorXd> Densify(const std::vector<Eigen::VectorXd>& path,
   std::vector<Eigen::VectorXd> out{path.front()};
   for (size_t i = 1; i < path.size(); ++i) {
     const double length = space.Distance(path[i - 1], path[i]);
-    const int steps = std::max(1, static_cast<int>(std::ceil(length / max_step)));
+    // A power of two of equal pieces: a motion check bisects a segment into a power of two
+    // of samples, so checked at the same resolution the pieces sample the configurations the
+    // segment's check did (the grids nest), and what was validated is what is output.
+    const double needed = std::ceil(length / max_step);
+    int steps = 1;
+    while (steps < needed && steps < (1 << 30)) steps <<= 1;
     for (int s = 1; s <= steps; ++s) {
       out.push_back(s == steps
                         ? path[i]

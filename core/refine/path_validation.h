@@ -28,7 +28,9 @@ inline bool IsPathValid(const std::vector<Eigen::VectorXd>& path,
 }
 
 /// Re-samples a piecewise-straight path so that no two consecutive waypoints are farther
-/// apart than `max_step` [rad]; the corners are kept.
+/// apart than `max_step` [rad]; the corners are kept. Each segment is cut into a power of
+/// two of equal pieces, so that a MotionChecker at a resolution finer than `max_step` checks
+/// the pieces at the configurations it checks the segment at.
 std::vector<Eigen::VectorXd> Densify(const std::vector<Eigen::VectorXd>& path,
                                      const kinematics::JointSpace& space, double max_step);
 
