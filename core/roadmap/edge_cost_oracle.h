@@ -98,6 +98,12 @@ class EdgeCostOracle {
     for (const Pair& p : pairs_) visit(p.key, p.cost);
   }
 
+  /// Calls visit(key, estimate) for every checked pair, by key.
+  template <typename Visit>
+  void ForEachChecked(Visit&& visit) const {
+    for (const auto& [key, estimate] : checked_) visit(key, estimate);
+  }
+
   /// The tag of everything but the two configurations an estimate depends on.
   std::string tag() const;
 

@@ -96,16 +96,16 @@ std::vector<ConfigurationLeg> RaisedLegsSharedWith(const SolveState& state,
   std::vector<ConfigurationLeg> raised;
   if (!state.edge_costs) return raised;
   const Configurations& configs = state.configs;
-  state.edge_costs->ForEachPair([&](const roadmap::PairKey& key, double cost) {
-    if (!state.edge_costs->IsChecked(key)) return;
-    const Eigen::VectorXd& q_a = configs.qs[key.first];
-    const Eigen::VectorXd& q_b = configs.qs[key.second];
-    const double distance = state.space.Distance(q_a, q_b);
-    const bool same_motion =
-        std::abs(other.Distance(q_a, q_b) - distance) <= 1e-9 * std::max(1.0, distance);
-    if (!same_motion || !RoseAbove(cost, distance)) return;
-    raised.push_back({configs.task_of[key.first], configs.task_of[key.second], q_a, q_b});
-  });
+  state.edge_costs->ForEachChecked(
+      [&](const roadmap::PairKey& key, const roadmap::CostEstimate& estimate) {
+        const Eigen::VectorXd& q_a = configs.qs[key.first];
+        const Eigen::VectorXd& q_b = configs.qs[key.second];
+        const double distance = state.space.Distance(q_a, q_b);
+        const bool same_motion =
+            std::abs(other.Distance(q_a, q_b) - distance) <= 1e-9 * std::max(1.0, distance);
+        if (!same_motion || !RoseAbove(estimate.cost, distance)) return;
+        raised.push_back({configs.task_of[key.first], configs.task_of[key.second], q_a, q_b});
+      });
   return raised;
 }
 
@@ -114,7 +114,7 @@ absl::Status CheckRaisedLegs(SolveState& state) {
   for (const ConfigurationLeg& leg : state.raised_elsewhere) {
     const int a = ConfigurationAt(state, leg.task_from, leg.q_from);
     const int b = ConfigurationAt(state, leg.task_to, leg.q_to);
-    if (a < 0 || b < 0 || a == b) continue;
+    if (a < 0 || b < 0) continue;
     const roadmap::PairKey key = roadmap::MakePairKey(a, b);
     if (state.edge_costs->Contains(key)) legs.push_back(key);
   }
