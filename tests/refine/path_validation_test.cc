@@ -1,7 +1,6 @@
 #include "core/refine/path_validation.h"
 
 #include <algorithm>
-#include <mutex>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -14,18 +13,16 @@
 namespace taskseq::refine {
 namespace {
 
-// Free everywhere; remembers every configuration it was asked about.
+// Free everywhere; remembers every configuration it was asked about (one thread only).
 class RecordingChecker final : public collision::ConfigurationChecker {
  public:
   bool IsFree(const Eigen::VectorXd& q) const override {
     CountCheck();
-    const std::lock_guard lock(mutex_);
     asked_.push_back(q);
     return true;
   }
   // The configurations asked about since the last call, sorted.
   std::vector<Eigen::VectorXd> TakeAsked() const {
-    const std::lock_guard lock(mutex_);
     std::vector<Eigen::VectorXd> asked;
     asked.swap(asked_);
     std::sort(asked.begin(), asked.end(), [](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
@@ -35,7 +32,6 @@ class RecordingChecker final : public collision::ConfigurationChecker {
   }
 
  private:
-  mutable std::mutex mutex_;
   mutable std::vector<Eigen::VectorXd> asked_;
 };
 
