@@ -99,18 +99,23 @@ std::string ReadText(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-// The UR5 with its meshes and SRDF among the boxes of examples/ur5_shelf.json, loaded from
-// its files.
-std::unique_ptr<collision::FclWorld> Ur5ShelfWorld(bool spheres) {
+// The UR5 of examples/robots/ur5 (its SRDF, and the collision geometry of `urdf`) among the
+// boxes of examples/ur5_shelf.json. The sphere model (ur5_spherized.urdf) leaves out the
+// pedestal, which its base spheres reach into, and stands two posts (cylinders) beside the
+// shelf, so that it meets boxes and cylinders.
+std::unique_ptr<collision::FclWorld> Ur5ShelfWorld(bool spheres,
+                                                   const std::string& urdf = "ur5.urdf") {
   const std::string dir = std::string(TASKSEQ_SOURCE_DIR) + "/examples/";
-  auto model = model::LoadUrdfFile(dir + "robots/ur5/ur5.urdf",
+  auto model = model::LoadUrdfFile(dir + "robots/ur5/" + urdf,
                                    {"base_link", "tool0", ReadText(dir + "robots/ur5/ur5.srdf")});
   if (!model.ok()) std::abort();
+  const bool sphere_model = urdf != "ur5.urdf";
   std::vector<collision::Obstacle> obstacles;
   // The parsed job is kept in a local: a range-for over a member of a temporary would read it
   // after its destruction.
   const nlohmann::json job = nlohmann::json::parse(ReadText(dir + "ur5_shelf.json"));
   for (const auto& o : job["obstacles"]) {
+    if (sphere_model && o["name"] == "pedestal") continue;
     const auto& size = o["box"]["size"];
     const auto& p = o["pose"]["position"];
     const Eigen::Vector3d box_size(size["x"].get<double>(), size["y"].get<double>(),
@@ -120,6 +125,14 @@ std::unique_ptr<collision::FclWorld> Ur5ShelfWorld(bool spheres) {
     box.X_WG.translation() =
         Eigen::Vector3d(p.value("x", 0.0), p.value("y", 0.0), p.value("z", 0.0));
     obstacles.push_back(box);
+  }
+  if (sphere_model) {
+    for (const double y : {-0.55, 0.55}) {
+      collision::Obstacle post{"post", collision::Shape::Cylinder(0.04, 1.6),
+                               Eigen::Isometry3d::Identity()};
+      post.X_WG.translation() = Eigen::Vector3d(0.6, y, 0.8);
+      obstacles.push_back(post);
+    }
   }
   collision::FclWorldOptions options;
   options.disabled_pairs = model->disabled_pairs;
@@ -167,6 +180,13 @@ void BM_Ur5Shelf_spheres(benchmark::State& state) {
   RunSpheresAlone(state, *Ur5ShelfWorld(true), 6);
 }
 
+void BM_Ur5SphereModel_ours(benchmark::State& state) {
+  Run(state, *Ur5ShelfWorld(true, "ur5_spherized.urdf"), 6);
+}
+void BM_Ur5SphereModel_baseline(benchmark::State& state) {
+  Run(state, *Ur5ShelfWorld(false, "ur5_spherized.urdf"), 6);
+}
+
 void BM_Ur5ShelfWorld(benchmark::State& state, bool spheres) {
   for (auto _ : state) benchmark::DoNotOptimize(Ur5ShelfWorld(spheres));
 }
@@ -179,6 +199,8 @@ BENCHMARK(BM_Ur5Shelf_ours)->Name("Ur5Shelf/ours");
 BENCHMARK(BM_Ur5Shelf_baseline)->Name("Ur5Shelf/baseline");
 BENCHMARK(BM_Ur5Shelf_spheres)->Name("Ur5ShelfSpheres/ours");
 BENCHMARK(BM_Ur5Shelf_baseline)->Name("Ur5ShelfSpheres/baseline");
+BENCHMARK(BM_Ur5SphereModel_ours)->Name("Ur5SphereModel/ours");
+BENCHMARK(BM_Ur5SphereModel_baseline)->Name("Ur5SphereModel/baseline");
 BENCHMARK_CAPTURE(BM_Ur5ShelfWorld, ours, true)
     ->Name("Ur5ShelfWorld/ours")
     ->Unit(benchmark::kMillisecond);
