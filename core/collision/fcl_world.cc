@@ -6,6 +6,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/bvh/BVH_model.h>
@@ -222,30 +223,29 @@ struct FclWorld::Impl {
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacle_objects;
   std::unique_ptr<fcl::DynamicAABBTreeCollisionManagerd> manager;
   std::vector<std::pair<int, int>> self_pairs;  // indices into links
-  // The sphere prefilter (empty sphere_begin: off). Centres are in each geometry's frame G,
-  // concatenated: geometry i owns columns [sphere_begin[i], sphere_begin[i + 1]) and the
-  // ball outer_*[i] around them all.
-  Eigen::Matrix3Xd outer_centers_G;
-  Eigen::ArrayXd outer_radii;
-  // One ball per chain link around its geometries' outer balls (a gripper's dozen meshes ride
-  // on one link), tested before them: centre in the frame G of the link's first geometry.
+  // The sphere prefilter (empty sphere_begin: off), in link frames L, so that one pose per
+  // link places them all. Each chain link with geometry has a ball around its geometries'
+  // outer balls (a gripper's dozen meshes ride on one link), tested first; each geometry has
+  // its outer ball, then its spheres: geometry i owns columns [sphere_begin[i],
+  // sphere_end[i]).
   std::vector<int> link_ball_of;               // geometry -> its link's ball
-  std::vector<int> ball_geometry;              // ball -> the geometry whose frame holds its centre
+  std::vector<int> ball_link;                  // ball -> its chain link
   std::vector<std::vector<int>> ball_members;  // ball -> its geometries
-  Eigen::Matrix3Xd ball_centers_G;
+  Eigen::Matrix3Xd ball_centers_L;
   Eigen::ArrayXd ball_radii;
-  // Self pairs grouped by their links' balls: pairs [begin, end) of self_pairs.
+  Eigen::Matrix3Xd outer_centers_L;
+  Eigen::ArrayXd outer_radii;
+  std::vector<Eigen::Index> sphere_begin;
+  std::vector<Eigen::Index> sphere_end;
+  // The balls of two links whose geometries are checked against each other (a < b).
   struct BallPair {
     int a;
     int b;
-    size_t begin;
-    size_t end;
   };
   std::vector<BallPair> ball_pairs;
-  // Rows x, y, z [m] in G and radius [m]: each row contiguous, so the passes over one
+  // Rows x, y, z [m] in L and radius [m]: each row contiguous, so the passes over one
   // geometry's spheres run as SIMD.
-  Eigen::Array<double, 4, Eigen::Dynamic, Eigen::RowMajor> spheres_G;
-  std::vector<Eigen::Index> sphere_begin;
+  Eigen::Array<double, 4, Eigen::Dynamic, Eigen::RowMajor> spheres_L;
   std::vector<ObstacleBound> obstacle_bounds;
   bool base_blocked = false;  // geometry on the base (link 0) touches an obstacle
   mutable std::atomic<long> exact_checks{0};
@@ -259,11 +259,14 @@ struct FclWorld::Impl {
     int b;
     bool self;
   };
-  void SpherePass(const std::vector<Eigen::Isometry3d>& X_WG,
+  void SpherePass(const std::vector<Eigen::Isometry3d>& X_WL,
                   std::vector<Candidate>& candidates) const;
-  bool FilteredIsFree(const std::vector<Eigen::Isometry3d>& X_WG) const;
-  void BuildLinkBalls();
-  void CalcGeometryPoses(const Eigen::VectorXd& q, std::vector<Eigen::Isometry3d>& X_WG) const;
+  bool FilteredIsFree(const std::vector<Eigen::Isometry3d>& X_WL) const;
+  void GroupByLink();
+  void CalcLinkPoses(const Eigen::VectorXd& q, std::vector<Eigen::Isometry3d>& X_WL) const;
+  Eigen::Isometry3d GeometryPose(const std::vector<Eigen::Isometry3d>& X_WL, int i) const {
+    return X_WL[links[i].link] * links[i].X_LG;
+  }
 };
 
 void FclWorld::Impl::BuildSpheres(const std::vector<LinkGeometry>& geometry,
@@ -291,24 +294,45 @@ void FclWorld::Impl::BuildSpheres(const std::vector<LinkGeometry>& geometry,
   for (size_t o = 0; o < obstacles.size(); ++o) {
     obstacle_hulls.push_back(HullBound(obstacles[o].shape, obstacle_geometry[o]));
   }
-  Eigen::Index total = 0;
-  outer_centers_G.resize(3, n);
-  outer_radii.resize(n);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const SphereSet& outer = outers[i];
-    if (outer.size() != 1 || sets[i].size() == 0) return;  // no bound: check exactly
-    outer_centers_G.col(i) = outer.centers.col(0);
-    outer_radii[i] = outer.radii[0];
-    total += sets[i].size();
+    if (outers[i].size() != 1 || sets[i].size() == 0) return;  // no bound: check exactly
   }
-  spheres_G.resize(4, total);
-  sphere_begin = {0};
-  for (const SphereSet& set : sets) {
-    spheres_G.block(0, sphere_begin.back(), 3, set.size()) = set.centers.array();
-    spheres_G.block(3, sphere_begin.back(), 1, set.size()) = set.radii.transpose();
-    sphere_begin.push_back(sphere_begin.back() + set.size());
+  GroupByLink();
+  Eigen::Index total = 0;
+  for (const SphereSet& set : sets) total += set.size();
+  spheres_L.resize(4, total);
+  outer_centers_L.resize(3, n);
+  outer_radii.resize(n);
+  sphere_begin.assign(geometry.size(), 0);
+  sphere_end.assign(geometry.size(), 0);
+  const auto n_balls = static_cast<Eigen::Index>(ball_members.size());
+  ball_centers_L.resize(3, n_balls);
+  ball_radii.resize(n_balls);
+  Eigen::Index next = 0;
+  for (Eigen::Index k = 0; k < n_balls; ++k) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const int i : ball_members[k]) {
+      const Eigen::Isometry3d& X_LG = links[i].X_LG;
+      const SphereSet& set = sets[i];
+      outer_centers_L.col(i) = X_LG * outers[i].centers.col(0);
+      outer_radii[i] = outers[i].radii[0];
+      mean += outer_centers_L.col(i);
+      sphere_begin[i] = next;
+      spheres_L.block(0, next, 3, set.size()) =
+          ((X_LG.linear() * set.centers).colwise() + X_LG.translation()).array();
+      spheres_L.block(3, next, 1, set.size()) = set.radii.transpose();
+      next += set.size();
+      sphere_end[i] = next;
+    }
+    // The link's ball: the mean of its outer balls' centres, reaching the farthest of them.
+    mean /= static_cast<double>(ball_members[k].size());
+    double radius = 0.0;
+    for (const int i : ball_members[k]) {
+      radius = std::max(radius, (outer_centers_L.col(i) - mean).norm() + outer_radii[i]);
+    }
+    ball_centers_L.col(k) = mean;
+    ball_radii[k] = radius;
   }
-  BuildLinkBalls();
   for (const Obstacle& o : obstacles) obstacle_bounds.push_back(ObstacleBound::Of(o));
   // Geometry on the base never moves: its verdict against the obstacles is decided here, once.
   for (size_t i = 0; i < links.size() && !base_blocked; ++i) {
@@ -320,50 +344,27 @@ void FclWorld::Impl::BuildSpheres(const std::vector<LinkGeometry>& geometry,
   }
 }
 
-void FclWorld::Impl::BuildLinkBalls() {
+void FclWorld::Impl::GroupByLink() {
   std::map<int, int> ball_of_link;
   for (size_t i = 0; i < links.size(); ++i) {
     auto [it, added] =
         ball_of_link.try_emplace(links[i].link, static_cast<int>(ball_members.size()));
     if (added) {
       ball_members.emplace_back();
-      ball_geometry.push_back(static_cast<int>(i));
+      ball_link.push_back(links[i].link);
     }
     ball_members[it->second].push_back(static_cast<int>(i));
     link_ball_of.push_back(it->second);
   }
-  const auto n = static_cast<Eigen::Index>(ball_members.size());
-  ball_centers_G.resize(3, n);
-  ball_radii.resize(n);
-  for (Eigen::Index k = 0; k < n; ++k) {
-    // Outer-ball centres in the first geometry's frame G (every geometry of a link is fixed in
-    // it); the ball around them: their mean, reaching the farthest.
-    const LinkShape& first = links[ball_geometry[k]];
-    std::vector<std::pair<Eigen::Vector3d, double>> balls;
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const int g : ball_members[k]) {
-      const Eigen::Isometry3d X_FG = first.X_LG.inverse() * links[g].X_LG;
-      balls.emplace_back(X_FG * outer_centers_G.col(g), outer_radii[g]);
-      mean += balls.back().first;
-    }
-    mean /= static_cast<double>(balls.size());
-    double radius = 0.0;
-    for (const auto& [c, r] : balls) radius = std::max(radius, (c - mean).norm() + r);
-    ball_centers_G.col(k) = mean;
-    ball_radii[k] = radius;
+  // Pairs are disabled link by link, so the pairs between two links are all of their
+  // geometries' pairs: a ball pair stands for them, whichever way round their indices are.
+  std::set<std::pair<int, int>> linked;
+  for (const auto& [i, j] : self_pairs) {
+    const int a = link_ball_of[i];
+    const int b = link_ball_of[j];
+    linked.emplace(std::min(a, b), std::max(a, b));
   }
-  std::stable_sort(self_pairs.begin(), self_pairs.end(), [&](const auto& x, const auto& y) {
-    return std::pair(link_ball_of[x.first], link_ball_of[x.second]) <
-           std::pair(link_ball_of[y.first], link_ball_of[y.second]);
-  });
-  for (size_t p = 0; p < self_pairs.size(); ++p) {
-    const int a = link_ball_of[self_pairs[p].first];
-    const int b = link_ball_of[self_pairs[p].second];
-    if (ball_pairs.empty() || ball_pairs.back().a != a || ball_pairs.back().b != b) {
-      ball_pairs.push_back({a, b, p, p});
-    }
-    ball_pairs.back().end = p + 1;
-  }
+  for (const auto& [a, b] : linked) ball_pairs.push_back({a, b});
 }
 
 bool FclWorld::Impl::ExactIsFree(const std::vector<Eigen::Isometry3d>& X_WG) const {
@@ -404,103 +405,138 @@ bool FclWorld::Impl::ExactIsFree(const std::vector<Eigen::Isometry3d>& X_WG) con
 
 namespace {
 
-// One configuration's spheres in W, made only for the geometries the coarser levels cannot
-// clear: rows x, y, z [m]; a geometry's columns are current when its stamp is this pass's.
+// One configuration's bounds in W, placed only where the coarser levels cannot clear: a
+// link's outer balls when its ball is current (stamp), a geometry's spheres (rows x, y, z
+// [m]) and their box when the geometry's stamp is.
 struct SpherePassScratch {
   Eigen::Matrix3Xd balls_W;
   Eigen::Matrix3Xd outer_W;
   Eigen::Array<double, 3, Eigen::Dynamic, Eigen::RowMajor> spheres_W;
-  std::vector<uint64_t> stamp_of;
+  std::vector<uint64_t> ball_stamp;
+  std::vector<uint64_t> geometry_stamp;
   std::vector<Eigen::AlignedBox3d> box_W;  // holds the geometry's spheres whole
+  std::vector<int> near_a;
+  std::vector<int> near_b;
   uint64_t stamp = 0;
 };
 
 }  // namespace
 
-void FclWorld::Impl::SpherePass(const std::vector<Eigen::Isometry3d>& X_WG,
+void FclWorld::Impl::SpherePass(const std::vector<Eigen::Isometry3d>& X_WL,
                                 std::vector<Candidate>& candidates) const {
   thread_local SpherePassScratch s;
   candidates.clear();
-  const auto n_links = static_cast<Eigen::Index>(links.size());
   const auto n_balls = static_cast<Eigen::Index>(ball_members.size());
   s.balls_W.resize(3, n_balls);
-  s.outer_W.resize(3, n_links);
-  s.spheres_W.resize(3, spheres_G.cols());
-  s.stamp_of.resize(links.size(), 0);
+  s.outer_W.resize(3, static_cast<Eigen::Index>(links.size()));
+  s.spheres_W.resize(3, spheres_L.cols());
+  s.ball_stamp.resize(ball_members.size(), 0);
+  s.geometry_stamp.resize(links.size(), 0);
   s.box_W.resize(links.size());
   ++s.stamp;
   for (Eigen::Index k = 0; k < n_balls; ++k) {
-    s.balls_W.col(k) = X_WG[ball_geometry[k]] * ball_centers_G.col(k);
+    s.balls_W.col(k) = X_WL[ball_link[k]] * ball_centers_L.col(k);
   }
-  for (Eigen::Index i = 0; i < n_links; ++i) s.outer_W.col(i) = X_WG[i] * outer_centers_G.col(i);
+  const auto place_outer = [&](int k) {
+    if (s.ball_stamp[k] == s.stamp) return;
+    s.ball_stamp[k] = s.stamp;
+    const Eigen::Isometry3d& X = X_WL[ball_link[k]];
+    for (const int i : ball_members[k]) s.outer_W.col(i) = X * outer_centers_L.col(i);
+  };
+  // Plain loops: a geometry has a few spheres, often one, too few for an expression's setup
+  // to pay.
   const auto fine = [&](int i) -> SphereSpan {
     const Eigen::Index begin = sphere_begin[i];
-    const Eigen::Index size = sphere_begin[i + 1] - begin;
-    if (s.stamp_of[i] != s.stamp) {
-      s.stamp_of[i] = s.stamp;
-      const Eigen::Matrix3d& R = X_WG[i].linear();
-      const Eigen::Vector3d& p = X_WG[i].translation();
-      const auto x = spheres_G.row(0).segment(begin, size);
-      const auto y = spheres_G.row(1).segment(begin, size);
-      const auto z = spheres_G.row(2).segment(begin, size);
-      const auto r = spheres_G.row(3).segment(begin, size);
-      for (int k = 0; k < 3; ++k) {
-        auto w = s.spheres_W.row(k).segment(begin, size);
-        w = R(k, 0) * x + R(k, 1) * y + R(k, 2) * z + p[k];
-        s.box_W[i].min()[k] = (w - r).minCoeff();
-        s.box_W[i].max()[k] = (w + r).maxCoeff();
+    const Eigen::Index end = sphere_end[i];
+    if (s.geometry_stamp[i] != s.stamp) {
+      s.geometry_stamp[i] = s.stamp;
+      const Eigen::Isometry3d& X = X_WL[links[i].link];
+      const Eigen::Matrix3d& R = X.linear();
+      const Eigen::Vector3d& p = X.translation();
+      Eigen::AlignedBox3d& box = s.box_W[i];
+      box.setEmpty();
+      for (Eigen::Index j = begin; j < end; ++j) {
+        const double r = spheres_L(3, j);
+        for (int d = 0; d < 3; ++d) {
+          const double w = R(d, 0) * spheres_L(0, j) + R(d, 1) * spheres_L(1, j) +
+                           R(d, 2) * spheres_L(2, j) + p[d];
+          s.spheres_W(d, j) = w;
+          box.min()[d] = std::min(box.min()[d], w - r);
+          box.max()[d] = std::max(box.max()[d], w + r);
+        }
       }
     }
     return {&s.spheres_W(0, begin), &s.spheres_W(1, begin), &s.spheres_W(2, begin),
-            &spheres_G(3, begin), size};
+            &spheres_L(3, begin), end - begin};
   };
+  // A geometry of one sphere has it for its outer ball: both hold the geometry, so the
+  // second test is skipped.
+  const auto single = [&](int i) { return sphere_end[i] - sphere_begin[i] == 1; };
   // Coarse to fine: a link's ball, then each geometry's ball, then its spheres.
   for (size_t o = 0; o < obstacle_bounds.size(); ++o) {
     const ObstacleBound& bound = obstacle_bounds[o];
     for (Eigen::Index k = 0; k < n_balls; ++k) {
-      if (!bound.Touches(s.balls_W.col(k), ball_radii[k])) continue;
+      if (ball_link[k] == 0 || !bound.Touches(s.balls_W.col(k), ball_radii[k])) continue;
+      place_outer(static_cast<int>(k));
       for (const int i : ball_members[k]) {
-        if (links[i].link == 0 || !bound.Touches(s.outer_W.col(i), outer_radii[i])) continue;
-        if (bound.AnyTouches(fine(i))) candidates.push_back({i, static_cast<int>(o), false});
+        if (!bound.Touches(s.outer_W.col(i), outer_radii[i])) continue;
+        if (single(i) || bound.AnyTouches(fine(i))) {
+          candidates.push_back({i, static_cast<int>(o), false});
+        }
       }
     }
   }
   const auto apart = [](const auto& c_a, double r_a, const auto& c_b, double r_b) {
     return (c_a - c_b).squaredNorm() >= (r_a + r_b) * (r_a + r_b);
   };
+  // A link's geometries that reach the other link's ball: only they can touch its geometries.
+  const auto near = [&](int k, int other, std::vector<int>& out) {
+    out.clear();
+    for (const int i : ball_members[k]) {
+      if (!apart(s.outer_W.col(i), outer_radii[i], s.balls_W.col(other), ball_radii[other])) {
+        out.push_back(i);
+      }
+    }
+  };
   for (const BallPair& group : ball_pairs) {
     if (apart(s.balls_W.col(group.a), ball_radii[group.a], s.balls_W.col(group.b),
               ball_radii[group.b])) {
       continue;
     }
-    for (size_t p = group.begin; p < group.end; ++p) {
-      const auto [a, b] = self_pairs[p];
-      if (apart(s.outer_W.col(a), outer_radii[a], s.outer_W.col(b), outer_radii[b])) continue;
-      const SphereSpan spheres_a = fine(a);
-      const SphereSpan spheres_b = fine(b);
-      if (SpheresOverlap(spheres_a, s.box_W[a], spheres_b, s.box_W[b])) {
-        candidates.push_back({a, b, true});
+    place_outer(group.a);
+    place_outer(group.b);
+    near(group.a, group.b, s.near_a);
+    if (s.near_a.empty()) continue;
+    near(group.b, group.a, s.near_b);
+    for (const int i : s.near_a) {
+      for (const int j : s.near_b) {
+        if (apart(s.outer_W.col(i), outer_radii[i], s.outer_W.col(j), outer_radii[j])) continue;
+        if ((single(i) && single(j)) || SpheresOverlap(fine(i), s.box_W[i], fine(j), s.box_W[j])) {
+          // Named as the pair is, the lower index first.
+          candidates.push_back({std::min(i, j), std::max(i, j), true});
+        }
       }
     }
   }
 }
 
-bool FclWorld::Impl::FilteredIsFree(const std::vector<Eigen::Isometry3d>& X_WG) const {
+bool FclWorld::Impl::FilteredIsFree(const std::vector<Eigen::Isometry3d>& X_WL) const {
   if (base_blocked) return false;
   thread_local std::vector<Candidate> candidates;
-  SpherePass(X_WG, candidates);
+  SpherePass(X_WL, candidates);
   bool counted = false;
   for (const Candidate& c : candidates) {
     const LinkShape& a = links[c.a];
     const Geometry& b = c.self ? links[c.b].geometry : obstacle_geometry[c.b];
     const Geometry& b_hull = c.self ? links[c.b].hull : obstacle_hulls[c.b];
-    const Eigen::Isometry3d& X_W_b = c.self ? X_WG[c.b] : X_WO[c.b];
+    const Eigen::Isometry3d X_W_a = GeometryPose(X_WL, c.a);
+    const Eigen::Isometry3d X_W_b = c.self ? GeometryPose(X_WL, c.b) : X_WO[c.b];
     // Hulls apart, the meshes inside them are too (two primitives are their own hulls).
     const bool hulls_decide = a.hull && b_hull && (a.hull != a.geometry || b_hull != b);
-    if (hulls_decide && !Collides(a.hull.get(), X_WG[c.a], b_hull.get(), X_W_b)) continue;
+    if (hulls_decide && !Collides(a.hull.get(), X_W_a, b_hull.get(), X_W_b)) continue;
     if (!counted) exact_checks.fetch_add(1, std::memory_order_relaxed);
     counted = true;
-    if (Collides(a.geometry.get(), X_WG[c.a], b.get(), X_W_b)) return false;
+    if (Collides(a.geometry.get(), X_W_a, b.get(), X_W_b)) return false;
   }
   return true;
 }
@@ -564,28 +600,30 @@ absl::StatusOr<std::unique_ptr<FclWorld>> FclWorld::Create(const kinematics::Ser
   }
 }
 
-void FclWorld::Impl::CalcGeometryPoses(const Eigen::VectorXd& q,
-                                       std::vector<Eigen::Isometry3d>& X_WG) const {
-  thread_local std::vector<Eigen::Isometry3d> X_WL;  // link poses in B, then in W
-  chain.CalcLinkPoses(q, X_WL);
+void FclWorld::Impl::CalcLinkPoses(const Eigen::VectorXd& q,
+                                   std::vector<Eigen::Isometry3d>& X_WL) const {
+  chain.CalcLinkPoses(q, X_WL);  // in B, then in W
+  if (X_WB.matrix() == Eigen::Matrix4d::Identity()) return;
   for (Eigen::Isometry3d& X : X_WL) X = X_WB * X;
-  X_WG.resize(links.size());
-  for (size_t i = 0; i < links.size(); ++i) X_WG[i] = X_WL[links[i].link] * links[i].X_LG;
 }
 
 bool FclWorld::IsFree(const Eigen::VectorXd& q) const {
   CountCheck();
+  thread_local std::vector<Eigen::Isometry3d> X_WL;
+  impl_->CalcLinkPoses(q, X_WL);
+  if (!impl_->sphere_begin.empty()) return impl_->FilteredIsFree(X_WL);
   thread_local std::vector<Eigen::Isometry3d> X_WG;
-  impl_->CalcGeometryPoses(q, X_WG);
-  return impl_->sphere_begin.empty() ? impl_->ExactIsFree(X_WG) : impl_->FilteredIsFree(X_WG);
+  X_WG.resize(impl_->links.size());
+  for (size_t i = 0; i < X_WG.size(); ++i) X_WG[i] = impl_->GeometryPose(X_WL, static_cast<int>(i));
+  return impl_->ExactIsFree(X_WG);
 }
 
 bool FclWorld::SpheresClear(const Eigen::VectorXd& q) const {
   if (impl_->sphere_begin.empty() || impl_->base_blocked) return false;
-  thread_local std::vector<Eigen::Isometry3d> X_WG;
+  thread_local std::vector<Eigen::Isometry3d> X_WL;
   thread_local std::vector<Impl::Candidate> candidates;
-  impl_->CalcGeometryPoses(q, X_WG);
-  impl_->SpherePass(X_WG, candidates);
+  impl_->CalcLinkPoses(q, X_WL);
+  impl_->SpherePass(X_WL, candidates);
   return candidates.empty();
 }
 
@@ -593,7 +631,7 @@ const kinematics::SerialChain& FclWorld::chain() const { return impl_->chain; }
 int FclWorld::num_link_geometries() const { return static_cast<int>(impl_->links.size()); }
 int FclWorld::num_obstacles() const { return static_cast<int>(impl_->obstacle_geometry.size()); }
 int FclWorld::num_self_pairs() const { return static_cast<int>(impl_->self_pairs.size()); }
-int FclWorld::num_spheres() const { return static_cast<int>(impl_->spheres_G.cols()); }
+int FclWorld::num_spheres() const { return static_cast<int>(impl_->spheres_L.cols()); }
 long FclWorld::num_exact_checks() const {
   return impl_->exact_checks.load(std::memory_order_relaxed);
 }

@@ -273,11 +273,7 @@ ObstacleBound ObstacleBound::Of(const Obstacle& obstacle) {
 
 // Scalar on purpose: the same per-kind distances as AnyTouches, but passing one sphere as a
 // span to it made the sphere pass 7 % slower (most calls are a link's ball, one at a time).
-bool ObstacleBound::Touches(const Eigen::Vector3d& c_W, double r) const {
-  if (((c_W.array() + r) <= box_W_.min().array()).any() ||
-      ((c_W.array() - r) >= box_W_.max().array()).any()) {
-    return false;
-  }
+bool ObstacleBound::DistanceTouches(const Eigen::Vector3d& c_W, double r) const {
   const Eigen::Vector3d p = R_GW_ * c_W + p_GW_;
   const auto gap = [](double v, double half) { return std::max(std::abs(v) - half, 0.0); };
   switch (kind_) {

@@ -44,13 +44,23 @@ class ObstacleBound {
 
   /// True when the sphere of radius `r` [m] centred at `c_W` comes within its radius of the
   /// bound. A box in W around the bound rejects most spheres before the exact distance.
-  bool Touches(const Eigen::Vector3d& c_W, double r) const;
+  bool Touches(const Eigen::Vector3d& c_W, double r) const {
+    return BoxReaches(c_W, r) && DistanceTouches(c_W, r);
+  }
 
   /// True when some sphere of `spheres` (centres in W) touches the bound.
   bool AnyTouches(const SphereSpan& spheres) const;
 
  private:
   enum class Kind { kBox, kSphere, kCylinder, kCapsule };
+  // Inline: most spheres a pass tests are far from most obstacles, and this rejects them.
+  bool BoxReaches(const Eigen::Vector3d& c_W, double r) const {
+    for (int d = 0; d < 3; ++d) {
+      if (c_W[d] + r <= box_W_.min()[d] || c_W[d] - r >= box_W_.max()[d]) return false;
+    }
+    return true;
+  }
+  bool DistanceTouches(const Eigen::Vector3d& c_W, double r) const;
   ObstacleBound(Kind kind, const Eigen::Isometry3d& X_WG, const Eigen::Vector3d& half_size,
                 double radius);
 

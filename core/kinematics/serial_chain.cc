@@ -66,7 +66,18 @@ void SerialChain::CalcLinkPoses(const Eigen::VectorXd& q,
   X_BL[0] = Eigen::Isometry3d::Identity();
   for (int i = 0; i < dof(); ++i) {
     const ChainJoint& j = joints_[i];
-    X_BL[i + 1] = X_BL[i] * j.X_PJ * j.CalcMotion(q[i]);
+    // X_BJ X_JL with X_JL's zero translation (revolute) or identity rotation (prismatic)
+    // left out of the product: the same values as the full product, for half its work.
+    const Eigen::Isometry3d X_BJ = X_BL[i] * j.X_PJ;
+    Eigen::Isometry3d& X = X_BL[i + 1];
+    if (j.type == JointType::kPrismatic) {
+      X.linear() = X_BJ.linear();
+      X.translation() = X_BJ.linear() * (q[i] * j.axis_J) + X_BJ.translation();
+    } else {
+      X.linear() = X_BJ.linear() * Eigen::AngleAxisd(q[i], j.axis_J).toRotationMatrix();
+      X.translation() = X_BJ.translation();
+    }
+    X.makeAffine();
   }
 }
 

@@ -8,6 +8,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "core/collision/fcl_world.h"
 #include "core/common/random.h"
 #include "core/kinematics/ik_solver.h"
 
@@ -149,6 +150,68 @@ TEST(UrdfModelTest, NumericIkSolvesTheUr5Too) {
   auto ik = kinematics::MakeIkSolver(model.chain, choice);
   ASSERT_TRUE(ik.ok());
   ExpectIkRoundTrips(model.chain, **ik, 100, 1e-9, false);
+}
+
+// The sphere pass keeps FCL's verdicts on a real arm: the UR5 with its meshes (a dozen
+// gripper meshes on one link, sixteen spheres each) and as spheres alone (one sphere a
+// geometry), its base off the origin, among boxes, cylinders, a capsule and a sphere, with
+// its SRDF's self pairs. A configuration the spheres clear is free.
+TEST(UrdfModelTest, TheSpherePassKeepsFclVerdictsOnBothUr5Models) {
+  const std::string srdf = ReadText(kRobots / "ur5" / "ur5.srdf");
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.translate(Eigen::Vector3d(0.1, -0.2, 0.3))
+      .rotate(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()));
+  std::vector<collision::Obstacle> obstacles;
+  common::Rng rng(23);
+  for (int k = 0; k < 12; ++k) {
+    const double size = rng.Uniform(0.05, 0.4);
+    const collision::Shape shape =
+        k % 4 == 0   ? collision::Shape::Box({size, rng.Uniform(0.05, 0.4), rng.Uniform(0.05, 0.4)})
+        : k % 4 == 1 ? collision::Shape::Cylinder(size / 4, 2 * size)
+        : k % 4 == 2 ? collision::Shape::Capsule(size / 4, size)
+                     : collision::Shape::Sphere(size / 2);
+    collision::Obstacle o{"o", shape, Eigen::Isometry3d::Identity()};
+    o.X_WG
+        .translate(
+            Eigen::Vector3d(rng.Uniform(-0.9, 0.9), rng.Uniform(-0.9, 0.9), rng.Uniform(-0.3, 1.2)))
+        .rotate(Eigen::AngleAxisd(rng.Uniform(0, 3), Eigen::Vector3d(1, 2, 3).normalized()));
+    obstacles.push_back(o);
+  }
+  for (const char* file : {"ur5.urdf", "ur5_spherized.urdf"}) {
+    const RobotModel model = LoadOrDie("ur5", file, {"base_link", "tool0", srdf});
+    collision::FclWorldOptions exact_options;
+    exact_options.disabled_pairs = model.disabled_pairs;
+    exact_options.sphere_prefilter = false;
+    collision::FclWorldOptions sphere_options = exact_options;
+    sphere_options.sphere_prefilter = true;
+    auto exact =
+        collision::FclWorld::Create(model.chain, X_WB, model.geometry, obstacles, exact_options);
+    auto spheres =
+        collision::FclWorld::Create(model.chain, X_WB, model.geometry, obstacles, sphere_options);
+    ASSERT_TRUE(exact.ok() && spheres.ok()) << file;
+    ASSERT_GT((*spheres)->num_spheres(), 30) << file;
+    ASSERT_GT((*spheres)->num_self_pairs(), 10) << file;
+    int colliding = 0;
+    int clear = 0;
+    for (int k = 0; k < 3000; ++k) {
+      Eigen::VectorXd q(6);
+      for (int j = 0; j < 6; ++j) q[j] = rng.Uniform(-std::numbers::pi, std::numbers::pi);
+      const bool free = (*exact)->IsFree(q);
+      ASSERT_EQ((*spheres)->IsFree(q), free) << file << " q = " << q.transpose();
+      colliding += !free;
+      if ((*spheres)->SpheresClear(q)) {
+        ASSERT_TRUE(free) << file << " q = " << q.transpose();
+        ++clear;
+      }
+    }
+    EXPECT_GT(colliding, 300) << file;
+    // The meshes' spheres are looser: the base's and the upper arm's always meet (the SRDF
+    // checks that pair), so there the hulls and meshes decide every configuration.
+    if (std::string(file) == "ur5_spherized.urdf") {
+      EXPECT_GT(clear, 300);
+    }
+    EXPECT_LT((*spheres)->num_exact_checks(), 3000) << file;
+  }
 }
 
 class InlineModel : public ::testing::Test {
