@@ -210,11 +210,16 @@ std::atomic<uint64_t> next_world_id{1};
 struct FclWorld::Impl {
   Impl(uint64_t id, const kinematics::SerialChain& chain, const Eigen::Isometry3d& X_WB,
        FclWorldOptions options)
-      : id(id), chain(chain), X_WB(X_WB), options(std::move(options)) {}
+      : id(id),
+        chain(chain),
+        X_WB(X_WB),
+        base_at_origin(X_WB.matrix() == Eigen::Matrix4d::Identity()),
+        options(std::move(options)) {}
 
   uint64_t id;
   kinematics::SerialChain chain;
   Eigen::Isometry3d X_WB;
+  bool base_at_origin;  // X_WB is the identity: link poses in B are those in W
   FclWorldOptions options;
   std::vector<LinkShape> links;
   std::vector<Geometry> obstacle_geometry;
@@ -228,7 +233,6 @@ struct FclWorld::Impl {
   // outer balls (a gripper's dozen meshes ride on one link), tested first; each geometry has
   // its outer ball, then its spheres: geometry i owns columns [sphere_begin[i],
   // sphere_end[i]).
-  std::vector<int> link_ball_of;               // geometry -> its link's ball
   std::vector<int> ball_link;                  // ball -> its chain link
   std::vector<std::vector<int>> ball_members;  // ball -> its geometries
   Eigen::Matrix3Xd ball_centers_L;
@@ -346,6 +350,7 @@ void FclWorld::Impl::BuildSpheres(const std::vector<LinkGeometry>& geometry,
 
 void FclWorld::Impl::GroupByLink() {
   std::map<int, int> ball_of_link;
+  std::vector<int> link_ball_of;  // geometry -> its link's ball
   for (size_t i = 0; i < links.size(); ++i) {
     auto [it, added] =
         ball_of_link.try_emplace(links[i].link, static_cast<int>(ball_members.size()));
@@ -603,7 +608,7 @@ absl::StatusOr<std::unique_ptr<FclWorld>> FclWorld::Create(const kinematics::Ser
 void FclWorld::Impl::CalcLinkPoses(const Eigen::VectorXd& q,
                                    std::vector<Eigen::Isometry3d>& X_WL) const {
   chain.CalcLinkPoses(q, X_WL);  // in B, then in W
-  if (X_WB.matrix() == Eigen::Matrix4d::Identity()) return;
+  if (base_at_origin) return;
   for (Eigen::Isometry3d& X : X_WL) X = X_WB * X;
 }
 
