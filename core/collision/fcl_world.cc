@@ -210,16 +210,11 @@ std::atomic<uint64_t> next_world_id{1};
 struct FclWorld::Impl {
   Impl(uint64_t id, const kinematics::SerialChain& chain, const Eigen::Isometry3d& X_WB,
        FclWorldOptions options)
-      : id(id),
-        chain(chain),
-        X_WB(X_WB),
-        base_at_origin(X_WB.matrix() == Eigen::Matrix4d::Identity()),
-        options(std::move(options)) {}
+      : id(id), chain(chain), X_WB(X_WB), options(std::move(options)) {}
 
   uint64_t id;
   kinematics::SerialChain chain;
   Eigen::Isometry3d X_WB;
-  bool base_at_origin;  // X_WB is the identity: link poses in B are those in W
   FclWorldOptions options;
   std::vector<LinkShape> links;
   std::vector<Geometry> obstacle_geometry;
@@ -263,11 +258,19 @@ struct FclWorld::Impl {
     int b;
     bool self;
   };
-  void SpherePass(const std::vector<Eigen::Isometry3d>& X_WL,
-                  std::vector<Candidate>& candidates) const;
+  // Calls `visit` on each candidate in turn, until it returns false (a pair that collides):
+  // then false, else true.
+  template <typename Visit>
+  bool SpherePass(const std::vector<Eigen::Isometry3d>& X_WL, Visit&& visit) const;
+  // False when candidate `c` collides exactly; `counted` once this configuration's exact
+  // check has been counted.
+  bool CandidateIsFree(const std::vector<Eigen::Isometry3d>& X_WL, const Candidate& c,
+                       bool& counted) const;
   bool FilteredIsFree(const std::vector<Eigen::Isometry3d>& X_WL) const;
   void GroupByLink();
-  void CalcLinkPoses(const Eigen::VectorXd& q, std::vector<Eigen::Isometry3d>& X_WL) const;
+  void CalcLinkPoses(const Eigen::VectorXd& q, std::vector<Eigen::Isometry3d>& X_WL) const {
+    chain.CalcLinkPoses(q, X_WB, X_WL);
+  }
   Eigen::Isometry3d GeometryPose(const std::vector<Eigen::Isometry3d>& X_WL, int i) const {
     return X_WL[links[i].link] * links[i].X_LG;
   }
@@ -427,10 +430,9 @@ struct SpherePassScratch {
 
 }  // namespace
 
-void FclWorld::Impl::SpherePass(const std::vector<Eigen::Isometry3d>& X_WL,
-                                std::vector<Candidate>& candidates) const {
+template <typename Visit>
+bool FclWorld::Impl::SpherePass(const std::vector<Eigen::Isometry3d>& X_WL, Visit&& visit) const {
   thread_local SpherePassScratch s;
-  candidates.clear();
   const auto n_balls = static_cast<Eigen::Index>(ball_members.size());
   s.balls_W.resize(3, n_balls);
   s.outer_W.resize(3, static_cast<Eigen::Index>(links.size()));
@@ -485,8 +487,9 @@ void FclWorld::Impl::SpherePass(const std::vector<Eigen::Isometry3d>& X_WL,
       place_outer(static_cast<int>(k));
       for (const int i : ball_members[k]) {
         if (!bound.Touches(s.outer_W.col(i), outer_radii[i])) continue;
-        if (single(i) || bound.AnyTouches(fine(i))) {
-          candidates.push_back({i, static_cast<int>(o), false});
+        if ((single(i) || bound.AnyTouches(fine(i))) &&
+            !visit(Candidate{i, static_cast<int>(o), false})) {
+          return false;
         }
       }
     }
@@ -516,34 +519,38 @@ void FclWorld::Impl::SpherePass(const std::vector<Eigen::Isometry3d>& X_WL,
     for (const int i : s.near_a) {
       for (const int j : s.near_b) {
         if (apart(s.outer_W.col(i), outer_radii[i], s.outer_W.col(j), outer_radii[j])) continue;
-        if ((single(i) && single(j)) || SpheresOverlap(fine(i), s.box_W[i], fine(j), s.box_W[j])) {
-          // Named as the pair is, the lower index first.
-          candidates.push_back({std::min(i, j), std::max(i, j), true});
+        // Named as the pair is, the lower index first.
+        if (((single(i) && single(j)) ||
+             SpheresOverlap(fine(i), s.box_W[i], fine(j), s.box_W[j])) &&
+            !visit(Candidate{std::min(i, j), std::max(i, j), true})) {
+          return false;
         }
       }
     }
   }
+  return true;
 }
 
+bool FclWorld::Impl::CandidateIsFree(const std::vector<Eigen::Isometry3d>& X_WL, const Candidate& c,
+                                     bool& counted) const {
+  const LinkShape& a = links[c.a];
+  const Geometry& b = c.self ? links[c.b].geometry : obstacle_geometry[c.b];
+  const Geometry& b_hull = c.self ? links[c.b].hull : obstacle_hulls[c.b];
+  const Eigen::Isometry3d X_W_a = GeometryPose(X_WL, c.a);
+  const Eigen::Isometry3d X_W_b = c.self ? GeometryPose(X_WL, c.b) : X_WO[c.b];
+  // Hulls apart, the meshes inside them are too (two primitives are their own hulls).
+  const bool hulls_decide = a.hull && b_hull && (a.hull != a.geometry || b_hull != b);
+  if (hulls_decide && !Collides(a.hull.get(), X_W_a, b_hull.get(), X_W_b)) return true;
+  if (!counted) exact_checks.fetch_add(1, std::memory_order_relaxed);
+  counted = true;
+  return !Collides(a.geometry.get(), X_W_a, b.get(), X_W_b);
+}
+
+// The first candidate that collides ends the pass: the verdict is known.
 bool FclWorld::Impl::FilteredIsFree(const std::vector<Eigen::Isometry3d>& X_WL) const {
   if (base_blocked) return false;
-  thread_local std::vector<Candidate> candidates;
-  SpherePass(X_WL, candidates);
   bool counted = false;
-  for (const Candidate& c : candidates) {
-    const LinkShape& a = links[c.a];
-    const Geometry& b = c.self ? links[c.b].geometry : obstacle_geometry[c.b];
-    const Geometry& b_hull = c.self ? links[c.b].hull : obstacle_hulls[c.b];
-    const Eigen::Isometry3d X_W_a = GeometryPose(X_WL, c.a);
-    const Eigen::Isometry3d X_W_b = c.self ? GeometryPose(X_WL, c.b) : X_WO[c.b];
-    // Hulls apart, the meshes inside them are too (two primitives are their own hulls).
-    const bool hulls_decide = a.hull && b_hull && (a.hull != a.geometry || b_hull != b);
-    if (hulls_decide && !Collides(a.hull.get(), X_W_a, b_hull.get(), X_W_b)) continue;
-    if (!counted) exact_checks.fetch_add(1, std::memory_order_relaxed);
-    counted = true;
-    if (Collides(a.geometry.get(), X_W_a, b.get(), X_W_b)) return false;
-  }
-  return true;
+  return SpherePass(X_WL, [&](const Candidate& c) { return CandidateIsFree(X_WL, c, counted); });
 }
 
 FclWorld::FclWorld(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -605,13 +612,6 @@ absl::StatusOr<std::unique_ptr<FclWorld>> FclWorld::Create(const kinematics::Ser
   }
 }
 
-void FclWorld::Impl::CalcLinkPoses(const Eigen::VectorXd& q,
-                                   std::vector<Eigen::Isometry3d>& X_WL) const {
-  chain.CalcLinkPoses(q, X_WL);  // in B, then in W
-  if (base_at_origin) return;
-  for (Eigen::Isometry3d& X : X_WL) X = X_WB * X;
-}
-
 bool FclWorld::IsFree(const Eigen::VectorXd& q) const {
   CountCheck();
   thread_local std::vector<Eigen::Isometry3d> X_WL;
@@ -626,10 +626,8 @@ bool FclWorld::IsFree(const Eigen::VectorXd& q) const {
 bool FclWorld::SpheresClear(const Eigen::VectorXd& q) const {
   if (impl_->sphere_begin.empty() || impl_->base_blocked) return false;
   thread_local std::vector<Eigen::Isometry3d> X_WL;
-  thread_local std::vector<Impl::Candidate> candidates;
   impl_->CalcLinkPoses(q, X_WL);
-  impl_->SpherePass(X_WL, candidates);
-  return candidates.empty();
+  return impl_->SpherePass(X_WL, [](const Impl::Candidate&) { return false; });
 }
 
 const kinematics::SerialChain& FclWorld::chain() const { return impl_->chain; }

@@ -61,21 +61,26 @@ SerialChain SerialChain::Planar(const std::vector<double>& link_lengths, double 
 
 void SerialChain::CalcLinkPoses(const Eigen::VectorXd& q,
                                 std::vector<Eigen::Isometry3d>& X_BL) const {
+  CalcLinkPoses(q, Eigen::Isometry3d::Identity(), X_BL);
+}
+
+void SerialChain::CalcLinkPoses(const Eigen::VectorXd& q, const Eigen::Isometry3d& X_WB,
+                                std::vector<Eigen::Isometry3d>& X_WL) const {
   TASKSEQ_DEMAND(q.size() == dof());
-  X_BL.resize(num_links());
-  X_BL[0] = Eigen::Isometry3d::Identity();
+  X_WL.resize(num_links());
+  X_WL[0] = X_WB;
   for (int i = 0; i < dof(); ++i) {
     const ChainJoint& j = joints_[i];
-    // X_BJ X_JL with X_JL's zero translation (revolute) or identity rotation (prismatic)
+    // X_WJ X_JL with X_JL's zero translation (revolute) or identity rotation (prismatic)
     // left out of the product: the same values as the full product, for half its work.
-    const Eigen::Isometry3d X_BJ = X_BL[i] * j.X_PJ;
-    Eigen::Isometry3d& X = X_BL[i + 1];
+    const Eigen::Isometry3d X_WJ = X_WL[i] * j.X_PJ;
+    Eigen::Isometry3d& X = X_WL[i + 1];
     if (j.type == JointType::kPrismatic) {
-      X.linear() = X_BJ.linear();
-      X.translation() = X_BJ.linear() * (q[i] * j.axis_J) + X_BJ.translation();
+      X.linear() = X_WJ.linear();
+      X.translation() = X_WJ.linear() * (q[i] * j.axis_J) + X_WJ.translation();
     } else {
-      X.linear() = X_BJ.linear() * Eigen::AngleAxisd(q[i], j.axis_J).toRotationMatrix();
-      X.translation() = X_BJ.translation();
+      X.linear() = X_WJ.linear() * Eigen::AngleAxisd(q[i], j.axis_J).toRotationMatrix();
+      X.translation() = X_WJ.translation();
     }
     X.makeAffine();
   }

@@ -57,6 +57,11 @@ class SerialChain {
   /// Fills X_BL[i] with the pose of link i in the base (X_BL[0] is the identity).
   void CalcLinkPoses(const Eigen::VectorXd& q, std::vector<Eigen::Isometry3d>& X_BL) const;
 
+  /// Fills X_WL[i] with the pose of link i in W, the base posed at X_WB: the chain's products
+  /// start from X_WB, which saves a product per link over X_WB * X_BL[i].
+  void CalcLinkPoses(const Eigen::VectorXd& q, const Eigen::Isometry3d& X_WB,
+                     std::vector<Eigen::Isometry3d>& X_WL) const;
+
   /// X_BT, the tool in the base frame.
   Eigen::Isometry3d CalcToolPose(const Eigen::VectorXd& q) const;
 
