@@ -11,6 +11,7 @@ taskseq_add_test(geometry_test
 taskseq_add_test(kinematics_test
   SOURCES kinematics/joint_space_test.cc kinematics/torus_copies_test.cc
           kinematics/planar_arm_test.cc kinematics/analytic_ik_test.cc
+          kinematics/serial_chain_test.cc
   DEPS taskseq_kinematics)
 
 find_package(nlohmann_json 3 REQUIRED)

@@ -17,6 +17,42 @@ Eigen::Isometry3d ChainJoint::CalcMotion(double q) const {
   return X_JL;
 }
 
+namespace {
+
+// R * Rk, Rk the rotation by q about frame axis k (its sign `sign`) as
+// Eigen::AngleAxisd(q, +-e_k).toRotationMatrix() makes it: R's columns i and j (the other two
+// axes in cyclic order) turn by q, column k is scaled by that matrix's diagonal entry
+// (1 - cos q) + cos q. The same values as the full product, whose other terms are products
+// with exact zeros, for a third of its work.
+Eigen::Matrix3d RotatedAboutFrameAxis(const Eigen::Matrix3d& R, int k, double sign, double q) {
+  const double c = std::cos(q);
+  const double s = sign * std::sin(q);
+  const int i = (k + 1) % 3;
+  const int j = (k + 2) % 3;
+  Eigen::Matrix3d out;
+  out.col(i) = R.col(i) * c + R.col(j) * s;
+  out.col(j) = R.col(i) * (-s) + R.col(j) * c;
+  out.col(k) = R.col(k) * ((1.0 - c) + c);
+  return out;
+}
+
+}  // namespace
+
+SerialChain::SerialChain(std::vector<ChainJoint> joints, const Eigen::Isometry3d& X_LT,
+                         JointSpace space)
+    : joints_(std::move(joints)), X_LT_(X_LT), space_(std::move(space)) {
+  for (const ChainJoint& j : joints_) {
+    JointStructure& s = structure_.emplace_back();
+    s.X_PJ_translation_only = j.X_PJ.linear() == Eigen::Matrix3d::Identity();
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(j.axis_J[k]) == 1.0) {
+        s.frame_axis = k;
+        s.axis_sign = j.axis_J[k];
+      }
+    }
+  }
+}
+
 absl::StatusOr<SerialChain> SerialChain::Create(std::vector<ChainJoint> joints,
                                                 const Eigen::Isometry3d& X_LT) {
   std::vector<JointLimit> limits;
@@ -71,13 +107,25 @@ void SerialChain::CalcLinkPoses(const Eigen::VectorXd& q, const Eigen::Isometry3
   X_WL[0] = X_WB;
   for (int i = 0; i < dof(); ++i) {
     const ChainJoint& j = joints_[i];
+    const JointStructure& structure = structure_[i];
     // X_WJ X_JL with X_JL's zero translation (revolute) or identity rotation (prismatic)
-    // left out of the product: the same values as the full product, for half its work.
-    const Eigen::Isometry3d X_WJ = X_WL[i] * j.X_PJ;
+    // left out of the product, and X_PJ's identity rotation: the same values as the full
+    // products, for half their work.
+    Eigen::Isometry3d X_WJ;
+    if (structure.X_PJ_translation_only) {
+      X_WJ.linear() = X_WL[i].linear();
+      X_WJ.translation() = X_WL[i].linear() * j.X_PJ.translation() + X_WL[i].translation();
+    } else {
+      X_WJ = X_WL[i] * j.X_PJ;
+    }
     Eigen::Isometry3d& X = X_WL[i + 1];
     if (j.type == JointType::kPrismatic) {
       X.linear() = X_WJ.linear();
       X.translation() = X_WJ.linear() * (q[i] * j.axis_J) + X_WJ.translation();
+    } else if (structure.frame_axis >= 0) {
+      X.linear() =
+          RotatedAboutFrameAxis(X_WJ.linear(), structure.frame_axis, structure.axis_sign, q[i]);
+      X.translation() = X_WJ.translation();
     } else {
       X.linear() = X_WJ.linear() * Eigen::AngleAxisd(q[i], j.axis_J).toRotationMatrix();
       X.translation() = X_WJ.translation();

@@ -66,9 +66,16 @@ class SerialChain {
   Eigen::Isometry3d CalcToolPose(const Eigen::VectorXd& q) const;
 
  private:
-  SerialChain(std::vector<ChainJoint> joints, const Eigen::Isometry3d& X_LT, JointSpace space)
-      : joints_(std::move(joints)), X_LT_(X_LT), space_(std::move(space)) {}
+  // What a joint's products may leave out, found once: an origin without rotation, an axis
+  // along a frame axis.
+  struct JointStructure {
+    bool X_PJ_translation_only = false;
+    int frame_axis = -1;     // 0, 1, 2 when axis_J is +-x, +-y, +-z, else -1
+    double axis_sign = 1.0;  // that axis's sign
+  };
+  SerialChain(std::vector<ChainJoint> joints, const Eigen::Isometry3d& X_LT, JointSpace space);
   std::vector<ChainJoint> joints_;
+  std::vector<JointStructure> structure_;
   Eigen::Isometry3d X_LT_;
   JointSpace space_;
 };
