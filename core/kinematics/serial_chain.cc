@@ -45,7 +45,8 @@ SerialChain::SerialChain(std::vector<ChainJoint> joints, const Eigen::Isometry3d
     JointStructure& s = structure_.emplace_back();
     s.X_PJ_translation_only = j.X_PJ.linear() == Eigen::Matrix3d::Identity();
     for (int k = 0; k < 3; ++k) {
-      if (std::abs(j.axis_J[k]) == 1.0) {
+      if (std::abs(j.axis_J[k]) == 1.0 && j.axis_J[(k + 1) % 3] == 0.0 &&
+          j.axis_J[(k + 2) % 3] == 0.0) {
         s.frame_axis = k;
         s.axis_sign = j.axis_J[k];
       }

@@ -12,13 +12,14 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 
 // A chain with every kind of joint CalcLinkPoses tells apart: origins with and without
-// rotation, axes along a frame axis (either sign) and oblique, and a prismatic joint.
+// rotation, axes along a frame axis (either sign), oblique, and off one by 1e-9 (its unit
+// vector has a component of exactly 1), and a prismatic joint.
 SerialChain MixedChain() {
   std::vector<ChainJoint> joints(7);
-  const Eigen::Vector3d axes[] = {Eigen::Vector3d::UnitZ(),  -Eigen::Vector3d::UnitY(),
-                                  Eigen::Vector3d::UnitX(),  Eigen::Vector3d(1, 2, -2) / 3.0,
-                                  -Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitY(),
-                                  Eigen::Vector3d::UnitZ()};
+  const Eigen::Vector3d axes[] = {Eigen::Vector3d::UnitZ(),   -Eigen::Vector3d::UnitY(),
+                                  Eigen::Vector3d::UnitX(),   Eigen::Vector3d(1, 2, -2) / 3.0,
+                                  -Eigen::Vector3d::UnitZ(),  Eigen::Vector3d::UnitY(),
+                                  Eigen::Vector3d(1e-9, 0, 1)};
   for (size_t i = 0; i < joints.size(); ++i) {
     ChainJoint& j = joints[i];
     j.name = "joint" + std::to_string(i);
