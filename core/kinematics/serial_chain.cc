@@ -19,7 +19,7 @@ Eigen::Isometry3d ChainJoint::CalcMotion(double q) const {
 
 namespace {
 
-// R * Rk, Rk the rotation by q about frame axis k (its sign `sign`) as
+// R * Rk, Rk the rotation by q about frame axis k (its sign `sign`, +-1) as
 // Eigen::AngleAxisd(q, +-e_k).toRotationMatrix() makes it: R's columns i and j (the other two
 // axes in cyclic order) turn by q, column k is scaled by that matrix's diagonal entry
 // (1 - cos q) + cos q. The same values as the full product, whose other terms are products
@@ -48,7 +48,6 @@ SerialChain::SerialChain(std::vector<ChainJoint> joints, const Eigen::Isometry3d
       if (std::abs(j.axis_J[k]) == 1.0 && j.axis_J[(k + 1) % 3] == 0.0 &&
           j.axis_J[(k + 2) % 3] == 0.0) {
         s.frame_axis = k;
-        s.axis_sign = j.axis_J[k];
       }
     }
   }
@@ -124,8 +123,8 @@ void SerialChain::CalcLinkPoses(const Eigen::VectorXd& q, const Eigen::Isometry3
       X.linear() = X_WJ.linear();
       X.translation() = X_WJ.linear() * (q[i] * j.axis_J) + X_WJ.translation();
     } else if (structure.frame_axis >= 0) {
-      X.linear() =
-          RotatedAboutFrameAxis(X_WJ.linear(), structure.frame_axis, structure.axis_sign, q[i]);
+      const int k = structure.frame_axis;
+      X.linear() = RotatedAboutFrameAxis(X_WJ.linear(), k, j.axis_J[k], q[i]);
       X.translation() = X_WJ.translation();
     } else {
       X.linear() = X_WJ.linear() * Eigen::AngleAxisd(q[i], j.axis_J).toRotationMatrix();

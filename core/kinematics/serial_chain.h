@@ -70,8 +70,7 @@ class SerialChain {
   // along a frame axis.
   struct JointStructure {
     bool X_PJ_translation_only = false;
-    int frame_axis = -1;     // 0, 1, 2 when axis_J is +-x, +-y, +-z, else -1
-    double axis_sign = 1.0;  // that axis's sign
+    int frame_axis = -1;  // 0, 1, 2 when axis_J is +-x, +-y, +-z, else -1
   };
   SerialChain(std::vector<ChainJoint> joints, const Eigen::Isometry3d& X_LT, JointSpace space);
   std::vector<ChainJoint> joints_;
