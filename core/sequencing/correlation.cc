@@ -91,6 +91,30 @@ std::vector<std::pair<int, int>> TaskCorrelation::Pairs() const {
   return pairs;
 }
 
+int TaskCorrelation::NumComponents() const {
+  const int n = static_cast<int>(neighbours.size());
+  std::vector<bool> seen(n, false);
+  std::vector<int> todo;
+  int components = 0;
+  for (int start = 0; start < n; ++start) {
+    if (seen[start]) continue;
+    ++components;
+    seen[start] = true;
+    todo.push_back(start);
+    while (!todo.empty()) {
+      const int i = todo.back();
+      todo.pop_back();
+      for (const int j : neighbours[i]) {
+        if (!seen[j]) {
+          seen[j] = true;
+          todo.push_back(j);
+        }
+      }
+    }
+  }
+  return components;
+}
+
 double TaskDistance(const CorrelationTask& a, const CorrelationTask& b, double lambda) {
   return geometry::TaskDistance(a.X_WK, b.X_WK, lambda, a.position_only || b.position_only);
 }

@@ -41,6 +41,10 @@ struct TaskCorrelation {
 
   /// The unordered pairs (i < j), sorted.
   std::vector<std::pair<int, int>> Pairs() const;
+
+  /// The connected components of the relation: a tour through every task along correlated
+  /// pairs needs the tasks in one.
+  int NumComponents() const;
 };
 
 /// eq. (1) between two tasks, with the rotation term dropped if either is position-only.

@@ -147,6 +147,7 @@ absl::Status CorrelatePairs(SolveState& state, const CorrelationOptions& correla
   }
   TASKSEQ_ASSIGN_OR_RETURN(const TaskCorrelation correlated, std::move(listed));
   state.result.stats.correlated_task_pairs = static_cast<long>(correlated.num_pairs());
+  state.correlated_components = correlated.NumComponents();
   state.Report("correlation", 1, 1, kInf,
                absl::StrCat(correlated.num_pairs(), " correlated task pairs"));
   // Charged before the pairs are listed: a wide neighbourhood of big clusters can correlate

@@ -35,6 +35,15 @@ absl::Status ChooseTour(SolveState& state) {
   // could stay. (The whole search does better without: from a seed it can keep, it stays
   // near it; 75.96 against 62.15 rad on examples/ur5_shelf.json.)
   TASKSEQ_RETURN_IF_ERROR(CorrelatePairs(state, correlation));
+  // Tasks correlated in pieces admit no tour (home, paired with every configuration, joins
+  // two): the relation is widened at once, not after a search that can only fail. In
+  // windows the seed's legs join the pieces.
+  const int pieces = state.configs.home >= 0 ? 2 : 1;
+  while (state.correlated_components > pieces && correlation.k < tasks - 1 &&
+         !SolvesInWindows(state)) {
+    correlation.k = std::max(1, correlation.k * 2);
+    TASKSEQ_RETURN_IF_ERROR(CorrelatePairs(state, correlation));
+  }
   state.clock.Next("gtsp");
   TASKSEQ_ASSIGN_OR_RETURN(const std::vector<int> seed_order,
                            TaskSpaceClusterOrder(state, /*use_warm_start=*/true));

@@ -96,8 +96,9 @@ struct SolveState {
   collision::MotionChecker motion;  ///< At the estimation resolution.
   collision::MotionChecker fine;    ///< At the validation resolution.
   std::unique_ptr<roadmap::EdgeCostOracle> edge_costs;
-  bool lazy = false;           ///< edge_costs are lazy (the GTSP runs fast on bounds).
-  double charged_pairs = 0.0;  ///< Configuration pairs charged to the budget so far.
+  bool lazy = false;              ///< edge_costs are lazy (the GTSP runs fast on bounds).
+  double charged_pairs = 0.0;     ///< Configuration pairs charged to the budget so far.
+  int correlated_components = 0;  ///< Connected components of the last task correlation.
   refine::LegRefiner refiner;
   std::map<roadmap::PairKey, refine::RefinedLeg> refined;  ///< Paths from first to second.
   /// The GTSP's edges, one per added pair in key order, costs refreshed for each solve.

@@ -84,6 +84,26 @@ TEST(CorrelationTest, KNearestFindsAnOutlierANeighbour) {
   EXPECT_GE(c->neighbours.back().size(), 1u);
 }
 
+// Three tight groups far apart: kNN within a group leaves the relation in three pieces, and
+// k wide enough to reach across joins them.
+TEST(CorrelationTest, GroupsFarApartAreSeparateComponents) {
+  std::vector<CorrelationTask> tasks;
+  for (int group = 0; group < 3; ++group) {
+    for (const CorrelationTask& t : RandomTasks(10, 20 + group, false)) {
+      tasks.push_back({geometry::Pose::FromTranslation(t.X_WK.translation() +
+                                                       Eigen::Vector3d(10.0 * group, 0, 0)),
+                       false});
+    }
+  }
+  const auto apart = CorrelateTasks(tasks, {4, 0.0, 0.0});
+  ASSERT_TRUE(apart.ok());
+  EXPECT_EQ(apart->NumComponents(), 3);
+  const auto joined = CorrelateTasks(tasks, {10, 0.0, 0.0});
+  ASSERT_TRUE(joined.ok());
+  EXPECT_EQ(joined->NumComponents(), 1);
+  EXPECT_EQ(TaskCorrelation{}.NumComponents(), 0);
+}
+
 // A bound on the pairs holds for the k-d tree and the all-pairs path alike, and a bound the
 // pairs fit within changes nothing.
 TEST(CorrelationTest, MorePairsThanTheBoundAreRefused) {

@@ -99,6 +99,26 @@ TEST(PipelineTest, SameSeedSameTour) {
   EXPECT_EQ(a->stops.front().task_id, "home");
 }
 
+// With one nearest neighbour the tasks are correlated in pieces, which admit no tour: the
+// relation is widened before any GTSP search, and the solve goes on to a tour.
+TEST(PipelineTest, TasksCorrelatedInPiecesAreWidenedBeforeTheGtsp) {
+  auto f = testing::LoadPlanar(std::numbers::pi, true);
+  SequencingOptions options = CoarseOptions();
+  options.correlation = {1, 0.0, 0.0};
+  std::vector<std::string> stages;
+  const auto result =
+      Solve(f.problem, options, common::Termination(),
+            [&stages](const common::ProgressEvent& e) { stages.push_back(e.stage); });
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->stops.size(), 22u);  // home and the 21 reachable tasks
+  const auto first_gtsp = std::find(stages.begin(), stages.end(), "gtsp");
+  const auto last_correlation = std::find(stages.rbegin(), stages.rend(), "correlation");
+  ASSERT_NE(first_gtsp, stages.end());
+  ASSERT_NE(last_correlation, stages.rend());
+  EXPECT_GT(std::count(stages.begin(), stages.end(), "correlation"), 1);
+  EXPECT_LT(last_correlation.base() - stages.begin(), first_gtsp - stages.begin());
+}
+
 TEST(PipelineTest, RoboTspBaselineKeepsAllTwentyOneTasksAtPlusMinusPi) {
   auto f = testing::LoadPlanar(std::numbers::pi, false);
   SequencingOptions options = FastOptions();
