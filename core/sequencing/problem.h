@@ -93,8 +93,8 @@ struct SequencingOptions {
   /// Lazy edge costs: re-solves in a row that may find no passable tour 0.1 % cheaper than
   /// the cheapest one checked before that one is taken (in clutter every tour can have a few
   /// legs whose checks raise them, so the rounds would otherwise run to lazy_rounds). On the
-  /// UR5 examples the cheapest passable tour came within two re-solves of the first: three
-  /// keep those tours (and find a cheaper one at +-2pi on the shelf) and spare two re-solves.
+  /// UR5 examples the cheapest passable tour came at the first or second re-solve: three
+  /// keep those tours and spare two re-solves.
   int lazy_patience = 3;
   refine::ShortcutOptions shortcut;
   refine::StompOptions stomp;
