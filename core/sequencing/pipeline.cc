@@ -35,19 +35,22 @@ absl::Status ChooseTour(SolveState& state) {
   // could stay. (The whole search does better without: from a seed it can keep, it stays
   // near it; 75.96 against 62.15 rad on examples/ur5_shelf.json.)
   TASKSEQ_RETURN_IF_ERROR(CorrelatePairs(state, correlation));
+  const auto widen = [&] {
+    correlation.k = std::max(1, correlation.k * 2);
+    return CorrelatePairs(state, correlation);
+  };
   // Tasks correlated in pieces admit no tour (home, paired with every configuration, joins
   // two): the relation is widened at once, not after a search that can only fail. In
   // windows the seed's legs join the pieces.
+  const bool windows = SolvesInWindows(state);
   const int pieces = state.configs.home >= 0 ? 2 : 1;
-  while (state.correlated_components > pieces && correlation.k < tasks - 1 &&
-         !SolvesInWindows(state)) {
-    correlation.k = std::max(1, correlation.k * 2);
-    TASKSEQ_RETURN_IF_ERROR(CorrelatePairs(state, correlation));
+  while (!windows && state.correlated_components > pieces && correlation.k < tasks - 1) {
+    TASKSEQ_RETURN_IF_ERROR(widen());
   }
   state.clock.Next("gtsp");
   TASKSEQ_ASSIGN_OR_RETURN(const std::vector<int> seed_order,
                            TaskSpaceClusterOrder(state, /*use_warm_start=*/true));
-  if (SolvesInWindows(state)) {
+  if (windows) {
     TASKSEQ_RETURN_IF_ERROR(CorrelateConsecutive(state, seed_order));
   }
   TASKSEQ_RETURN_IF_ERROR(CheckRaisedLegs(state));
@@ -63,8 +66,7 @@ absl::Status ChooseTour(SolveState& state) {
     if (tour.status().code() != absl::StatusCode::kNotFound || correlation.k >= tasks - 1) {
       return tour.status();
     }
-    correlation.k = std::max(1, correlation.k * 2);
-    TASKSEQ_RETURN_IF_ERROR(CorrelatePairs(state, correlation));
+    TASKSEQ_RETURN_IF_ERROR(widen());
     state.clock.Next("gtsp");
   }
 }

@@ -1,6 +1,7 @@
 #include "core/sequencing/pipeline.h"
 
 #include <algorithm>
+#include <iterator>
 #include <numbers>
 #include <string>
 
@@ -116,7 +117,8 @@ TEST(PipelineTest, TasksCorrelatedInPiecesAreWidenedBeforeTheGtsp) {
   ASSERT_NE(first_gtsp, stages.end());
   ASSERT_NE(last_correlation, stages.rend());
   EXPECT_GT(std::count(stages.begin(), stages.end(), "correlation"), 1);
-  EXPECT_LT(last_correlation.base() - stages.begin(), first_gtsp - stages.begin());
+  // base() is one past the element a reverse iterator points at.
+  EXPECT_LT(std::prev(last_correlation.base()) - stages.begin(), first_gtsp - stages.begin());
 }
 
 TEST(PipelineTest, RoboTspBaselineKeepsAllTwentyOneTasksAtPlusMinusPi) {
