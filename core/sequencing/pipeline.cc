@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <optional>
 #include <set>
 
@@ -18,6 +19,8 @@
 namespace taskseq::sequencing {
 
 namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 bool UsesLazyCosts(const SequencingOptions& options, const kinematics::JointSpace& space) {
   return options.edge_cost_mode == EdgeCostMode::kLazy ||
@@ -118,12 +121,6 @@ absl::StatusOr<SequencingResult> SolveStages(const Problem& problem,
   return ResultOf(state, status);
 }
 
-// Adds stage times and collision checks spent elsewhere to `result`'s: the work both took.
-void AddWork(const std::vector<StageTiming>& timings, long checks, SequencingResult& result) {
-  for (const StageTiming& t : timings) AddStageTime(result.timings, t.stage, t.seconds);
-  result.stats.collision_checks += checks;
-}
-
 // At most this many legs are planned the long way round a joint for a winding torus tour,
 // each by at most this many RRTConnect iterations (the outer safety stop: a second).
 constexpr int kLongWayPlans = 2;
@@ -132,10 +129,10 @@ constexpr long kLongWayPlanIterations = 1000;
 // Lifts the torus tour `lifted` into `limits`. A leg sent the long way round is its straight
 // motion when that is free at the validation resolution; else a fresh plan at the estimation
 // resolution, refined as roadmap paths are (but for STOMP). NotFound when the tour does not
-// lift.
+// lift below `cost_to_beat`.
 absl::Status LiftTorusTour(const Problem& problem, const SequencingOptions& options,
                            const common::Termination& stop, const common::ProgressSink& progress,
-                           SequencingResult& lifted) {
+                           double cost_to_beat, SequencingResult& lifted) {
   const kinematics::JointSpace& limits = problem.cell->joint_space();
   const collision::ConfigurationChecker& checker = problem.cell->checker();
   const collision::MotionChecker coarse(limits, checker, options.resolution);
@@ -166,7 +163,7 @@ absl::Status LiftTorusTour(const Problem& problem, const SequencingOptions& opti
   const auto start = std::chrono::steady_clock::now();
   const long checks_before = checker.num_checks();
   absl::StatusOr<bool> lifts =
-      LiftIntoLimits(limits, problem.q_home, long_way, kLongWayPlans, lifted);
+      LiftIntoLimits(limits, problem.q_home, long_way, kLongWayPlans, lifted, cost_to_beat);
   AddStageTime(lifted.timings, "lift",
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   lifted.stats.collision_checks += checker.num_checks() - checks_before;
@@ -190,17 +187,27 @@ double TourBound(const SolveState& state) {
   return bound;
 }
 
+// The configurations of `state`'s tour, in its order.
+std::vector<Eigen::VectorXd> TourConfigurations(const SolveState& state) {
+  std::vector<Eigen::VectorXd> qs;
+  for (const int v : state.tour) qs.push_back(state.configs.qs[v]);
+  return qs;
+}
+
 // Torus C-space: first the tour in a 2pi window of the limits (every configuration has a
 // copy there), then the solve on the torus seeded with its order and sampled on its roadmap's
 // nodes (the window is a fundamental domain of the torus), the torus tour lifted into the
-// limits. The window's tour is refined only when the lifted one is not below its bound, and
-// the cheaper of the two is the answer: a wider range never costs more.
+// limits. The cheaper of the two is the answer: a wider range never costs more. Each tour's
+// bound decides which is refined first, so that the other is refined only when it can win:
+// a torus tour that winds round a joint costs a leg the long way round, usually more than
+// the window's tour.
 absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
                                                  const SequencingOptions& options,
                                                  const common::Termination& stop,
                                                  const common::ProgressSink& progress,
                                                  const kinematics::JointSpace& torus) {
   const kinematics::JointSpace& limits = problem.cell->joint_space();
+  const long checks_at_start = problem.cell->checker().num_checks();
   const CellInSpace window_cell(*problem.cell, WindowSpace(limits, problem.q_home));
   Problem in_window = problem;
   in_window.cell = &window_cell;
@@ -210,8 +217,6 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
   if (!chosen.ok() && !absl::IsNotFound(chosen)) return chosen;
   if (chosen.ok() && window.configs.reachable.empty()) return ResultOf(window, chosen);
   window.clock.Next("");  // Its clock rests while the torus is solved.
-  const long checks_before_torus = problem.cell->checker().num_checks();
-  const long window_checks = checks_before_torus - window.checks_at_start;
 
   const CellInSpace torus_cell(*problem.cell, torus);
   Problem on_torus = problem;
@@ -237,34 +242,62 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
     torus_roadmap = *std::move(connected);
     on_torus.roadmap = &*torus_roadmap;
   }
+  SolveState on(on_torus, torus_options, stop, progress);
   // Where the window's legs are the torus's motions, those it found blocked are blocked there
   // too: checked before the torus's first GTSP solve, not one lazy round each.
+  on.raised_elsewhere = RaisedLegsSharedWith(window, torus);
+  const absl::Status torus_chosen = ChooseCheckedTour(on);
+  if (!torus_chosen.ok() && !absl::IsNotFound(torus_chosen)) return torus_chosen;
+  on.clock.Next("");
+  if (!chosen.ok() && !torus_chosen.ok()) return torus_chosen;
+
+  const double window_bound = chosen.ok() ? TourBound(window) : kInfinity;
+  const double torus_bound =
+      torus_chosen.ok() ? LiftedTourBound(torus, TourConfigurations(on)) : kInfinity;
+  std::optional<absl::StatusOr<SequencingResult>> refined;  // the window's tour, refined
+  const auto refine_window = [&]() -> absl::Status {
+    refined = ResultOf(window, RefineCheckedTour(window));
+    return refined->ok() || absl::IsNotFound(refined->status()) ? absl::OkStatus()
+                                                                : refined->status();
+  };
+  if (chosen.ok() && torus_bound > window_bound) TASKSEQ_RETURN_IF_ERROR(refine_window());
+  const double to_beat = refined && refined->ok() ? (*refined)->cost : kInfinity;
+
   absl::StatusOr<SequencingResult> lifted =
-      SolveStages(on_torus, torus_options, stop, progress, RaisedLegsSharedWith(window, torus));
-  if (lifted.ok()) {
-    lifted->stats.estimated_peak_memory_bytes += window.memory.used_bytes();
-    const absl::Status lift = LiftTorusTour(problem, options, stop, progress, *lifted);
-    if (!lift.ok() && !absl::IsNotFound(lift)) return lift;
-    if (!lift.ok()) lifted = lift;
-  }
-  if (!lifted.ok() && !absl::IsNotFound(lifted.status())) return lifted.status();
-  if (!chosen.ok()) return lifted;
-  if (lifted.ok() && lifted->cost <= TourBound(window)) {
-    AddWork(window.result.timings, window_checks, *lifted);
-    if (window.result.stop_reason == common::StopReason::kBudget) {
-      lifted->stop_reason = common::StopReason::kBudget;
+      absl::NotFoundError("no collision-free tour: the torus tour is not below the window's");
+  std::vector<StageTiming> torus_timings = on.result.timings;
+  if (torus_chosen.ok() && torus_bound < to_beat) {
+    lifted = ResultOf(on, RefineCheckedTour(on));
+    if (lifted.ok()) {
+      lifted->stats.estimated_peak_memory_bytes += window.memory.used_bytes();
+      const absl::Status lift = LiftTorusTour(problem, options, stop, progress, to_beat, *lifted);
+      torus_timings = lifted->timings;
+      if (!lift.ok()) lifted = lift;
+    } else {
+      torus_timings = on.result.timings;
     }
-    return lifted;
+    if (!lifted.ok() && !absl::IsNotFound(lifted.status())) return lifted.status();
   }
-  window.checks_at_start += problem.cell->checker().num_checks() - checks_before_torus;
-  absl::StatusOr<SequencingResult> refined = ResultOf(window, RefineCheckedTour(window));
-  if (!refined.ok()) return refined.status();
-  if (!lifted.ok() || lifted->cost >= refined->cost) {
-    if (lifted.ok()) AddWork(lifted->timings, lifted->stats.collision_checks, *refined);
-    return refined;
+  const bool lifted_is_answer = lifted.ok() && lifted->cost <= window_bound;
+  if (chosen.ok() && !refined && !lifted_is_answer) TASKSEQ_RETURN_IF_ERROR(refine_window());
+
+  // The cheaper tour is the answer (the window's on a tie), with the other's work added.
+  const bool window_wins =
+      refined && refined->ok() && (!lifted.ok() || (*refined)->cost <= lifted->cost);
+  if (!window_wins && !lifted.ok()) {
+    return refined && !refined->ok() ? refined->status() : lifted.status();
   }
-  AddWork(refined->timings, refined->stats.collision_checks, *lifted);
-  return lifted;
+  SequencingResult& answer = window_wins ? **refined : *lifted;
+  const SequencingResult& window_result = refined && refined->ok() ? **refined : window.result;
+  for (const StageTiming& t : window_wins ? torus_timings : window_result.timings) {
+    AddStageTime(answer.timings, t.stage, t.seconds);
+  }
+  answer.stats.collision_checks = problem.cell->checker().num_checks() - checks_at_start;
+  // The window's tour seeded the torus's: a budget spent on it marks the answer.
+  if (window_result.stop_reason == common::StopReason::kBudget) {
+    answer.stop_reason = common::StopReason::kBudget;
+  }
+  return std::move(answer);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <utility>
 #include <vector>
@@ -149,8 +150,8 @@ void Apply(const kinematics::JointSpace& limits, const std::optional<Eigen::Vect
 
 absl::StatusOr<bool> LiftIntoLimits(const kinematics::JointSpace& limits,
                                     const std::optional<Eigen::VectorXd>& q_home,
-                                    const LegPlanner& plan, int max_plans,
-                                    SequencingResult& result) {
+                                    const LegPlanner& plan, int max_plans, SequencingResult& result,
+                                    double cost_to_beat) {
   if (result.legs.empty()) return true;
   const int dof = limits.dof();
   std::vector<bool> wide(dof);
@@ -183,7 +184,10 @@ absl::StatusOr<bool> LiftIntoLimits(const kinematics::JointSpace& limits,
   std::optional<Best> best;
   int plans = 0;
   for (const auto& [bound, l] : by_bound) {
-    if ((best && bound >= best->extra) || plans == max_plans) break;
+    if ((best && bound >= best->extra) || plans == max_plans ||
+        result.cost + bound >= cost_to_beat) {
+      break;
+    }
     std::vector<std::vector<Eigen::VectorXd>> trial = paths;
     trial[l] = {paths[l].front(), paths[l].back() + unwind};
     for (size_t after = l + 1; after < trial.size(); ++after) {
@@ -208,6 +212,26 @@ absl::StatusOr<bool> LiftIntoLimits(const kinematics::JointSpace& limits,
   Apply(limits, q_home, q_first, best->shift, std::move(best->paths), best->leg,
         std::move(best->path), result);
   return true;
+}
+
+double LiftedTourBound(const kinematics::JointSpace& torus,
+                       const std::vector<Eigen::VectorXd>& stops) {
+  if (stops.size() < 2) return 0.0;
+  std::vector<Eigen::VectorXd> steps;
+  Eigen::VectorXd net = Eigen::VectorXd::Zero(torus.dof());
+  double cost = 0.0;
+  for (size_t l = 0; l < stops.size(); ++l) {
+    steps.push_back(torus.Difference(stops[l], stops[(l + 1) % stops.size()]));
+    net += steps.back();
+    cost += steps.back().norm();
+  }
+  const Eigen::VectorXd unwind = -kTwoPi * (net / kTwoPi).array().round().matrix();
+  if (unwind.isZero()) return cost;
+  double extra = std::numeric_limits<double>::infinity();
+  for (const Eigen::VectorXd& step : steps) {
+    extra = std::min(extra, (step + unwind).norm() - step.norm());
+  }
+  return cost + extra;
 }
 
 }  // namespace taskseq::sequencing

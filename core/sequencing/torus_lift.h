@@ -13,6 +13,7 @@
 /// limits: one leg must go back the long way round, and is planned anew.
 
 #include <functional>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -63,12 +64,20 @@ using LegPlanner = std::function<absl::StatusOr<std::vector<Eigen::VectorXd>>(
 /// unwrapped from the copy of the first stop (home's own value, with a home) that keeps the
 /// tour inside the limits. A tour that winds round joints closes with one leg sent the long
 /// way round them, planned by `plan`: legs are tried cheapest first by the joint distance of
-/// that way (a lower bound), until the cheapest planned beats every untried bound or
-/// `max_plans` were planned. False, with `result` untouched, when no copy keeps the tour
-/// inside or no leg could be planned; an error from `plan` other than NotFound is returned.
+/// that way (a lower bound), until the cheapest planned beats every untried bound,
+/// `max_plans` were planned, or the bound leaves the tour no cheaper than `cost_to_beat`.
+/// False, with `result` untouched, when no copy keeps the tour inside or no leg could be
+/// planned; an error from `plan` other than NotFound is returned.
 absl::StatusOr<bool> LiftIntoLimits(const kinematics::JointSpace& limits,
                                     const std::optional<Eigen::VectorXd>& q_home,
-                                    const LegPlanner& plan, int max_plans,
-                                    SequencingResult& result);
+                                    const LegPlanner& plan, int max_plans, SequencingResult& result,
+                                    double cost_to_beat = std::numeric_limits<double>::infinity());
+
+/// A lower bound on the cost of the closed tour through `stops` (configurations of `torus`,
+/// a TorusSpace, in tour order) once LiftIntoLimits has lifted it: each leg straight the short
+/// way round, and when the legs wind round joints, the least extra of sending one of them
+/// back the long way.
+double LiftedTourBound(const kinematics::JointSpace& torus,
+                       const std::vector<Eigen::VectorXd>& stops);
 
 }  // namespace taskseq::sequencing

@@ -149,6 +149,35 @@ TEST(TorusLiftTest, ALongWayPlannedDearerThanAnotherLegsBoundSendsThatLegToo) {
   EXPECT_NEAR(r.cost, 2 * std::hypot(2 * kPi - 0.2832, 0.1), 1e-9);
 }
 
+TEST(TorusLiftTest, AWindingTourPlansNoLegWhoseBoundLeavesItNoCheaperThanTheTourToBeat) {
+  const auto limits = kinematics::JointSpace::Symmetric(2, 2 * kPi);
+  SequencingResult r = TwoStops(true);
+  r.cost = 1.0;
+  StraightPlanner planner;
+  // Leg 1 back the short way is the cheapest long way round, at least hypot(0.2832, 0.1).
+  EXPECT_FALSE(*LiftIntoLimits(limits, std::nullopt, std::ref(planner), 4, r, 1.2));
+  EXPECT_TRUE(planner.asked.empty());
+  ASSERT_TRUE(*LiftIntoLimits(limits, std::nullopt, std::ref(planner), 4, r, 1.4));
+  EXPECT_EQ(planner.asked, std::vector<int>{1});
+}
+
+TEST(TorusLiftTest, ALiftedTourIsBoundedByItsLegsTheShortWayAndTheCheapestLongWayBack) {
+  const auto torus = TorusSpace(kinematics::JointSpace::Symmetric(2, 2 * kPi));
+  ASSERT_TRUE(torus.has_value());
+  // Round joint 0 in three steps of 2pi/3 (the second across pi): one turn, so one leg goes
+  // back the long way, 4pi/3 instead of 2pi/3.
+  const double third = 2 * kPi / 3;
+  const std::vector<Eigen::VectorXd> round = {Q(0.0, 0.5), Q(third, 0.5), Q(-third, 0.5)};
+  EXPECT_NEAR(LiftedTourBound(*torus, round), 2 * kPi + third, 1e-9);
+  // There and back: no turn, the legs the short way.
+  const std::vector<Eigen::VectorXd> back = {Q(3.0, 0.0), Q(-3.0, 0.4), Q(3.1, 0.4)};
+  const double there = std::hypot(2 * kPi - 6.0, 0.4);
+  const double on = 2 * kPi - 6.1;
+  const double home = 0.1;
+  EXPECT_NEAR(LiftedTourBound(*torus, back), there + on + std::hypot(home, 0.4), 1e-9);
+  EXPECT_EQ(LiftedTourBound(*torus, {Q(1.0, 1.0)}), 0.0);
+}
+
 TEST(TorusLiftTest, AWindingTourNoLegOfWhichCanBePlannedTheLongWayDoesNotLift) {
   const auto limits = kinematics::JointSpace::Symmetric(2, 2 * kPi);
   SequencingResult r = TwoStops(true);
