@@ -1,6 +1,7 @@
 #include "core/refine/leg_refiner.h"
 
 #include "absl/strings/str_cat.h"
+#include "core/common/random.h"
 #include "core/common/status_macros.h"
 #include "core/common/stop_status.h"
 #include "core/refine/fresh_plan.h"
@@ -15,6 +16,9 @@ namespace {
 constexpr long kSegmentRepairIterations = 5000;
 constexpr long kLegRepairIterations = 20000;
 constexpr double kRepairTimeFactor = 25.0;
+// Draws of random shortcuts at the coarser resolution after a repair, before shortening at
+// the fine one.
+constexpr int kShortcutRedraws = 3;
 
 }  // namespace
 
@@ -67,7 +71,9 @@ std::vector<Eigen::VectorXd> LegRefiner::Repair(const std::vector<Eigen::VectorX
 // random shortcuts cut) and the result must pass the fine one. The roadmap path is shortened
 // before it is repaired: nearly every one passes the fine resolution, and then only what the
 // shortcuts leave of it is checked finely. Where the shortened path grazes, the roadmap path
-// is repaired and shortened at the fine resolution.
+// is repaired and shortened again with other random shortcuts: they graze elsewhere, if at
+// all, and pass the fine resolution for a fraction of the checks of shortening at it (an
+// accepted shortcut costs its whole length there), which is done only when they fail too.
 std::vector<Eigen::VectorXd> LegRefiner::ShortenAndRepair(const std::vector<Eigen::VectorXd>& rough,
                                                           uint64_t seed,
                                                           const common::Termination& stop) const {
@@ -77,6 +83,12 @@ std::vector<Eigen::VectorXd> LegRefiner::ShortenAndRepair(const std::vector<Eige
   if (WhyPathInvalid(shorter, fine_).empty()) return shorter;
   const std::vector<Eigen::VectorXd> repaired = Repair(rough, seed, stop);
   if (repaired.empty()) return {};
+  for (int draw = 1; draw <= kShortcutRedraws; ++draw) {
+    ShortcutOptions redrawn = shortcut;
+    redrawn.seed = common::DeriveSeed(seed, static_cast<uint64_t>(draw));
+    shorter = ShortenPath(repaired, search_, redrawn, stop);
+    if (WhyPathInvalid(shorter, fine_).empty()) return shorter;
+  }
   return ShortenPath(repaired, fine_, shortcut, stop);
 }
 
