@@ -108,14 +108,12 @@ absl::StatusOr<SequencingResult> ResultOf(SolveState& state, const absl::Status&
   return status;
 }
 
-// The stages of one method in the problem's joint space; `raised_elsewhere` as in SolveState.
+// The stages of one method in the problem's joint space.
 absl::StatusOr<SequencingResult> SolveStages(const Problem& problem,
                                              const SequencingOptions& options,
                                              const common::Termination& stop,
-                                             const common::ProgressSink& progress,
-                                             std::vector<ConfigurationLeg> raised_elsewhere = {}) {
+                                             const common::ProgressSink& progress) {
   SolveState state(problem, options, stop, progress);
-  state.raised_elsewhere = std::move(raised_elsewhere);
   absl::Status status = ChooseCheckedTour(state);
   if (status.ok()) status = RefineCheckedTour(state);
   return ResultOf(state, status);
