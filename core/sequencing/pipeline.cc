@@ -124,13 +124,14 @@ absl::StatusOr<SequencingResult> SolveStages(const Problem& problem,
 constexpr int kLongWayPlans = 2;
 constexpr long kLongWayPlanIterations = 1000;
 
-// Lifts the torus tour `lifted` into `limits`. A leg sent the long way round is its straight
-// motion when that is free at the validation resolution; else a fresh plan at the estimation
-// resolution, refined as roadmap paths are (but for STOMP). NotFound when the tour does not
-// lift below `cost_to_beat`.
-absl::Status LiftTorusTour(const Problem& problem, const SequencingOptions& options,
-                           const common::Termination& stop, const common::ProgressSink& progress,
-                           double cost_to_beat, SequencingResult& lifted) {
+// Lifts the torus tour `lifted`, solved in `torus`, into `limits`. A leg sent the long way round is
+// its straight motion when that is free at the validation resolution; else a fresh plan at the
+// estimation resolution, refined as roadmap paths are (but for STOMP). NotFound when the tour does
+// not lift below `cost_to_beat`.
+absl::Status LiftTorusTour(const Problem& problem, const kinematics::JointSpace& torus,
+                           const SequencingOptions& options, const common::Termination& stop,
+                           const common::ProgressSink& progress, double cost_to_beat,
+                           SequencingResult& lifted) {
   const kinematics::JointSpace& limits = problem.cell->joint_space();
   const collision::ConfigurationChecker& checker = problem.cell->checker();
   const collision::MotionChecker coarse(limits, checker, options.resolution);
@@ -161,7 +162,7 @@ absl::Status LiftTorusTour(const Problem& problem, const SequencingOptions& opti
   const auto start = std::chrono::steady_clock::now();
   const long checks_before = checker.num_checks();
   absl::StatusOr<bool> lifts =
-      LiftIntoLimits(limits, problem.q_home, long_way, kLongWayPlans, lifted, cost_to_beat);
+      LiftIntoLimits(limits, torus, problem.q_home, long_way, kLongWayPlans, lifted, cost_to_beat);
   AddStageTime(lifted.timings, "lift",
                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   lifted.stats.collision_checks += checker.num_checks() - checks_before;
@@ -202,8 +203,7 @@ std::vector<Eigen::VectorXd> TourConfigurations(const SolveState& state) {
 absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
                                                  const SequencingOptions& options,
                                                  const common::Termination& stop,
-                                                 const common::ProgressSink& progress,
-                                                 const kinematics::JointSpace& torus) {
+                                                 const common::ProgressSink& progress) {
   const kinematics::JointSpace& limits = problem.cell->joint_space();
   const long checks_at_start = problem.cell->checker().num_checks();
   const CellInSpace window_cell(*problem.cell, WindowSpace(limits, problem.q_home));
@@ -216,10 +216,22 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
   if (chosen.ok() && window.configs.reachable.empty()) return ResultOf(window, chosen);
   window.clock.Next("");  // Its clock rests while the torus is solved.
 
-  const CellInSpace torus_cell(*problem.cell, torus);
+  // A joint whose window seam is a wall stays cut there: its torus legs across the seam would
+  // all be blocked, each found so only by a lazy check and a detour search.
+  const std::vector<bool> walled = WalledSeams(limits, window.space, problem.cell->checker(),
+                                               common::DeriveSeed(options.seed, 2));
+  const std::optional<kinematics::JointSpace> torus = TorusSpace(limits, window.space, walled);
+  if (!torus) {  // Every wide joint walled: the torus is the window.
+    if (!chosen.ok()) return chosen;
+    return ResultOf(window, RefineCheckedTour(window));
+  }
+  const bool cut = std::find(walled.begin(), walled.end(), true) != walled.end();
+  const CellInSpace torus_cell(*problem.cell, *torus);
   Problem on_torus = problem;
   on_torus.cell = &torus_cell;
-  if (problem.q_home) on_torus.q_home = torus.Normalize(*problem.q_home);
+  // A shared roadmap spans the limits, beyond a cut joint's interval.
+  if (cut) on_torus.roadmap = nullptr;
+  if (problem.q_home) on_torus.q_home = torus->Normalize(*problem.q_home);
   if (on_torus.warm_start_order.empty()) {
     for (const int v : window.tour) {
       const int t = window.configs.task_of[v];
@@ -233,9 +245,9 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
         std::max(1.0, options.memory_limit_bytes - window.memory.used_bytes());
   }
   std::optional<roadmap::Roadmap> torus_roadmap;
-  if (problem.roadmap == nullptr && window.roadmap != nullptr) {
+  if (on_torus.roadmap == nullptr && window.roadmap != nullptr) {
     absl::StatusOr<roadmap::Roadmap> connected = roadmap::Roadmap::FromFreeNodes(
-        torus, window.roadmap->nodes(), options.roadmap, stop, progress, &window.memory);
+        *torus, window.roadmap->nodes(), options.roadmap, stop, progress, &window.memory);
     if (!connected.ok()) return connected.status();
     torus_roadmap = *std::move(connected);
     on_torus.roadmap = &*torus_roadmap;
@@ -243,7 +255,7 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
   SolveState on(on_torus, torus_options, stop, progress);
   // Where the window's legs are the torus's motions, those it found blocked are blocked there
   // too: checked before the torus's first GTSP solve, not one lazy round each.
-  on.raised_elsewhere = RaisedLegsSharedWith(window, torus);
+  on.raised_elsewhere = RaisedLegsSharedWith(window, *torus);
   const absl::Status torus_chosen = ChooseCheckedTour(on);
   if (!torus_chosen.ok() && !absl::IsNotFound(torus_chosen)) return torus_chosen;
   on.clock.Next("");
@@ -251,7 +263,7 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
 
   const double window_bound = chosen.ok() ? TourBound(window) : kInfinity;
   const double torus_bound =
-      torus_chosen.ok() ? LiftedTourBound(torus, TourConfigurations(on)) : kInfinity;
+      torus_chosen.ok() ? LiftedTourBound(*torus, TourConfigurations(on)) : kInfinity;
   std::optional<absl::StatusOr<SequencingResult>> refined;  // the window's tour, refined
   const auto refine_window = [&]() -> absl::Status {
     refined = ResultOf(window, RefineCheckedTour(window));
@@ -268,7 +280,8 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
     lifted = ResultOf(on, RefineCheckedTour(on));
     if (lifted.ok()) {
       lifted->stats.estimated_peak_memory_bytes += window.memory.used_bytes();
-      const absl::Status lift = LiftTorusTour(problem, options, stop, progress, to_beat, *lifted);
+      const absl::Status lift =
+          LiftTorusTour(problem, *torus, options, stop, progress, to_beat, *lifted);
       torus_timings = lifted->timings;
       if (!lift.ok()) lifted = lift;
     } else {
@@ -330,10 +343,8 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
                                        const common::ProgressSink& progress) {
   TASKSEQ_RETURN_IF_ERROR(ValidateProblem(problem));
   const kinematics::JointSpace& limits = problem.cell->joint_space();
-  if (UsesLazyCosts(options, limits)) {
-    if (std::optional<kinematics::JointSpace> torus = TorusSpace(limits)) {
-      return SolveOnTheTorus(problem, options, stop, progress, *torus);
-    }
+  if (UsesLazyCosts(options, limits) && TorusSpace(limits)) {
+    return SolveOnTheTorus(problem, options, stop, progress);
   }
   return SolveStages(problem, options, stop, progress);
 }

@@ -7,6 +7,8 @@
 #include <utility>
 #include <vector>
 
+#include "core/common/random.h"
+
 namespace taskseq::sequencing {
 
 namespace {
@@ -31,15 +33,48 @@ std::optional<double> CopyShift(double q, double low, double high, double lower,
 }  // namespace
 
 std::optional<kinematics::JointSpace> TorusSpace(const kinematics::JointSpace& limits) {
+  return TorusSpace(limits, limits, {});
+}
+
+std::optional<kinematics::JointSpace> TorusSpace(const kinematics::JointSpace& limits,
+                                                 const kinematics::JointSpace& window,
+                                                 const std::vector<bool>& walled) {
   std::vector<kinematics::JointLimit> joints = limits.joints();
   bool any = false;
-  for (kinematics::JointLimit& j : joints) {
+  for (size_t i = 0; i < joints.size(); ++i) {
+    kinematics::JointLimit& j = joints[i];
     if (!IsWide(j)) continue;
+    if (i < walled.size() && walled[i]) {
+      j = window.joints()[i];
+      continue;
+    }
     j.type = kinematics::JointType::kContinuous;
     any = true;
   }
   if (!any) return std::nullopt;
   return *kinematics::JointSpace::Create(std::move(joints));
+}
+
+std::vector<bool> WalledSeams(const kinematics::JointSpace& limits,
+                              const kinematics::JointSpace& window,
+                              const collision::ConfigurationChecker& checker, uint64_t seed,
+                              int samples) {
+  const int dof = limits.dof();
+  const Eigen::VectorXd lower = window.lower();
+  const Eigen::VectorXd range = window.upper() - lower;
+  std::vector<bool> walled(dof, false);
+  common::Rng rng(seed);
+  Eigen::VectorXd q(dof);
+  for (int i = 0; i < dof; ++i) {
+    if (!IsWide(limits.joints()[i])) continue;
+    walled[i] = true;
+    for (int s = 0; s < samples && walled[i]; ++s) {
+      for (int k = 0; k < dof; ++k) q[k] = lower[k] + rng.Uniform() * range[k];
+      q[i] = lower[i];
+      walled[i] = !checker.IsFree(q);
+    }
+  }
+  return walled;
 }
 
 kinematics::JointSpace WindowSpace(const kinematics::JointSpace& limits,
@@ -149,13 +184,18 @@ void Apply(const kinematics::JointSpace& limits, const std::optional<Eigen::Vect
 }  // namespace
 
 absl::StatusOr<bool> LiftIntoLimits(const kinematics::JointSpace& limits,
+                                    const kinematics::JointSpace& torus,
                                     const std::optional<Eigen::VectorXd>& q_home,
                                     const LegPlanner& plan, int max_plans, SequencingResult& result,
                                     double cost_to_beat) {
   if (result.legs.empty()) return true;
   const int dof = limits.dof();
+  // Joints the torus wraps; one it keeps cut (a walled seam) stays in its window's interval.
   std::vector<bool> wide(dof);
-  for (int i = 0; i < dof; ++i) wide[i] = IsWide(limits.joints()[i]);
+  for (int i = 0; i < dof; ++i) {
+    wide[i] =
+        torus.joints()[i].type == kinematics::JointType::kContinuous && IsWide(limits.joints()[i]);
+  }
   const Eigen::VectorXd q_first = result.legs.front().path.front();
   std::vector<std::vector<Eigen::VectorXd>> paths = Unwrap(wide, result);
   const Eigen::VectorXd turns = (paths.back().back() / kTwoPi).array().round().matrix();

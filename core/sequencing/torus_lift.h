@@ -12,6 +12,7 @@
 /// A tour that winds (a cell round the robot, visited in a circle) cannot close inside the
 /// limits: one leg must go back the long way round, and is planned anew.
 
+#include <cstdint>
 #include <functional>
 #include <limits>
 #include <optional>
@@ -21,6 +22,7 @@
 
 #include "absl/status/statusor.h"
 
+#include "core/collision/checkers.h"
 #include "core/kinematics/joint_space.h"
 #include "core/sequencing/problem.h"
 #include "core/sequencing/result.h"
@@ -31,12 +33,29 @@ namespace taskseq::sequencing {
 /// no joint's does.
 std::optional<kinematics::JointSpace> TorusSpace(const kinematics::JointSpace& limits);
 
+/// TorusSpace(limits), but for the joints `walled` marks, which keep their interval in
+/// `window` (a WindowSpace of `limits`); nullopt when no joint is left continuous.
+std::optional<kinematics::JointSpace> TorusSpace(const kinematics::JointSpace& limits,
+                                                 const kinematics::JointSpace& window,
+                                                 const std::vector<bool>& walled);
+
 /// `limits` with every revolute joint whose range exceeds 2pi cut to a 2pi window inside it:
 /// about the range's middle, or about `q_centre` when that window would not hold it (its
 /// value always lies in the window).
 /// Every angle has a copy in such a window, so no task becomes unreachable.
 kinematics::JointSpace WindowSpace(const kinematics::JointSpace& limits,
                                    const std::optional<Eigen::VectorXd>& q_centre);
+
+/// Per joint, whether `window`'s seam on it is a wall of the cell: for a joint whose range in
+/// `limits` exceeds 2pi, none of `samples` configurations drawn in `window` with that joint at
+/// its window's lower bound is free. Every motion across a walled seam collides (a UR arm's
+/// elbow at +-pi folds the forearm onto the upper arm), so the torus gains nothing by
+/// wrapping that joint. A seam free too rarely for the samples to see is taken for a wall:
+/// that costs the torus its motions across it, never a collision. Deterministic for `seed`.
+std::vector<bool> WalledSeams(const kinematics::JointSpace& limits,
+                              const kinematics::JointSpace& window,
+                              const collision::ConfigurationChecker& checker, uint64_t seed,
+                              int samples = 200);
 
 /// A cell as `cell` is, in another joint space with the same joints. Does not own `cell`.
 class CellInSpace final : public RobotCell {
@@ -60,7 +79,8 @@ class CellInSpace final : public RobotCell {
 using LegPlanner = std::function<absl::StatusOr<std::vector<Eigen::VectorXd>>(
     int leg, const Eigen::VectorXd& q_from, const Eigen::VectorXd& q_to)>;
 
-/// Lifts `result`, a tour solved in TorusSpace(limits), into `limits`: stops and legs
+/// Lifts `result`, a tour solved in `torus` (a TorusSpace of `limits`), into `limits`: stops
+/// and legs
 /// unwrapped from the copy of the first stop (home's own value, with a home) that keeps the
 /// tour inside the limits. A tour that winds round joints closes with one leg sent the long
 /// way round them, planned by `plan`: legs are tried cheapest first by the joint distance of
@@ -69,6 +89,7 @@ using LegPlanner = std::function<absl::StatusOr<std::vector<Eigen::VectorXd>>(
 /// False, with `result` untouched, when no copy keeps the tour inside or no leg could be
 /// planned; an error from `plan` other than NotFound is returned.
 absl::StatusOr<bool> LiftIntoLimits(const kinematics::JointSpace& limits,
+                                    const kinematics::JointSpace& torus,
                                     const std::optional<Eigen::VectorXd>& q_home,
                                     const LegPlanner& plan, int max_plans, SequencingResult& result,
                                     double cost_to_beat = std::numeric_limits<double>::infinity());

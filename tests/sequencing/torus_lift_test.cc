@@ -1,5 +1,6 @@
 #include "core/sequencing/torus_lift.h"
 
+#include <cmath>
 #include <functional>
 #include <numbers>
 
@@ -72,6 +73,59 @@ TEST(TorusLiftTest, OnlyJointsWiderThanTwoPiBecomeContinuous) {
   EXPECT_EQ(torus->joints()[1].type, kinematics::JointType::kRevolute);
 }
 
+// Joint 0 folds the arm onto itself near +-pi: every configuration there collides.
+class FoldsAtPi final : public collision::ConfigurationChecker {
+ public:
+  bool IsFree(const Eigen::VectorXd& q) const override {
+    CountCheck();
+    return std::abs(kinematics::WrapToPi(q[0])) < 3.0;
+  }
+};
+
+TEST(TorusLiftTest, AWindowSeamWhereNothingIsFreeIsAWallAndTheTorusKeepsThatJointCut) {
+  const auto limits =
+      *kinematics::JointSpace::Create({{"a", kinematics::JointType::kRevolute, -2 * kPi, 2 * kPi},
+                                       {"b", kinematics::JointType::kRevolute, -2 * kPi, 2 * kPi},
+                                       {"c", kinematics::JointType::kRevolute, -kPi, kPi}});
+  const kinematics::JointSpace window = WindowSpace(limits, std::nullopt);
+  const FoldsAtPi checker;
+  const std::vector<bool> walled = WalledSeams(limits, window, checker, 7);
+  // Joint 1's seam is free wherever joint 0 is (95 % of it); joint 2 has no copies to cut.
+  EXPECT_EQ(walled, (std::vector<bool>{true, false, false}));
+  EXPECT_EQ(WalledSeams(limits, window, checker, 7), walled);  // deterministic for its seed
+  const auto torus = TorusSpace(limits, window, walled);
+  ASSERT_TRUE(torus.has_value());
+  EXPECT_EQ(torus->joints()[0].type, kinematics::JointType::kRevolute);
+  EXPECT_NEAR(torus->joints()[0].lower, -kPi, 1e-12);
+  EXPECT_NEAR(torus->joints()[0].upper, kPi, 1e-12);
+  EXPECT_EQ(torus->joints()[1].type, kinematics::JointType::kContinuous);
+  // Every wide joint walled leaves no torus.
+  EXPECT_FALSE(TorusSpace(limits, window, {true, true, false}).has_value());
+}
+
+TEST(TorusLiftTest, ALegOfACutJointLiftsTheWayItWentNotTheShortWayRound) {
+  // Joint 0 is cut at +-pi, joint 1 wraps: the leg from 3.0 to -3.0 on joint 0 goes through
+  // 0 (6 rad), and so does its lift, where the short way round (0.28 rad) crosses the wall.
+  const auto limits = kinematics::JointSpace::Symmetric(2, 2 * kPi);
+  const auto torus = TorusSpace(limits, WindowSpace(limits, std::nullopt), {true, false});
+  ASSERT_TRUE(torus.has_value());
+  SequencingResult r;
+  const Eigen::VectorXd a = Q(3.0, 0.0);
+  const Eigen::VectorXd b = Q(-3.0, 0.1);
+  r.stops = {{"a", 0, a}, {"b", 1, b}};
+  Leg there;
+  there.path = {a, b};
+  Leg back;
+  back.from = 1;
+  back.to = 0;
+  back.path = {b, a};
+  r.legs = {there, back};
+  ASSERT_TRUE(*LiftIntoLimits(limits, *torus, std::nullopt, NoPlan, 4, r));
+  EXPECT_NEAR(r.stops[1].q[0] - r.stops[0].q[0], -6.0, 1e-12);
+  ExpectClosedInside(limits, r);
+  EXPECT_NEAR(r.cost, 2 * std::hypot(6.0, 0.1), 1e-9);
+}
+
 TEST(TorusLiftTest, WindowsAreTwoPiWideInsideTheLimitsAndHoldTheirCentre) {
   const auto limits = kinematics::JointSpace::Symmetric(2, 2 * kPi);
   const kinematics::JointSpace middle = WindowSpace(limits, std::nullopt);
@@ -90,7 +144,7 @@ TEST(TorusLiftTest, WindowsAreTwoPiWideInsideTheLimitsAndHoldTheirCentre) {
 TEST(TorusLiftTest, ATourAcrossTheCutLiftsWithItsCostAndInsideTheLimits) {
   const auto limits = kinematics::JointSpace::Symmetric(2, 2 * kPi);
   SequencingResult r = TwoStops(false);
-  ASSERT_TRUE(*LiftIntoLimits(limits, std::nullopt, NoPlan, 4, r));
+  ASSERT_TRUE(*LiftIntoLimits(limits, *TorusSpace(limits), std::nullopt, NoPlan, 4, r));
   EXPECT_NEAR(kinematics::WrapToPi(r.stops[0].q[0]), 3.0, 1e-12);  // A copy of the first stop,
   // and the second where the motion takes it: across pi, not back round to the wrapped value.
   EXPECT_NEAR(r.stops[1].q[0] - r.stops[0].q[0], 0.2832, 1e-12);
@@ -102,7 +156,7 @@ TEST(TorusLiftTest, HomeKeepsItsOwnCopy) {
   const auto limits = kinematics::JointSpace::Symmetric(2, 2 * kPi);
   SequencingResult r = TwoStops(false);
   const Eigen::VectorXd home = Q(3.0 - 2 * kPi, 0.0);
-  ASSERT_TRUE(*LiftIntoLimits(limits, home, NoPlan, 4, r));
+  ASSERT_TRUE(*LiftIntoLimits(limits, *TorusSpace(limits), home, NoPlan, 4, r));
   EXPECT_EQ(r.stops[0].q, home);
   EXPECT_NEAR(r.stops[1].q[0], 3.2832 - 2 * kPi, 1e-12);
   EXPECT_EQ(r.legs.back().path.back(), home);
@@ -124,7 +178,7 @@ TEST(TorusLiftTest, AWindingTourClosesWithTheLegWhoseLongWayIsCheapestPlannedTha
   const auto limits = kinematics::JointSpace::Symmetric(2, 2 * kPi);
   SequencingResult r = TwoStops(true);
   StraightPlanner planner;
-  ASSERT_TRUE(*LiftIntoLimits(limits, std::nullopt, std::ref(planner), 4, r));
+  ASSERT_TRUE(*LiftIntoLimits(limits, *TorusSpace(limits), std::nullopt, std::ref(planner), 4, r));
   EXPECT_EQ(planner.asked, std::vector<int>{1});
   ExpectClosedInside(limits, r);
   EXPECT_NEAR(r.cost, 2 * std::hypot(0.2832, 0.1), 1e-9);
@@ -142,7 +196,7 @@ TEST(TorusLiftTest, ALongWayPlannedDearerThanAnotherLegsBoundSendsThatLegToo) {
     const Eigen::VectorXd out = Q(q_from[0], 5.0);
     return absl::StatusOr<std::vector<Eigen::VectorXd>>({q_from, out, q_to});
   };
-  ASSERT_TRUE(*LiftIntoLimits(limits, std::nullopt, planner, 4, r));
+  ASSERT_TRUE(*LiftIntoLimits(limits, *TorusSpace(limits), std::nullopt, planner, 4, r));
   EXPECT_EQ(asked, (std::vector<int>{1, 0}));
   ExpectClosedInside(limits, r);
   // Both legs round the long way: there on leg 0, back on leg 1 as the torus had it.
@@ -155,9 +209,11 @@ TEST(TorusLiftTest, AWindingTourPlansNoLegWhoseBoundLeavesItNoCheaperThanTheTour
   r.cost = 1.0;
   StraightPlanner planner;
   // Leg 1 back the short way is the cheapest long way round, at least hypot(0.2832, 0.1).
-  EXPECT_FALSE(*LiftIntoLimits(limits, std::nullopt, std::ref(planner), 4, r, 1.2));
+  EXPECT_FALSE(
+      *LiftIntoLimits(limits, *TorusSpace(limits), std::nullopt, std::ref(planner), 4, r, 1.2));
   EXPECT_TRUE(planner.asked.empty());
-  ASSERT_TRUE(*LiftIntoLimits(limits, std::nullopt, std::ref(planner), 4, r, 1.4));
+  ASSERT_TRUE(
+      *LiftIntoLimits(limits, *TorusSpace(limits), std::nullopt, std::ref(planner), 4, r, 1.4));
   EXPECT_EQ(planner.asked, std::vector<int>{1});
 }
 
@@ -187,7 +243,7 @@ TEST(TorusLiftTest, AWindingTourNoLegOfWhichCanBePlannedTheLongWayDoesNotLift) {
     ++asked;
     return absl::StatusOr<std::vector<Eigen::VectorXd>>(absl::NotFoundError("blocked"));
   };
-  EXPECT_FALSE(*LiftIntoLimits(limits, std::nullopt, blocked, 4, r));
+  EXPECT_FALSE(*LiftIntoLimits(limits, *TorusSpace(limits), std::nullopt, blocked, 4, r));
   EXPECT_EQ(asked, 2);
   EXPECT_EQ(r.stops[1].q, before.stops[1].q);
   EXPECT_EQ(r.legs[1].path, before.legs[1].path);
@@ -195,7 +251,8 @@ TEST(TorusLiftTest, AWindingTourNoLegOfWhichCanBePlannedTheLongWayDoesNotLift) {
   const LegPlanner cancelled = [](int, const Eigen::VectorXd&, const Eigen::VectorXd&) {
     return absl::StatusOr<std::vector<Eigen::VectorXd>>(absl::CancelledError("stop"));
   };
-  EXPECT_TRUE(absl::IsCancelled(LiftIntoLimits(limits, std::nullopt, cancelled, 4, r).status()));
+  EXPECT_TRUE(absl::IsCancelled(
+      LiftIntoLimits(limits, *TorusSpace(limits), std::nullopt, cancelled, 4, r).status()));
 }
 
 }  // namespace
