@@ -1,4 +1,5 @@
 // Step 3: the GTSP over the clusters, on the current edge costs.
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <vector>
@@ -146,6 +147,9 @@ absl::StatusOr<gtsp::GtspTour> SolveGtsp(SolveState& state, const std::vector<in
     return tour;
   }
   o.warm_start = warm;
+  if (!resolve && o.mode == gtsp::GtspMode::kFast) {
+    o.cold_trials = std::max(o.cold_trials, state.first_solve_cold_trials);
+  }
   return SolveWhole(state, o);
 }
 

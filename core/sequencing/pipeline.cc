@@ -193,6 +193,12 @@ std::vector<Eigen::VectorXd> TourConfigurations(const SolveState& state) {
   return qs;
 }
 
+// Cold trials of the torus's first GTSP solve (fast mode has 2). Its warm start, the window's
+// tour, sits in one of the arm's IK branches; on the torus another branch, with its wrists'
+// copies, can be cheaper, and local search from the warm start seldom reaches it: on
+// robot_bench's shelf at +-2pi, 5 of 8 seeds did with 4 trials, 1 of 8 with 2.
+constexpr int kTorusColdTrials = 4;
+
 // Torus C-space: first the tour in a 2pi window of the limits (every configuration has a
 // copy there), then the solve on the torus seeded with its order and sampled on its roadmap's
 // nodes (the window is a fundamental domain of the torus), the torus tour lifted into the
@@ -253,6 +259,7 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
     on_torus.roadmap = &*torus_roadmap;
   }
   SolveState on(on_torus, torus_options, stop, progress);
+  on.first_solve_cold_trials = kTorusColdTrials;
   // Where the window's legs are the torus's motions, those it found blocked are blocked there
   // too: checked before the torus's first GTSP solve, not one lazy round each.
   on.raised_elsewhere = RaisedLegsSharedWith(window, *torus);

@@ -114,6 +114,8 @@ struct SolveState {
   /// Legs another solve of the cell found dearer than their joint distance, where its
   /// motions are this solve's: checked before the first GTSP solve (see CheckRaisedLegs).
   std::vector<ConfigurationLeg> raised_elsewhere;
+  /// Cold trials of the first whole-instance GTSP solve in fast mode, when above the mode's.
+  int first_solve_cold_trials = 0;
 
   std::vector<int> tour;  ///< Configuration indices; refined once `tour_refined`.
   bool tour_refined = false;
