@@ -80,12 +80,11 @@ using LegPlanner = std::function<absl::StatusOr<std::vector<Eigen::VectorXd>>(
     int leg, const Eigen::VectorXd& q_from, const Eigen::VectorXd& q_to)>;
 
 /// Lifts `result`, a tour solved in `torus` (a TorusSpace of `limits`), into `limits`: stops
-/// and legs
-/// unwrapped from the copy of the first stop (home's own value, with a home) that keeps the
-/// tour inside the limits. A tour that winds round joints closes with one leg sent the long
-/// way round them, planned by `plan`: legs are tried cheapest first by the joint distance of
-/// that way (a lower bound), until the cheapest planned beats every untried bound,
-/// `max_plans` were planned, or the bound leaves the tour no cheaper than `cost_to_beat`.
+/// and legs unwrapped, on the joints `torus` wraps, from the copy of the first stop (home's own
+/// value, with a home) that keeps the tour inside the limits. A tour that winds round joints closes
+/// with one leg sent the long way round them, planned by `plan`: legs are tried cheapest first by
+/// the joint distance of that way (a lower bound), until the cheapest planned beats every untried
+/// bound, `max_plans` were planned, or the bound leaves the tour no cheaper than `cost_to_beat`.
 /// False, with `result` untouched, when no copy keeps the tour inside or no leg could be
 /// planned; an error from `plan` other than NotFound is returned.
 absl::StatusOr<bool> LiftIntoLimits(const kinematics::JointSpace& limits,
