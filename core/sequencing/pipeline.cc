@@ -224,8 +224,9 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
 
   // A joint whose window seam is a wall stays cut there: its torus legs across the seam would
   // all be blocked, each found so only by a lazy check and a detour search.
-  const std::vector<bool> walled = WalledSeams(limits, window.space, problem.cell->checker(),
-                                               common::DeriveSeed(options.seed, 2));
+  TASKSEQ_ASSIGN_OR_RETURN(const std::vector<bool> walled,
+                           WalledSeams(limits, window.space, problem.cell->checker(),
+                                       common::DeriveSeed(options.seed, 2), stop));
   const std::optional<kinematics::JointSpace> torus = TorusSpace(limits, window.space, walled);
   if (!torus) {  // Every wide joint walled: the torus is the window.
     if (!chosen.ok()) return chosen;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/common/random.h"
+#include "core/common/stop_status.h"
 
 namespace taskseq::sequencing {
 
@@ -55,10 +56,11 @@ std::optional<kinematics::JointSpace> TorusSpace(const kinematics::JointSpace& l
   return *kinematics::JointSpace::Create(std::move(joints));
 }
 
-std::vector<bool> WalledSeams(const kinematics::JointSpace& limits,
-                              const kinematics::JointSpace& window,
-                              const collision::ConfigurationChecker& checker, uint64_t seed,
-                              int samples) {
+absl::StatusOr<std::vector<bool>> WalledSeams(const kinematics::JointSpace& limits,
+                                              const kinematics::JointSpace& window,
+                                              const collision::ConfigurationChecker& checker,
+                                              uint64_t seed, const common::Termination& stop,
+                                              int samples) {
   const int dof = limits.dof();
   const Eigen::VectorXd lower = window.lower();
   const Eigen::VectorXd range = window.upper() - lower;
@@ -69,6 +71,7 @@ std::vector<bool> WalledSeams(const kinematics::JointSpace& limits,
     if (!IsWide(limits.joints()[i])) continue;
     walled[i] = true;
     for (int s = 0; s < samples && walled[i]; ++s) {
+      if (stop.ShouldStop()) return common::StopStatus(stop, "walled seams");
       for (int k = 0; k < dof; ++k) q[k] = lower[k] + rng.Uniform() * range[k];
       q[i] = lower[i];
       walled[i] = !checker.IsFree(q);

@@ -23,6 +23,7 @@
 #include "absl/status/statusor.h"
 
 #include "core/collision/checkers.h"
+#include "core/common/termination.h"
 #include "core/kinematics/joint_space.h"
 #include "core/sequencing/problem.h"
 #include "core/sequencing/result.h"
@@ -52,10 +53,13 @@ kinematics::JointSpace WindowSpace(const kinematics::JointSpace& limits,
 /// elbow at +-pi folds the forearm onto the upper arm), so the torus gains nothing by
 /// wrapping that joint. A seam free too rarely for the samples to see is taken for a wall:
 /// that costs the torus its motions across it, never a collision. Deterministic for `seed`.
-std::vector<bool> WalledSeams(const kinematics::JointSpace& limits,
-                              const kinematics::JointSpace& window,
-                              const collision::ConfigurationChecker& checker, uint64_t seed,
-                              int samples = 200);
+/// `stop` is polled before every draw (a mesh check takes tens of microseconds, and six
+/// walled joints take about 1,200): Cancelled or DeadlineExceeded once it trips.
+absl::StatusOr<std::vector<bool>> WalledSeams(const kinematics::JointSpace& limits,
+                                              const kinematics::JointSpace& window,
+                                              const collision::ConfigurationChecker& checker,
+                                              uint64_t seed, const common::Termination& stop,
+                                              int samples = 200);
 
 /// A cell as `cell` is, in another joint space with the same joints. Does not own `cell`.
 class CellInSpace final : public RobotCell {

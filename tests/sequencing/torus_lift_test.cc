@@ -3,8 +3,11 @@
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <vector>
 
 #include <gtest/gtest.h>
+
+#include "core/common/termination.h"
 
 namespace taskseq::sequencing {
 namespace {
@@ -89,10 +92,11 @@ TEST(TorusLiftTest, AWindowSeamWhereNothingIsFreeIsAWallAndTheTorusKeepsThatJoin
                                        {"c", kinematics::JointType::kRevolute, -kPi, kPi}});
   const kinematics::JointSpace window = WindowSpace(limits, std::nullopt);
   const FoldsAtPi checker;
-  const std::vector<bool> walled = WalledSeams(limits, window, checker, 7);
+  const common::Termination never;
+  const std::vector<bool> walled = *WalledSeams(limits, window, checker, 7, never);
   // Joint 1's seam is free wherever joint 0 is (95 % of it); joint 2 has no copies to cut.
   EXPECT_EQ(walled, (std::vector<bool>{true, false, false}));
-  EXPECT_EQ(WalledSeams(limits, window, checker, 7), walled);  // deterministic for its seed
+  EXPECT_EQ(*WalledSeams(limits, window, checker, 7, never), walled);  // deterministic
   const auto torus = TorusSpace(limits, window, walled);
   ASSERT_TRUE(torus.has_value());
   EXPECT_EQ(torus->joints()[0].type, kinematics::JointType::kRevolute);
@@ -101,6 +105,29 @@ TEST(TorusLiftTest, AWindowSeamWhereNothingIsFreeIsAWallAndTheTorusKeepsThatJoin
   EXPECT_EQ(torus->joints()[1].type, kinematics::JointType::kContinuous);
   // Every wide joint walled leaves no torus.
   EXPECT_FALSE(TorusSpace(limits, window, {true, true, false}).has_value());
+}
+
+// Every configuration collides, and the stop is cancelled at the tenth check.
+class CancelsAtTenthCheck final : public collision::ConfigurationChecker {
+ public:
+  explicit CancelsAtTenthCheck(const common::Termination& stop) : stop_(stop) {}
+  bool IsFree(const Eigen::VectorXd& /*q*/) const override {
+    CountCheck();
+    if (num_checks() == 10) stop_.Cancel();
+    return false;
+  }
+
+ private:
+  common::Termination stop_;
+};
+
+TEST(TorusLiftTest, AWalledSeamTestStopsAtTheDrawAfterACancel) {
+  const auto limits = kinematics::JointSpace::Symmetric(6, 2 * kPi);
+  const common::Termination stop;
+  const CancelsAtTenthCheck checker(stop);
+  const auto walled = WalledSeams(limits, WindowSpace(limits, std::nullopt), checker, 7, stop);
+  EXPECT_TRUE(absl::IsCancelled(walled.status())) << walled.status();
+  EXPECT_EQ(checker.num_checks(), 10);  // of the 1,200 six walled joints would take
 }
 
 TEST(TorusLiftTest, ALegOfACutJointLiftsTheWayItWentNotTheShortWayRound) {
