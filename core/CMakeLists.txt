@@ -34,7 +34,7 @@ taskseq_add_module(model
           model/moveit_scene.cc
   DEPS taskseq_collision
   PRIVATE_DEPS urdfdom::urdfdom_model console_bridge::console_bridge assimp::assimp yaml-cpp
-               tinyxml)
+               tinyxml absl::flat_hash_map)
 
 taskseq_add_module(roadmap
   SOURCES roadmap/poisson_disk.cc roadmap/roadmap.cc roadmap/edge_costs.cc roadmap/edge_cost_oracle.cc

@@ -178,7 +178,12 @@ TriangleMesh Subdivided(const TriangleMesh& mesh, double max_edge) {
 SphereSet MeshSpheres(const TriangleMesh& coarse, int max_spheres) {
   Eigen::AlignedBox3d extent;
   for (const auto& v : coarse.vertices) extent.extend(v);
-  const TriangleMesh mesh = Subdivided(coarse, std::max(extent.diagonal().norm() / 50.0, 0.005));
+  // One ball holds its triangles when it holds their corners; smaller pieces serve a split.
+  TriangleMesh subdivided;
+  if (max_spheres > 1) {
+    subdivided = Subdivided(coarse, std::max(extent.diagonal().norm() / 50.0, 0.005));
+  }
+  const TriangleMesh& mesh = max_spheres > 1 ? subdivided : coarse;
   std::vector<TriangleCluster> clusters(1);
   for (size_t t = 0; t < mesh.triangles.size(); ++t) {
     clusters[0].triangles.push_back(static_cast<int>(t));

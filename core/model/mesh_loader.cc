@@ -4,33 +4,47 @@
 #include <assimp/scene.h>
 #include <assimp/Importer.hpp>
 
+#include <array>
+#include <vector>
+
+#include "absl/container/flat_hash_map.h"
 #include "absl/strings/str_cat.h"
 
 namespace taskseq::model {
 
 namespace {
 
-// Appends the meshes of `node`, whose frame is X in the file frame, and of its children.
+// The index of each distinct vertex position: the welded mesh's vertices.
+using VertexIndex = absl::flat_hash_map<std::array<double, 3>, int>;
+
+// Appends the meshes of `node`, whose frame is X in the file frame, and of its children,
+// with each vertex position stored once. assimp's own joining keeps a position apart for
+// each normal it carries (an STL file's every corner has its face's), and took four fifths
+// of loading the UR5's meshes.
 void Collect(const aiScene& scene, const aiNode& node, const aiMatrix4x4& X,
-             const Eigen::Vector3d& scale, collision::TriangleMesh& out) {
+             const Eigen::Vector3d& scale, VertexIndex& index, collision::TriangleMesh& out) {
+  std::vector<int> welded;
   for (unsigned m = 0; m < node.mNumMeshes; ++m) {
     const aiMesh& mesh = *scene.mMeshes[node.mMeshes[m]];
-    const int base = static_cast<int>(out.vertices.size());
+    welded.resize(mesh.mNumVertices);
     for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
       const aiVector3D p = X * mesh.mVertices[v];
-      out.vertices.emplace_back(p.x * scale.x(), p.y * scale.y(), p.z * scale.z());
+      const Eigen::Vector3d q(p.x * scale.x(), p.y * scale.y(), p.z * scale.z());
+      const auto [at, added] =
+          index.try_emplace({q.x(), q.y(), q.z()}, static_cast<int>(out.vertices.size()));
+      if (added) out.vertices.push_back(q);
+      welded[v] = at->second;
     }
     for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
       const aiFace& face = mesh.mFaces[f];
       if (face.mNumIndices != 3) continue;  // Points and lines carry no volume.
-      out.triangles.push_back({base + static_cast<int>(face.mIndices[0]),
-                               base + static_cast<int>(face.mIndices[1]),
-                               base + static_cast<int>(face.mIndices[2])});
+      out.triangles.push_back(
+          {welded[face.mIndices[0]], welded[face.mIndices[1]], welded[face.mIndices[2]]});
     }
   }
   for (unsigned c = 0; c < node.mNumChildren; ++c) {
     const aiNode& child = *node.mChildren[c];
-    Collect(scene, child, X * child.mTransformation, scale, out);
+    Collect(scene, child, X * child.mTransformation, scale, index, out);
   }
 }
 
@@ -43,16 +57,17 @@ absl::StatusOr<std::shared_ptr<const collision::TriangleMesh>> ParseMesh(
         absl::StrCat("mesh '", file.key, "': scale must be finite and non-zero"));
   }
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFileFromMemory(
-      file.bytes.data(), file.bytes.size(),
-      aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType,
-      file.extension.c_str());
+  const aiScene* scene = importer.ReadFileFromMemory(file.bytes.data(), file.bytes.size(),
+                                                     aiProcess_Triangulate | aiProcess_SortByPType,
+                                                     file.extension.c_str());
   if (scene == nullptr || scene->mRootNode == nullptr) {
     return absl::InvalidArgumentError(
         absl::StrCat("mesh '", file.key, "': cannot read: ", importer.GetErrorString()));
   }
   auto mesh = std::make_shared<collision::TriangleMesh>();
-  Collect(*scene, *scene->mRootNode, aiMatrix4x4(), scale, *mesh);  // Root transform skipped.
+  VertexIndex index;
+  Collect(*scene, *scene->mRootNode, aiMatrix4x4(), scale, index,
+          *mesh);  // Root transform skipped.
   if (mesh->triangles.empty()) {
     return absl::InvalidArgumentError(absl::StrCat("mesh '", file.key, "': no triangles"));
   }

@@ -372,6 +372,12 @@ TEST_F(InlineModel, UploadedMeshesResolveByPackagePath) {
   double max_x = 0;
   for (const auto& v : model->geometry[1].shape.mesh->vertices) max_x = std::max(max_x, v.x());
   EXPECT_DOUBLE_EQ(max_x, 2.0);
+  // Each corner is stored once, though the file gives it once per facet, with its normal.
+  const collision::TriangleMesh& mesh = *model->geometry[1].shape.mesh;
+  EXPECT_EQ(mesh.vertices.size(), 4u);
+  for (const auto& t : mesh.triangles) {
+    EXPECT_TRUE(t[0] != t[1] && t[1] != t[2] && t[0] != t[2]);
+  }
 }
 
 }  // namespace
