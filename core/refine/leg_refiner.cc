@@ -89,7 +89,9 @@ std::vector<Eigen::VectorXd> LegRefiner::ShortenAndRepair(const std::vector<Eige
     shorter = ShortenPath(repaired, search_, redrawn, stop);
     if (WhyPathInvalid(shorter, fine_).empty()) return shorter;
   }
-  return ShortenPath(repaired, fine_, shortcut, stop);
+  shorter = ShortenPath(repaired, fine_, shortcut, stop);
+  if (!WhyPathInvalid(shorter, fine_).empty()) return {};
+  return shorter;
 }
 
 // Searching and shortening at the coarser resolution costs a fraction of the checks (most of
@@ -136,13 +138,9 @@ absl::StatusOr<RefinedLeg> LegRefiner::Refine(const std::vector<Eigen::VectorXd>
     if (!fresh.empty()) path = std::move(fresh);
   }
   TASKSEQ_RETURN_IF_ERROR(common::StopStatus(stop, "refine"));
-  // A leg still the roadmap's path has passed the fine resolution (as the shortened path, or
-  // segment by segment in Repair).
-  const std::string why =
-      path == rough ? WhyOutsideLimits(path, fine_.space()) : WhyPathInvalid(path, fine_);
-  if (!why.empty()) {
-    return absl::InternalError(absl::StrCat("refinement produced an invalid leg: ", why));
-  }
+  // Every path the leg may be has passed the fine resolution, inside the limits, where it
+  // was made: shortened or repaired, smoothed, or planned fresh. Checking it again cost a
+  // detour's refinement a tenth of its time.
   return RefinedLeg{path, fine_.space().PathLength(path)};
 }
 

@@ -54,9 +54,9 @@ class LegRefiner {
                 std::max(fine.resolution(), options.fresh_plan_resolution)) {}
 
   /// The refined leg from `rough` (a path valid at a coarser resolution); `seed` decides
-  /// every random choice. NotFound when no valid leg was found (Internal for an empty
-  /// `rough`, or a result that fails validation); Cancelled or DeadlineExceeded when `stop`
-  /// trips on the way.
+  /// every random choice; the leg passes `fine`'s resolution inside the limits. NotFound when
+  /// no valid leg was found (Internal for an empty `rough`); Cancelled or DeadlineExceeded
+  /// when `stop` trips on the way.
   absl::StatusOr<RefinedLeg> Refine(const std::vector<Eigen::VectorXd>& rough, uint64_t seed,
                                     const common::Termination& stop) const;
 
