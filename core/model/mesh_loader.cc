@@ -66,8 +66,8 @@ absl::StatusOr<std::shared_ptr<const collision::TriangleMesh>> ParseMesh(
   }
   auto mesh = std::make_shared<collision::TriangleMesh>();
   VertexIndex index;
-  Collect(*scene, *scene->mRootNode, aiMatrix4x4(), scale, index,
-          *mesh);  // Root transform skipped.
+  // The root's transform is skipped (see the header).
+  Collect(*scene, *scene->mRootNode, aiMatrix4x4(), scale, index, *mesh);
   if (mesh->triangles.empty()) {
     return absl::InvalidArgumentError(absl::StrCat("mesh '", file.key, "': no triangles"));
   }
