@@ -40,7 +40,7 @@ void BM_TaskSpaceTour_baseline(benchmark::State& state) {
   double length = 0.0;
   for (auto _ : state) {
     std::vector<std::vector<int>> singletons(m);
-    std::vector<double> d(static_cast<size_t>(m) * m);
+    gtsp::CostMatrix d(static_cast<size_t>(m) * m);
     for (int i = 0; i < m; ++i) {
       singletons[i] = {i};
       for (int j = 0; j < m; ++j)

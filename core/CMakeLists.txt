@@ -3,7 +3,7 @@
 # gtsp uses common only), gathered into taskseq_core, the one library server and client link.
 taskseq_add_module(common
   SOURCES common/termination.cc common/point_index.cc common/memory_budget.cc
-          common/stop_status.cc common/parallel_for.cc
+          common/stop_status.cc common/parallel_for.cc common/huge_pages.cc
   DEPS absl::status absl::statusor absl::strings Eigen3::Eigen Threads::Threads)
 
 taskseq_add_module(geometry

@@ -2,6 +2,7 @@
 taskseq_add_test(common_test
   SOURCES common/termination_test.cc common/random_test.cc common/point_index_test.cc
           common/memory_budget_test.cc common/parallel_for_test.cc common/stop_status_test.cc
+          common/huge_pages_test.cc
   DEPS taskseq_common)
 
 taskseq_add_test(geometry_test

@@ -170,7 +170,7 @@ absl::StatusOr<GtsplibProblem> ReadGtsplib(std::istream& in, const std::string& 
   std::string weight_format = "FULL_MATRIX";
   std::vector<double> xs;
   std::vector<double> ys;
-  std::vector<double> explicit_weights;
+  CostMatrix explicit_weights;
   std::vector<std::vector<int>> clusters;
   bool have_coords = false;
   bool have_weights = false;
@@ -311,7 +311,7 @@ absl::StatusOr<GtsplibProblem> ReadGtsplib(std::istream& in, const std::string& 
   if (dimension <= 0) return lex.Error("no DIMENSION");
   if (!have_sets) return lex.Error("no GTSP_SET_SECTION");
   const size_t n = dimension;
-  std::vector<double> costs;
+  CostMatrix costs;
   if (weight_type == WeightType::kExplicit) {
     if (!have_weights) return lex.Error("EDGE_WEIGHT_TYPE EXPLICIT without EDGE_WEIGHT_SECTION");
     costs = std::move(explicit_weights);

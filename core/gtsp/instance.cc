@@ -56,7 +56,7 @@ absl::Status GtspInstance::ValidateClusters(const std::vector<std::vector<int>>&
 }
 
 absl::StatusOr<GtspInstance> GtspInstance::FromMatrix(std::vector<std::vector<int>> clusters,
-                                                      std::vector<double> costs) {
+                                                      CostMatrix costs) {
   const auto n = static_cast<int>(std::llround(std::sqrt(static_cast<double>(costs.size()))));
   if (static_cast<size_t>(n) * n != costs.size()) {
     return absl::InvalidArgumentError(
@@ -143,7 +143,7 @@ absl::StatusOr<GtspInstance> GtspInstance::FromCallback(std::vector<std::vector<
                                                         std::function<double(int, int)> cost) {
   if (!cost) return absl::InvalidArgumentError("gtsp: the cost callback is empty");
   if (num_vertices > 0 && num_vertices <= kCallbackCacheLimit) {
-    std::vector<double> dense(static_cast<size_t>(num_vertices) * num_vertices);
+    CostMatrix dense(static_cast<size_t>(num_vertices) * num_vertices);
     for (int u = 0; u < num_vertices; ++u) {
       for (int v = 0; v < num_vertices; ++v) {
         dense[static_cast<size_t>(u) * num_vertices + v] = u == v ? 0.0 : cost(u, v);

@@ -14,11 +14,15 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "core/common/huge_pages.h"
 
 namespace taskseq::gtsp {
 
 /// The cost of a missing edge.
 inline constexpr double kNoEdge = std::numeric_limits<double>::infinity();
+
+/// A dense cost matrix, row-major: large ones are backed by huge pages.
+using CostMatrix = std::vector<double, common::HugePageAllocator<double>>;
 
 /// One directed edge of a sparse instance.
 struct GtspEdge {
@@ -37,7 +41,7 @@ class GtspInstance {
   /// Dense: `costs` is row-major n x n, costs[u * n + v] = cost of u -> v (+inf allowed,
   /// NaN and negative values are not). `clusters` must partition 0..n-1.
   static absl::StatusOr<GtspInstance> FromMatrix(std::vector<std::vector<int>> clusters,
-                                                 std::vector<double> costs);
+                                                 CostMatrix costs);
 
   /// Sparse: every edge not listed costs +inf. With `symmetric`, each edge also gives its
   /// reverse. Duplicate edges keep the cheapest.
@@ -122,7 +126,7 @@ class GtspInstance {
   CostStorage storage_ = CostStorage::kDense;
   bool symmetric_ = false;
   double max_finite_cost_ = 0.0;
-  std::vector<double> dense_;
+  CostMatrix dense_;
   // CSR adjacency for sparse storage; within each row, targets by cluster, then ascending.
   std::vector<size_t> row_start_;
   std::vector<int> col_;

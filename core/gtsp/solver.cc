@@ -220,8 +220,8 @@ class CostView {
 
   const GtspInstance& instance_;
   double penalty_ = 0.0;
-  std::vector<double> dense_;
-  std::vector<double> dense_t_;
+  CostMatrix dense_;
+  CostMatrix dense_t_;
   std::vector<double> to_set_;
   std::vector<double> from_set_;
   std::vector<std::vector<int>> in_;

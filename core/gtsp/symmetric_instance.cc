@@ -31,7 +31,7 @@ absl::StatusOr<ChargedInstance> BuildSymmetricInstance(std::vector<std::vector<i
                              GtspInstance::FromEdges(std::move(clusters), edges, true));
     return ChargedInstance{std::move(instance), std::move(charge)};
   }
-  std::vector<double> matrix(n * n, kNoEdge);
+  CostMatrix matrix(n * n, kNoEdge);
   for (size_t v = 0; v < n; ++v) matrix[v * n + v] = 0.0;
   for (const GtspEdge& e : edges) {
     matrix[static_cast<size_t>(e.from) * n + e.to] = e.cost;

@@ -125,7 +125,7 @@ struct WindowInstance {
   std::vector<std::vector<int>> runs;  // outside runs, tour vertices in order
   std::vector<int> global;             // local vertex -> tour vertex (-1 for a run)
   std::vector<std::vector<int>> clusters;
-  std::vector<double> matrix;
+  gtsp::CostMatrix matrix;
   std::vector<int> warm;
 };
 

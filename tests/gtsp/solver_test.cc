@@ -29,7 +29,7 @@ GtspInstance RandomInstance(int m, int max_size, bool symmetric, uint64_t seed, 
     xs[v] = rng.Uniform(0, 100);
     ys[v] = rng.Uniform(0, 100);
   }
-  std::vector<double> costs(static_cast<size_t>(n) * n);
+  CostMatrix costs(static_cast<size_t>(n) * n);
   for (int u = 0; u < n; ++u) {
     for (int v = 0; v < n; ++v) {
       const double d = std::hypot(xs[u] - xs[v], ys[u] - ys[v]);
@@ -224,9 +224,9 @@ std::vector<std::vector<int>> ClustersOf(const GtspInstance& inst) {
 }
 
 // The instance's costs, as FromMatrix takes them.
-std::vector<double> MatrixOf(const GtspInstance& inst) {
+CostMatrix MatrixOf(const GtspInstance& inst) {
   const int n = inst.num_vertices();
-  std::vector<double> costs(static_cast<size_t>(n) * n);
+  CostMatrix costs(static_cast<size_t>(n) * n);
   for (int u = 0; u < n; ++u) {
     for (int v = 0; v < n; ++v) costs[static_cast<size_t>(u) * n + v] = inst.Cost(u, v);
   }
@@ -276,7 +276,7 @@ TEST(GtspSolverTest, CostsSetInPlaceSolveAsANewInstanceOfThemDoes) {
 // Missing edges are priced above every finite cost: a cost set above that price reprices
 // them, so a finite tour through it still beats one through a missing edge.
 TEST(GtspSolverTest, ACostSetAboveTheMissingEdgesPriceRepricesThem) {
-  std::vector<double> costs(25, 1.0);
+  CostMatrix costs(25, 1.0);
   for (int v = 0; v < 5; ++v) costs[v * 5 + v] = 0.0;
   GtspSolver solver(*GtspInstance::FromMatrix({{0}, {1}, {2}, {3}, {4}}, std::move(costs)));
   // Vertex 4 is left two edges, each dearer than a missing edge was priced before.
