@@ -209,13 +209,41 @@ class CostView {
       for (auto [it, end] = In(u); it != end; ++it) add(*it);
       std::sort(scratch.begin(), scratch.end());
       scratch.erase(std::unique(scratch.begin(), scratch.end()), scratch.end());
+    } else if (dense()) {
+      FindDenseNeighbours(u, scratch);
+      return;
     } else {
       for (int v = 0; v < instance_.num_vertices(); ++v) add(v);
     }
-    const size_t k = std::min(kNeighbours, scratch.size());
-    std::partial_sort(scratch.begin(), scratch.begin() + static_cast<long>(k), scratch.end());
+    KeepNearest(u, scratch);
+  }
+
+  // FindNeighbours on a dense view. Most of a robot instance's entries are missing edges, all
+  // at the penalty, above every finite cost: only the finite ones are ranked, and the list is
+  // filled up with missing ones by vertex number, as a ranking of all of them would order them.
+  void FindDenseNeighbours(int u, std::vector<std::pair<double, int>>& scratch) {
+    const int n = instance_.num_vertices();
+    const int cluster = instance_.cluster_of(u);
+    const double* row = Row(u);
+    const double* col = Col(u);
+    const auto cost = [&](int v) { return std::min(row[v], col[v]); };
+    for (int v = 0; v < n; ++v) {
+      if (instance_.cluster_of(v) != cluster && cost(v) < penalty_) {
+        scratch.emplace_back(cost(v), v);
+      }
+    }
+    KeepNearest(u, scratch);
+    for (int v = 0; v < n && neighbours_[u].size() < kNeighbours; ++v) {
+      if (instance_.cluster_of(v) != cluster && cost(v) >= penalty_) neighbours_[u].push_back(v);
+    }
+  }
+
+  // Vertex u's neighbour list: the kNeighbours first of `ranked` by (cost, vertex).
+  void KeepNearest(int u, std::vector<std::pair<double, int>>& ranked) {
+    const size_t k = std::min(kNeighbours, ranked.size());
+    std::partial_sort(ranked.begin(), ranked.begin() + static_cast<long>(k), ranked.end());
     neighbours_[u].clear();
-    for (size_t i = 0; i < k; ++i) neighbours_[u].push_back(scratch[i].second);
+    for (size_t i = 0; i < k; ++i) neighbours_[u].push_back(ranked[i].second);
   }
 
   const GtspInstance& instance_;
