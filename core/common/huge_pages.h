@@ -13,6 +13,9 @@
 
 namespace taskseq::common {
 
+/// The size of a transparent huge page on x86-64 (and the alignment of a large array).
+inline constexpr size_t kHugePageBytes = size_t{2} << 20;
+
 /// Allocations of at least this many bytes are mapped on their own, 2 MiB aligned, and
 /// advised for huge pages; smaller ones come from operator new.
 inline constexpr size_t kHugePageMinBytes = size_t{4} << 20;

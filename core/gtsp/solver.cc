@@ -199,6 +199,10 @@ class CostView {
   // Vertex u's neighbour list; `scratch` is reused between calls.
   void FindNeighbours(int u, std::vector<std::pair<double, int>>& scratch) {
     scratch.clear();
+    if (dense()) {
+      FindDenseNeighbours(u, scratch);
+      return;
+    }
     const auto add = [&](int v) {
       if (instance_.cluster_of(v) == instance_.cluster_of(u)) return;
       scratch.emplace_back(
@@ -209,9 +213,6 @@ class CostView {
       for (auto [it, end] = In(u); it != end; ++it) add(*it);
       std::sort(scratch.begin(), scratch.end());
       scratch.erase(std::unique(scratch.begin(), scratch.end()), scratch.end());
-    } else if (dense()) {
-      FindDenseNeighbours(u, scratch);
-      return;
     } else {
       for (int v = 0; v < instance_.num_vertices(); ++v) add(v);
     }

@@ -11,17 +11,15 @@ namespace {
 
 using LargeArray = std::vector<double, HugePageAllocator<double>>;
 
-constexpr size_t kHugePage = size_t{2} << 20;
-
 // A large array starts on a huge page's boundary (the kernel can back it with whole huge
 // pages), holds what is written to it, and survives growth past its first mapping.
 TEST(HugePageAllocatorTest, ALargeArrayIsHugePageAlignedAndHoldsItsValues) {
   const size_t n = kHugePageMinBytes / sizeof(double) + 123;  // not a whole number of pages
   LargeArray values(n);
-  EXPECT_EQ(reinterpret_cast<uintptr_t>(values.data()) % kHugePage, 0u);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(values.data()) % kHugePageBytes, 0u);
   std::iota(values.begin(), values.end(), 0.0);
   values.resize(3 * n);  // a new mapping, the old one unmapped
-  EXPECT_EQ(reinterpret_cast<uintptr_t>(values.data()) % kHugePage, 0u);
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(values.data()) % kHugePageBytes, 0u);
   EXPECT_EQ(values[n - 1], static_cast<double>(n - 1));
   EXPECT_EQ(values[0], 0.0);
   EXPECT_EQ(values[3 * n - 1], 0.0);
