@@ -3,7 +3,7 @@
 # gtsp uses common only), gathered into taskseq_core, the one library server and client link.
 taskseq_add_module(common
   SOURCES common/termination.cc common/point_index.cc common/memory_budget.cc
-          common/stop_status.cc common/parallel_for.cc common/huge_pages.cc
+          common/stop_status.cc common/parallel_for.cc common/huge_pages.cc common/read_file.cc
   DEPS absl::status absl::statusor absl::strings Eigen3::Eigen Threads::Threads)
 
 taskseq_add_module(geometry
@@ -31,7 +31,7 @@ find_package(assimp REQUIRED)
 find_package(yaml-cpp REQUIRED)
 taskseq_add_module(model
   SOURCES model/mesh_source.cc model/mesh_loader.cc model/srdf.cc model/urdf_model.cc
-          model/moveit_scene.cc
+          model/moveit_scene.cc model/xml_nesting.cc
   DEPS taskseq_collision
   PRIVATE_DEPS urdfdom::urdfdom_model console_bridge::console_bridge assimp::assimp yaml-cpp
                tinyxml absl::flat_hash_map)

@@ -2,7 +2,7 @@
 taskseq_add_test(common_test
   SOURCES common/termination_test.cc common/random_test.cc common/point_index_test.cc
           common/memory_budget_test.cc common/parallel_for_test.cc common/stop_status_test.cc
-          common/huge_pages_test.cc
+          common/huge_pages_test.cc common/read_file_test.cc
   DEPS taskseq_common)
 
 taskseq_add_test(geometry_test
@@ -64,6 +64,7 @@ set_tests_properties(cli.solve_planar PROPERTIES PASS_REGULAR_EXPRESSION "21 of 
 
 taskseq_add_test(model_test
   SOURCES model/urdf_model_test.cc model/moveit_scene_test.cc model/motionbenchmaker_test.cc
+          model/xml_nesting_test.cc
   DEPS taskseq_model GTest::gmock)
 add_test(NAME cli.model_ur5
          COMMAND taskseq model ${PROJECT_SOURCE_DIR}/examples/robots/ur5/ur5.urdf --base base_link)

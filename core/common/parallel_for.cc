@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <atomic>
+#include <exception>
+#include <mutex>
+#include <system_error>
 #include <thread>
 #include <vector>
 
@@ -9,22 +12,40 @@ namespace taskseq::common {
 
 int ResolveThreads(int requested, int count) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  return std::max(1, std::min(requested > 0 ? requested : cores, count));
+  const int wanted = requested > 0 ? std::min(requested, kMaxThreads) : cores;
+  return std::max(1, std::min(wanted, count));
 }
 
 void ParallelFor(int count, int num_threads,
                  const std::function<void(int index, int worker)>& body) {
   if (count <= 0) return;
   std::atomic<int> next{0};
+  std::mutex error_mutex;
+  std::exception_ptr error;
   const auto work = [&](int worker) {
-    for (int i = next.fetch_add(1); i < count; i = next.fetch_add(1)) body(i, worker);
+    // An exception must not leave a worker thread (it would end the process): the first is
+    // kept, the others' indices are left undone, and it is thrown again on the caller.
+    try {
+      for (int i = next.fetch_add(1); i < count; i = next.fetch_add(1)) body(i, worker);
+    } catch (...) {
+      next.store(count);
+      const std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+    }
   };
   const int threads = ResolveThreads(num_threads, count);
   std::vector<std::thread> pool;
   pool.reserve(threads - 1);
-  for (int w = 1; w < threads; ++w) pool.emplace_back(work, w);
+  for (int w = 1; w < threads; ++w) {
+    try {
+      pool.emplace_back(work, w);
+    } catch (const std::system_error&) {
+      break;  // The system has no more threads to give: fewer workers do it all.
+    }
+  }
   work(0);
   for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
 }
 
 }  // namespace taskseq::common

@@ -35,6 +35,16 @@ absl::StatusOr<JointSpace> JointSpace::Create(std::vector<JointLimit> joints,
       return absl::InvalidArgumentError(
           absl::StrCat(field, "[", i, "]: lower ", j.lower, " > upper ", j.upper));
     }
+    if (std::abs(j.lower) > kMaxJointLimit || std::abs(j.upper) > kMaxJointLimit) {
+      return absl::InvalidArgumentError(absl::StrCat(field, "[", i, "]: limits must be within +-",
+                                                     kMaxJointLimit, " (rad or m)"));
+    }
+    if (j.type == JointType::kRevolute && j.upper - j.lower > kMaxRevoluteRange) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          field, "[", i, "]: ", j.upper - j.lower,
+          " rad between the limits, more than a revolute joint may turn (4 turns, 8pi rad); "
+          "a joint that turns without end is continuous"));
+    }
   }
   return JointSpace(std::move(joints));
 }

@@ -5,6 +5,7 @@
 /// Limited revolute joints live on an interval cut from the circle, so they are Euclidean;
 /// continuous joints wrap, and their distances go the short way round.
 
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -34,8 +35,14 @@ double WrapToPi(double angle);
 /// A joint space: the state space that roadmap, refinement and correlation measure in.
 class JointSpace {
  public:
-  /// Validates the limits: finite, lower <= upper for limited joints. Errors name
-  /// `field`[i] and the reason, e.g. "joint_limits[1]: lower 2 > upper 1".
+  /// Largest magnitude of a limit [rad or m].
+  static constexpr double kMaxJointLimit = 100.0;
+  /// Widest revolute range [rad]: 4 turns, 5 copies of a configuration on the joint.
+  static constexpr double kMaxRevoluteRange = 8.0 * std::numbers::pi;
+
+  /// Validates the limits: finite, within +-kMaxJointLimit, lower <= upper for limited
+  /// joints, a revolute one's range at most kMaxRevoluteRange. Errors name `field`[i] and the
+  /// reason, e.g. "joint_limits[1]: lower 2 > upper 1".
   static absl::StatusOr<JointSpace> Create(std::vector<JointLimit> joints,
                                            absl::string_view field = "joint_limits");
 

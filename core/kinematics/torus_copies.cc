@@ -8,11 +8,14 @@
 
 namespace taskseq::kinematics {
 
-std::vector<Eigen::VectorXd> TorusCopies(const JointSpace& space, const Eigen::VectorXd& q,
-                                         double tolerance) {
+namespace {
+
+// values[i]: the admissible values of joint i for q; the copies are their cartesian
+// product. Empty if some joint has none.
+std::vector<std::vector<double>> JointValues(const JointSpace& space, const Eigen::VectorXd& q,
+                                             double tolerance) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   TASKSEQ_DEMAND(q.size() == space.dof());
-  // values[i]: the admissible values of joint i; the copies are their cartesian product.
   std::vector<std::vector<double>> values(space.dof());
   for (int i = 0; i < space.dof(); ++i) {
     const JointLimit& joint = space.joints()[i];
@@ -27,18 +30,36 @@ std::vector<Eigen::VectorXd> TorusCopies(const JointSpace& space, const Eigen::V
         }
         break;
       case JointType::kRevolute: {
+        // JointSpace bounds the range, so the count is small and k exact.
         const double wrapped = WrapToPi(q[i]);
-        const double k_min = std::ceil((joint.lower - tolerance - wrapped) / kTwoPi);
-        const double k_max = std::floor((joint.upper + tolerance - wrapped) / kTwoPi);
-        for (double k = k_min; k <= k_max; k += 1.0) {
-          values[i].push_back(std::clamp(wrapped + k * kTwoPi, joint.lower, joint.upper));
+        const long k_min = std::lround(std::ceil((joint.lower - tolerance - wrapped) / kTwoPi));
+        const long k_max = std::lround(std::floor((joint.upper + tolerance - wrapped) / kTwoPi));
+        for (long k = k_min; k <= k_max; ++k) {
+          values[i].push_back(
+              std::clamp(wrapped + static_cast<double>(k) * kTwoPi, joint.lower, joint.upper));
         }
         break;
       }
     }
     if (values[i].empty()) return {};
   }
+  return values;
+}
 
+}  // namespace
+
+double TorusCopyCount(const JointSpace& space, const Eigen::VectorXd& q, double tolerance) {
+  const std::vector<std::vector<double>> values = JointValues(space, q, tolerance);
+  if (values.empty()) return 0.0;
+  double count = 1.0;
+  for (const auto& v : values) count *= static_cast<double>(v.size());
+  return count;
+}
+
+std::vector<Eigen::VectorXd> TorusCopies(const JointSpace& space, const Eigen::VectorXd& q,
+                                         double tolerance) {
+  const std::vector<std::vector<double>> values = JointValues(space, q, tolerance);
+  if (values.empty()) return {};
   std::vector<Eigen::VectorXd> copies;
   std::vector<size_t> index(space.dof(), 0);
   while (true) {

@@ -20,4 +20,7 @@ namespace taskseq::kinematics {
 std::vector<Eigen::VectorXd> TorusCopies(const JointSpace& space, const Eigen::VectorXd& q,
                                          double tolerance = 1e-9);
 
+/// How many copies TorusCopies gives, without making them (to charge their memory first).
+double TorusCopyCount(const JointSpace& space, const Eigen::VectorXd& q, double tolerance = 1e-9);
+
 }  // namespace taskseq::kinematics

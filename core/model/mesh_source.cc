@@ -1,12 +1,10 @@
 #include "core/model/mesh_source.h"
 
-#include <fstream>
-#include <sstream>
-
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
+#include "core/common/read_file.h"
 
 namespace taskseq::model {
 
@@ -83,21 +81,14 @@ absl::StatusOr<MeshFile> DirectoryMeshSource::Read(absl::string_view uri) const 
     const fs::path inside = full.lexically_relative(root_);
     if (inside.empty() || *inside.begin() == "..") {
       return absl::InvalidArgumentError(
-          absl::StrCat("mesh '", uri, "': resolves outside the model root ", root_.string()));
+          absl::StrCat("mesh '", uri, "': resolves outside the model root"));
     }
-    const auto size = fs::file_size(full, ec);
-    if (!ec && size > kMaxMeshBytes) {
-      return absl::InvalidArgumentError(absl::StrCat("mesh '", uri, "': ", size,
-                                                     " bytes, more than a mesh may have (",
-                                                     kMaxMeshBytes >> 20, " MiB)"));
-    }
-    std::ifstream in(full, std::ios::binary);
-    if (!in) continue;
-    std::stringstream bytes;
-    bytes << in.rdbuf();
-    return MeshFile{relative, ExtensionOf(relative), bytes.str()};
+    auto bytes = common::ReadRegularFile(full, kMaxMeshBytes, absl::StrCat("mesh '", uri, "'"));
+    if (!bytes.ok() && bytes.status().code() == absl::StatusCode::kNotFound) continue;
+    if (!bytes.ok()) return bytes.status();
+    return MeshFile{relative, ExtensionOf(relative), *std::move(bytes)};
   }
-  return absl::NotFoundError(absl::StrCat("mesh '", uri, "': no such file under ", root_.string()));
+  return absl::NotFoundError(absl::StrCat("mesh '", uri, "': no such file in the model root"));
 }
 
 InMemoryMeshSource::InMemoryMeshSource(const std::map<std::string, std::string>& files) {

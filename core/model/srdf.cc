@@ -3,11 +3,13 @@
 #include <tinyxml.h>
 
 #include "absl/strings/str_cat.h"
+#include "core/model/xml_nesting.h"
 
 namespace taskseq::model {
 
 absl::StatusOr<std::vector<std::pair<std::string, std::string>>> ParseSrdfDisabledPairs(
     absl::string_view srdf_xml) {
+  if (absl::Status deep = CheckXmlNesting(srdf_xml, "srdf"); !deep.ok()) return deep;
   TiXmlDocument doc;
   doc.Parse(std::string(srdf_xml).c_str());
   if (doc.Error()) {

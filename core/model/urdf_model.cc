@@ -1,12 +1,10 @@
 #include "core/model/urdf_model.h"
 
 #include <algorithm>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <numbers>
 #include <set>
-#include <sstream>
 
 #include <console_bridge/console.h>
 #include <tinyxml.h>
@@ -15,9 +13,11 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "core/common/read_file.h"
 #include "core/common/status_macros.h"
 #include "core/model/mesh_loader.h"
 #include "core/model/srdf.h"
+#include "core/model/xml_nesting.h"
 
 namespace taskseq::model {
 
@@ -74,7 +74,28 @@ std::string WhyNotATree(const std::string& xml) {
   return "";
 }
 
+// How many <collision> elements each <link> of `xml` has (empty when the XML is too broken
+// to tell: urdfdom then reports it).
+std::map<std::string, size_t> CollisionElements(const std::string& xml) {
+  TiXmlDocument doc;
+  doc.Parse(xml.c_str());
+  const TiXmlElement* robot = doc.FirstChildElement("robot");
+  std::map<std::string, size_t> count;
+  if (doc.Error() || robot == nullptr) return count;
+  for (const TiXmlElement* link = robot->FirstChildElement("link"); link != nullptr;
+       link = link->NextSiblingElement("link")) {
+    const char* name = link->Attribute("name");
+    if (name == nullptr) continue;
+    for (const TiXmlElement* c = link->FirstChildElement("collision"); c != nullptr;
+         c = c->NextSiblingElement("collision")) {
+      ++count[name];
+    }
+  }
+  return count;
+}
+
 absl::StatusOr<urdf::ModelInterfaceSharedPtr> ParseUrdf(const std::string& xml) {
+  TASKSEQ_RETURN_IF_ERROR(CheckXmlNesting(xml, "urdf"));
   // urdfdom links each link to its children before it checks the tree, and when they form a
   // cycle it leaks them, even as it rejects the file; a walk up from a link in a loop would
   // never end. Such files never reach it.
@@ -252,6 +273,11 @@ absl::StatusOr<RobotModel> LoadUrdf(const std::string& urdf_xml, const MeshSourc
       X_pending = X_pending * *X_PJ;
       continue;
     }
+    if (j.mimic != nullptr) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          JointField(j), ": mimics joint '", j.mimic->joint_name,
+          "'; mimic joints on the arm are not supported (the plan would not move it)"));
+    }
     ChainJoint c;
     c.name = j.name;
     c.X_PJ = X_pending * *X_PJ;
@@ -344,7 +370,19 @@ absl::StatusOr<RobotModel> LoadUrdf(const std::string& urdf_xml, const MeshSourc
 
   std::map<std::string, std::shared_ptr<const collision::TriangleMesh>> mesh_cache;
   std::map<std::string, int> geometry_count;
+  // urdfdom drops a <collision> it cannot read (a radius of "inf", say) without failing:
+  // planning without it would be planning through it.
+  const std::map<std::string, size_t> collision_elements = CollisionElements(urdf_xml);
   for (const auto& [name, link] : urdf.links_) {
+    const auto given = collision_elements.find(name);
+    if (given != collision_elements.end() && given->second != link->collision_array.size()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "link '", name,
+          "': ", static_cast<long>(given->second) - static_cast<long>(link->collision_array.size()),
+          " of its ", given->second,
+          " <collision> elements could not be read (is every size, radius and "
+          "length a positive number?)"));
+    }
     for (size_t c = 0; c < link->collision_array.size(); ++c) {
       const auto& collision = link->collision_array[c];
       const std::string field = absl::StrCat("link '", name, "': collision[", c, "]");
@@ -414,14 +452,12 @@ absl::StatusOr<std::vector<std::string>> CollisionMeshUris(const std::string& ur
 
 absl::StatusOr<RobotModel> LoadUrdfFile(const std::filesystem::path& urdf_path,
                                         const UrdfOptions& options) {
-  std::ifstream in(urdf_path);
-  if (!in) {
-    return absl::NotFoundError(absl::StrCat("urdf: cannot open '", urdf_path.string(), "'"));
-  }
-  std::stringstream text;
-  text << in.rdbuf();
+  TASKSEQ_ASSIGN_OR_RETURN(
+      const std::string text,
+      common::ReadRegularFile(urdf_path, kMaxUrdfBytes,
+                              absl::StrCat("urdf '", urdf_path.string(), "'")));
   const DirectoryMeshSource meshes(urdf_path.parent_path().empty() ? "." : urdf_path.parent_path());
-  return LoadUrdf(text.str(), meshes, options);
+  return LoadUrdf(text, meshes, options);
 }
 
 }  // namespace taskseq::model

@@ -6,6 +6,7 @@
 /// and the self-collision pairs an SRDF disables. Frames: W the URDF's root link, B the
 /// base link, L a chain link, T the tip link.
 
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -51,7 +52,11 @@ absl::StatusOr<RobotModel> LoadUrdf(const std::string& urdf_xml, const MeshSourc
 /// be uploaded with it). InvalidArgument for malformed XML.
 absl::StatusOr<std::vector<std::string>> CollisionMeshUris(const std::string& urdf_xml);
 
-/// Reads the URDF file and its meshes from the file's folder (the model root).
+/// Largest URDF file LoadUrdfFile reads [bytes].
+inline constexpr size_t kMaxUrdfBytes = size_t{64} << 20;
+
+/// Reads the URDF file (a regular file of at most kMaxUrdfBytes) and its meshes from the
+/// file's folder (the model root).
 absl::StatusOr<RobotModel> LoadUrdfFile(const std::filesystem::path& urdf_path,
                                         const UrdfOptions& options);
 

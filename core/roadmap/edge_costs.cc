@@ -108,6 +108,7 @@ class SourceSearch {
       if (!Search(open, lazy)) return false;
       std::vector<int> unconfirmed;
       for (int t : open) {
+        if (stop_.ShouldStop()) return false;
         if (found_cost_[t] == kInf) continue;  // no path even through unchecked edges
         if (!lazy || PathChecksOut(t)) {
           paths_[t] = FoundPath(t);
@@ -193,7 +194,7 @@ class SourceSearch {
     }
     long pops = 0;
     while (!heap.empty() && remaining > 0) {
-      if ((++pops & 1023) == 0 && stop_.ShouldStop()) return false;
+      if ((++pops & 63) == 0 && stop_.ShouldStop()) return false;
       const HeapEntry e = heap.top();
       heap.pop();
       if (e.node >= n) {
@@ -249,6 +250,8 @@ class SourceSearch {
                         : EdgePassable(scratch_.via[u], parent, u, false);
     };
     for (size_t lo = 0, hi = steps.size(); lo < hi;) {
+      // A step may be thousands of checks at a fine resolution: stop between them.
+      if (stop_.ShouldStop()) return false;
       if (!step_passable(steps[lo++])) return false;
       if (lo < hi && !step_passable(steps[--hi])) return false;
     }
@@ -353,6 +356,7 @@ absl::StatusOr<EdgeCosts> EstimateEdgeCosts(const Roadmap& roadmap,
   const auto solve_source = [&](int source, Scratch& scratch) {
     std::vector<int> slots;  // pair indices that need the roadmap
     for (int p : by_source[source]) {
+      if (stop.ShouldStop()) return;  // the stage's result is dropped
       const int target = pairs[p].second;
       CostEstimate& est = out.estimates[p];
       if (options.try_straight && motion.IsInteriorFree(configs[source], configs[target])) {

@@ -245,10 +245,12 @@ bool Roadmap::Connect(int max_neighbours, const common::Termination& stop) {
 namespace {
 
 absl::Status CheckOptions(const RoadmapOptions& options) {
-  if (options.max_neighbours <= 0 || !(options.connection_factor > 0.0) ||
-      !(options.connection_radius >= 0.0)) {
+  if (options.max_neighbours <= 0 || options.max_neighbours > RoadmapOptions::kMaxNeighbours ||
+      !(options.connection_factor > 0.0) || !std::isfinite(options.connection_factor) ||
+      !(options.connection_radius >= 0.0) || !std::isfinite(options.connection_radius)) {
     return absl::InvalidArgumentError(
-        "roadmap: max_neighbours, connection_factor must be > 0 and connection_radius >= 0");
+        absl::StrCat("roadmap: max_neighbours must be in 1..", RoadmapOptions::kMaxNeighbours,
+                     ", connection_factor > 0 and connection_radius >= 0, both finite"));
   }
   return absl::OkStatus();
 }
@@ -368,7 +370,7 @@ double Roadmap::EstimateBuildBytes(int dof, const RoadmapOptions& options) {
   // Per node: the configuration (heap-allocated vector), its copy in the k-d tree, and its
   // neighbour entries twice over, once while connecting (pairs in growing vectors, both
   // directions) and once in the final lists (column, length, edge id, verdict).
-  const double entries = 2.0 * (std::max(0, options.max_neighbours) + 1);
+  const double entries = 2.0 * (std::max(0.0, static_cast<double>(options.max_neighbours)) + 1.0);
   const double node = sizeof(Eigen::VectorXd) + 16.0 + 2.0 * dof * sizeof(double) + 32.0;
   const double connecting = 24.0 + 1.5 * entries * sizeof(std::pair<int, double>);
   const double lists = sizeof(size_t) + entries * (sizeof(int) + sizeof(double) + sizeof(int) + 1);
@@ -435,19 +437,29 @@ absl::StatusOr<Roadmap> Roadmap::Deserialize(const std::string& bytes,
   const size_t payload = bytes.size() - sizeof(uint64_t);
   if (!in.Get(n) || n > payload / (dof * sizeof(double) + 1)) return corrupt("bad node count");
   if (!in.Get(roadmap.connection_radius_)) return corrupt("truncated");
+  if (!(roadmap.connection_radius_ >= 0.0) || !std::isfinite(roadmap.connection_radius_)) {
+    return corrupt("bad connection radius");
+  }
   roadmap.nodes_.resize(n, Eigen::VectorXd(dof));
   for (auto& q : roadmap.nodes_) {
     for (uint32_t d = 0; d < dof; ++d) {
       if (!in.Get(q[d])) return corrupt("truncated nodes");
     }
+    // Contains is false for NaN too.
+    if (!space.Contains(q)) return corrupt("a node outside the joint limits");
   }
   uint64_t entries = 0;
   if (!in.Get(entries) || entries > payload) return corrupt("bad neighbour count");
   roadmap.row_start_.resize(n + 1);
+  uint64_t previous = 0;
   for (auto& r : roadmap.row_start_) {
     uint64_t v = 0;
-    if (!in.Get(v) || v > entries) return corrupt("bad neighbour lists");
+    if (!in.Get(v) || v > entries || v < previous) return corrupt("bad neighbour lists");
     r = v;
+    previous = v;
+  }
+  if (roadmap.row_start_.front() != 0 || roadmap.row_start_.back() != entries) {
+    return corrupt("bad neighbour lists");
   }
   roadmap.col_.resize(entries);
   roadmap.length_.resize(entries);
@@ -458,6 +470,15 @@ absl::StatusOr<Roadmap> Roadmap::Deserialize(const std::string& bytes,
     }
     if (roadmap.col_[k] < 0 || static_cast<uint64_t>(roadmap.col_[k]) >= n) {
       return corrupt("edge names an unknown node");
+    }
+  }
+  // Each length is what the nodes give: a crafted file cannot make a detour look short.
+  for (uint64_t row = 0; row < n; ++row) {
+    for (auto k = roadmap.row_start_[row]; k < roadmap.row_start_[row + 1]; ++k) {
+      const double length = space.Distance(roadmap.nodes_[row], roadmap.nodes_[roadmap.col_[k]]);
+      if (!(std::abs(roadmap.length_[k] - length) <= 1e-9 * (1.0 + length))) {
+        return corrupt("an edge length that its nodes do not give");
+      }
     }
   }
   uint64_t edges = 0;

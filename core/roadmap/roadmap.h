@@ -34,7 +34,9 @@ struct RoadmapOptions {
   /// box volume and count); used when connection_radius is 0.
   double connection_factor = 2.5;
   double connection_radius = 0.0;  ///< [rad]; 0 derives it from connection_factor.
-  int max_neighbours = 24;         ///< Per node, nearest first.
+  int max_neighbours = 24;         ///< Per node, nearest first; at most kMaxNeighbours.
+  /// Most neighbours per node (memory grows with it; beyond a few dozen nothing gains).
+  static constexpr int kMaxNeighbours = 1000;
 };
 
 /// The roadmap: immutable nodes and neighbour lists, plus a lazily filled, thread-safe

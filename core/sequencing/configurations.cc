@@ -38,13 +38,17 @@ absl::StatusOr<bool> AddTask(SolveState& state, size_t t, bool torus_copies, std
   int inside = 0;
   int free = 0;
   for (const Eigen::VectorXd& q : ik.solutions) {
+    TASKSEQ_RETURN_IF_ERROR(common::StopStatus(state.stop, "ik"));
+    // Charged before they are made: wide limits give many copies.
+    const double count = torus_copies ? kinematics::TorusCopyCount(state.space, q)
+                                      : std::min(1.0, kinematics::TorusCopyCount(state.space, q));
+    TASKSEQ_RETURN_IF_ERROR(state.memory.Charge(
+        count * bytes_each,
+        absl::StrCat("configurations (IK solutions and their 2pi copies; ",
+                     static_cast<double>(c.qs.size()) + count, " by task ", t, ")")));
     std::vector<Eigen::VectorXd> copies = kinematics::TorusCopies(state.space, q);
     if (!torus_copies && copies.size() > 1) copies.resize(1);
     inside += static_cast<int>(copies.size());
-    TASKSEQ_RETURN_IF_ERROR(
-        state.memory.Charge(static_cast<double>(copies.size()) * bytes_each,
-                            absl::StrCat("configurations (IK solutions and their 2pi copies; ",
-                                         c.qs.size() + copies.size(), " by task ", t, ")")));
     for (Eigen::VectorXd& copy : copies) {
       if (!cell.checker().IsFree(copy)) {
         state.memory.Release(bytes_each);

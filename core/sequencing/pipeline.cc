@@ -58,7 +58,8 @@ absl::Status ChooseTour(SolveState& state) {
   }
   TASKSEQ_RETURN_IF_ERROR(CheckRaisedLegs(state));
   state.clock.Next("gtsp");
-  const std::vector<int> seed_tour = BestConfigurationsForOrder(state, seed_order, {});
+  TASKSEQ_ASSIGN_OR_RETURN(const std::vector<int> seed_tour,
+                           BestConfigurationsForOrder(state, seed_order, {}));
   while (true) {
     absl::StatusOr<gtsp::GtspTour> tour = SolveGtsp(state, seed_tour, /*resolve=*/false);
     if (tour.ok()) {

@@ -28,7 +28,7 @@ absl::Status ChooseRoboTspTour(SolveState& state) {
   // never chosen again, and the configurations are chosen anew for the same order.
   std::set<roadmap::PairKey> blocked;
   for (int round = 0;; ++round) {
-    state.tour = BestConfigurationsForOrder(state, order, blocked);
+    TASKSEQ_ASSIGN_OR_RETURN(state.tour, BestConfigurationsForOrder(state, order, blocked));
     if (state.tour.empty() || round == kMaxRechoices) {
       return absl::NotFoundError(absl::StrCat(
           "no collision-free tour: robotsp found no configurations for its task order whose "

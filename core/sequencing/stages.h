@@ -81,8 +81,10 @@ absl::StatusOr<std::vector<int>> TaskSpaceClusterOrder(SolveState& state, bool u
 
 /// The best configuration per cluster for a fixed cyclic cluster order, by joint distance,
 /// never joining a `blocked` pair (a layered shortest path); empty when no choice avoids them.
-std::vector<int> BestConfigurationsForOrder(const SolveState& state, const std::vector<int>& order,
-                                            const std::set<roadmap::PairKey>& blocked);
+/// Cancelled or DeadlineExceeded when the solve's stop trips first.
+absl::StatusOr<std::vector<int>> BestConfigurationsForOrder(
+    const SolveState& state, const std::vector<int>& order,
+    const std::set<roadmap::PairKey>& blocked);
 
 /// Lazy confirmation of the GTSP's tour: its unchecked legs are estimated and the GTSP
 /// re-solved on what was learned until its tour uses checked legs only (at most

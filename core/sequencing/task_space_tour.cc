@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/common/status_macros.h"
+#include "core/common/stop_status.h"
 #include "core/geometry/point_tour.h"
 #include "core/sequencing/stages.h"
 
@@ -51,15 +52,17 @@ std::vector<int> WarmClusterOrder(const std::vector<std::string>& ids,
 }
 
 // The shortest path through the layers from configuration s in layers[start] back to it;
-// infinite (and no choice) when every path has a blocked step.
+// infinite (and no choice) when every path has a blocked step, or `stop` tripped.
 double LayeredPathFrom(int s, size_t start, const std::vector<std::vector<int>>& layers,
-                       const LegCost& leg_cost, std::vector<int>& choice) {
+                       const LegCost& leg_cost, const common::Termination& stop,
+                       std::vector<int>& choice) {
   const size_t m = layers.size();
   std::vector<std::vector<double>> cost(m);
   std::vector<std::vector<int>> parent(m);
   cost[0] = {0.0};
   std::vector<int> prev_layer = {s};
   for (size_t k = 1; k < m; ++k) {
+    if (stop.ShouldStop()) return kInf;
     const std::vector<int>& layer = layers[(start + k) % m];
     cost[k].assign(layer.size(), kInf);
     parent[k].assign(layer.size(), -1);
@@ -98,8 +101,8 @@ double LayeredPathFrom(int s, size_t start, const std::vector<std::vector<int>>&
 // The best configuration per layer for a fixed cyclic order of layers (a layered shortest
 // path, from each configuration of the smallest layer); empty when every choice has a leg
 // of infinite cost.
-std::vector<int> BestForLayers(const std::vector<std::vector<int>>& layers,
-                               const LegCost& leg_cost) {
+std::vector<int> BestForLayers(const std::vector<std::vector<int>>& layers, const LegCost& leg_cost,
+                               const common::Termination& stop) {
   const size_t m = layers.size();
   if (m == 0) return {};
   if (m == 1) return {layers[0][0]};
@@ -111,7 +114,7 @@ std::vector<int> BestForLayers(const std::vector<std::vector<int>>& layers,
   std::vector<int> best_choice;
   std::vector<int> choice;
   for (int s : layers[start]) {
-    const double c = LayeredPathFrom(s, start, layers, leg_cost, choice);
+    const double c = LayeredPathFrom(s, start, layers, leg_cost, stop, choice);
     if (c < best) {
       best = c;
       best_choice = choice;
@@ -151,14 +154,22 @@ absl::StatusOr<std::vector<int>> TaskSpaceClusterOrder(SolveState& state, bool u
   return WarmClusterOrder(ids, points, problem.warm_start_order);
 }
 
-std::vector<int> BestConfigurationsForOrder(const SolveState& state, const std::vector<int>& order,
-                                            const std::set<roadmap::PairKey>& blocked) {
+absl::StatusOr<std::vector<int>> BestConfigurationsForOrder(
+    const SolveState& state, const std::vector<int>& order,
+    const std::set<roadmap::PairKey>& blocked) {
   std::vector<std::vector<int>> layers;
   for (int cluster : order) layers.push_back(state.clusters[cluster]);
   const std::vector<Eigen::VectorXd>& qs = state.configs.qs;
-  return BestForLayers(layers, [&](int a, int b) {
-    return blocked.count(roadmap::MakePairKey(a, b)) ? kInf : state.space.Distance(qs[a], qs[b]);
-  });
+  std::vector<int> best = BestForLayers(
+      layers,
+      [&](int a, int b) {
+        return blocked.count(roadmap::MakePairKey(a, b)) ? kInf
+                                                         : state.space.Distance(qs[a], qs[b]);
+      },
+      state.stop);
+  // Large clusters make it long (their sizes squared, per layer): it stops when told to.
+  TASKSEQ_RETURN_IF_ERROR(common::StopStatus(state.stop, "configurations for the order"));
+  return best;
 }
 
 }  // namespace taskseq::sequencing

@@ -1,6 +1,7 @@
 #include "core/common/parallel_for.h"
 
 #include <atomic>
+#include <new>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -29,6 +30,23 @@ TEST(ParallelForTest, ThreadsAreBoundedByTheWork) {
   int calls = 0;
   ParallelFor(0, 4, [&](int, int) { ++calls; });
   EXPECT_EQ(calls, 0);
+  // Ten thousand asked for: at most kMaxThreads started (the system's limit once aborted it).
+  EXPECT_EQ(ResolveThreads(10000, 100000), kMaxThreads);
+}
+
+TEST(ParallelForTest, AnExceptionInAWorkerComesBackToTheCallerAndStopsTheRest) {
+  std::atomic<int> calls{0};
+  EXPECT_THROW(ParallelFor(100000, 2,
+                           [&](int i, int /*worker*/) {
+                             calls.fetch_add(1);
+                             if (i == 10) throw std::bad_alloc();
+                           }),
+               std::bad_alloc);
+  EXPECT_LT(calls.load(), 100000);
+  // The pool is usable afterwards.
+  std::atomic<int> after{0};
+  ParallelFor(100, 2, [&](int, int) { after.fetch_add(1); });
+  EXPECT_EQ(after.load(), 100);
 }
 
 }  // namespace

@@ -32,6 +32,22 @@ TEST(JointSpaceTest, RejectsBadLimitsNamingTheJoint) {
   EXPECT_FALSE(JointSpace::Create({}).ok());
 }
 
+TEST(JointSpaceTest, LimitsAreBoundedInMagnitudeAndARevoluteJointToFourTurns) {
+  // +-1e5 once made 31,831 copies per joint; +-1e308 made the copy loop never end.
+  for (const double limit : {1e3, 1e5, 1e308}) {
+    const auto s = JointSpace::Create({{"a", JointType::kRevolute, -limit, limit}});
+    ASSERT_FALSE(s.ok()) << limit;
+    EXPECT_NE(s.status().message().find("joint_limits[0]: limits must be within +-100"),
+              std::string::npos)
+        << s.status();
+  }
+  const auto wide = JointSpace::Create({{"a", JointType::kRevolute, -50, 50}});
+  ASSERT_FALSE(wide.ok());
+  EXPECT_NE(wide.status().message().find("more than a revolute joint may turn"), std::string::npos);
+  EXPECT_TRUE(JointSpace::Create({{"a", JointType::kRevolute, -4 * kPi, 4 * kPi}}).ok());
+  EXPECT_TRUE(JointSpace::Create({{"a", JointType::kPrismatic, -50, 50}}).ok());
+}
+
 TEST(JointSpaceTest, DistanceIsEuclideanOnLimitedAndWrappedOnContinuousJoints) {
   const auto space = JointSpace::Create(
       {{"a", JointType::kRevolute, -2 * kPi, 2 * kPi}, {"b", JointType::kContinuous, 0, 0}});

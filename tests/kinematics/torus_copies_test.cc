@@ -55,6 +55,20 @@ TEST(TorusCopiesTest, AsymmetricAndContinuousAndOutside) {
   EXPECT_EQ(copies[0][0], 1.5);
 }
 
+TEST(TorusCopiesTest, TheCountIsHowManyCopiesThereAre) {
+  const auto space = JointSpace::Create({{"a", JointType::kRevolute, -4 * kPi, 4 * kPi},
+                                         {"b", JointType::kContinuous, 0, 0},
+                                         {"c", JointType::kRevolute, -1.0, 2 * kPi},
+                                         {"d", JointType::kPrismatic, 0.0, 1.0}});
+  ASSERT_TRUE(space.ok());
+  common::Rng rng(3);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::VectorXd q =
+        Vec({rng.Uniform(-12, 12), rng.Uniform(-4, 4), rng.Uniform(-2, 7), rng.Uniform(-0.5, 1.5)});
+    EXPECT_EQ(TorusCopyCount(*space, q), static_cast<double>(TorusCopies(*space, q).size()));
+  }
+}
+
 TEST(TorusCopiesTest, EveryCopyHasTheSameForwardKinematics) {
   const PlanarArm arm = *PlanarArm::Create({1.0, 0.7, 0.4});
   const JointSpace space = JointSpace::Symmetric(3, 2 * kPi);

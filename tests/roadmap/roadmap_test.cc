@@ -1,6 +1,9 @@
 #include "core/roadmap/roadmap.h"
 
+#include <cmath>
+#include <cstring>
 #include <numbers>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -320,6 +323,43 @@ TEST(RoadmapTest, SerialisationRoundTripGivesIdenticalResults) {
   EXPECT_FALSE(Roadmap::Deserialize(bytes.substr(0, bytes.size() - 9), space).ok());
   EXPECT_FALSE(Roadmap::Deserialize("", space).ok());
   EXPECT_FALSE(Roadmap::Deserialize(bytes, kinematics::JointSpace::Symmetric(2, 2.0)).ok());
+}
+
+// `bytes` with `value` written at `offset` and the trailing checksum (FNV-1a, as anyone can
+// compute it) made to match again: what someone who can write the cache folder can do.
+std::string Crafted(std::string bytes, size_t offset, double value) {
+  std::memcpy(bytes.data() + offset, &value, sizeof(value));
+  uint64_t h = 14695981039346656037ull;
+  for (size_t i = 0; i + sizeof(uint64_t) < bytes.size(); ++i) {
+    h ^= static_cast<unsigned char>(bytes[i]);
+    h *= 1099511628211ull;
+  }
+  std::memcpy(bytes.data() + bytes.size() - sizeof(h), &h, sizeof(h));
+  return bytes;
+}
+
+TEST(RoadmapTest, ACraftedFileWithAGoodChecksumIsStillRefusedWhenItsContentIsImpossible) {
+  const DiskWorld world({{Eigen::Vector2d(0, 0), 0.35}});
+  const auto space = Box2d();
+  auto roadmap = Roadmap::Build(space, world, SmallOptions(200));
+  ASSERT_TRUE(roadmap.ok());
+  const std::string bytes = roadmap->Serialize();
+  ASSERT_TRUE(Roadmap::Deserialize(Crafted(bytes, 36 + 8, roadmap->node(0)[1]), space).ok());
+  // Header: magic 4, version 4, fingerprint 8, dof 4, node count 8, radius 8; then the nodes.
+  constexpr size_t kRadius = 28;
+  constexpr size_t kFirstNode = 36;
+  const size_t first_edge =
+      kFirstNode + 2 * sizeof(double) * roadmap->num_nodes() + 8 * (roadmap->num_nodes() + 2);
+  for (const auto& [offset, value, why] : std::vector<std::tuple<size_t, double, std::string>>{
+           {kFirstNode, std::nan(""), "a node outside the joint limits"},
+           {kFirstNode + 8, 50.0, "a node outside the joint limits"},
+           {kRadius, -1.0, "bad connection radius"},
+           {first_edge + 4, -0.5, "an edge length that its nodes do not give"},
+           {first_edge + 4, 1e-9, "an edge length that its nodes do not give"}}) {
+    const auto loaded = Roadmap::Deserialize(Crafted(bytes, offset, value), space);
+    ASSERT_FALSE(loaded.ok()) << why;
+    EXPECT_NE(loaded.status().message().find(why), std::string::npos) << loaded.status();
+  }
 }
 
 TEST(RoadmapTest, BuildEstimateCoversWhatTheRoadmapHolds) {

@@ -64,14 +64,14 @@ TEST(StagesTest, TheTaskSpaceTourTakesOneConfigurationPerCluster) {
   ASSERT_TRUE(ComputeConfigurations(state, true).ok());
   const auto order = TaskSpaceClusterOrder(state, false);
   ASSERT_TRUE(order.ok()) << order.status();
-  const std::vector<int> tour = BestConfigurationsForOrder(state, *order, {});
+  const std::vector<int> tour = *BestConfigurationsForOrder(state, *order, {});
   ASSERT_EQ(tour.size(), state.clusters.size());
   std::set<int> tasks;
   for (int v : tour) tasks.insert(state.configs.task_of[v]);
   EXPECT_EQ(tasks.size(), state.clusters.size());
   // RoboTSP's re-choice: a blocked pair is never chosen again for the same order.
   const std::set<roadmap::PairKey> blocked = {LegKeys(tour).front()};
-  const std::vector<int> rechosen = BestConfigurationsForOrder(state, *order, blocked);
+  const std::vector<int> rechosen = *BestConfigurationsForOrder(state, *order, blocked);
   ASSERT_EQ(rechosen.size(), tour.size());
   for (const roadmap::PairKey& key : LegKeys(rechosen)) EXPECT_FALSE(blocked.count(key));
 }
@@ -107,7 +107,7 @@ TEST(StagesTest, TheSeedsConsecutiveTasksAreCorrelatedSoItsTourIsAGtspTour) {
       }
     }
   }
-  const auto tour = SolveGtsp(state, BestConfigurationsForOrder(state, *order, {}), false);
+  const auto tour = SolveGtsp(state, *BestConfigurationsForOrder(state, *order, {}), false);
   ASSERT_TRUE(tour.ok()) << tour.status();
   EXPECT_EQ(tour->vertices.size(), state.clusters.size());
 }

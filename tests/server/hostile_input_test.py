@@ -89,7 +89,7 @@ def main():
              robot_job(urdf(["base", "l1", "tool0"], chain, mesh="/etc/passwd")),
              "mesh '/etc/passwd'"),
             ("oversized mesh", robot_job(urdf(["base", "l1", "tool0"], chain, mesh="big.stl")),
-             "67108865 bytes, more than a mesh may have (64 MiB)"),
+             "67108865 bytes, more than it may have (64 MiB)"),
         ]
 
         server, address = taskseq_stubs.start_server(args.server, ["--log-level", "warn"])
