@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "core/taskseq_core.h"
 
@@ -50,6 +51,8 @@ absl::StatusOr<ServiceHandle> Connect(const ConnectionFlags& flags) {
   } else if (const char* env = std::getenv("TASKSEQ_TOKEN"); env != nullptr) {
     token = env;
   }
+  // As the server reads its token: whitespace around it is not part of it.
+  token = std::string(absl::StripAsciiWhitespace(token));
   auto channel = MakeChannel({flags.server, token, flags.tls_ca});
   if (!channel.ok()) return channel.status();
   handle.client = std::make_unique<PlannerClient>(*std::move(channel), token);

@@ -1,42 +1,26 @@
 #include "server/content_hash.h"
 
+#include <openssl/evp.h>
+
 #include <google/protobuf/io/coded_stream.h>
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
-#include "absl/strings/str_format.h"
+#include "absl/strings/escaping.h"
 
 namespace taskseq::server {
 
-uint64_t Fnv1a64(absl::string_view bytes) {
-  uint64_t h = 14695981039346656037ull;
-  for (const char c : bytes) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 1099511628211ull;
+std::string Sha256(absl::string_view bytes) {
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int size = 0;
+  // EVP_Digest fails only when the library cannot allocate its context.
+  if (EVP_Digest(bytes.data(), bytes.size(), digest, &size, EVP_sha256(), nullptr) != 1) {
+    throw std::bad_alloc();
   }
-  return h;
+  return std::string(reinterpret_cast<const char*>(digest), size);
 }
-
-namespace {
-
-uint64_t Mix(uint64_t x) {
-  x ^= x >> 33;
-  x *= 0xff51afd7ed558ccdull;
-  x ^= x >> 33;
-  x *= 0xc4ceb9fe1a85ec53ull;
-  x ^= x >> 33;
-  return x;
-}
-
-uint64_t MultiplyXorshift(absl::string_view bytes) {
-  uint64_t h = 0x9e3779b97f4a7c15ull ^ bytes.size();
-  for (const char c : bytes) h = Mix(h ^ static_cast<unsigned char>(c)) + 0x632be59bd9b4e019ull;
-  return Mix(h);
-}
-
-}  // namespace
 
 std::string ContentHash(absl::string_view bytes) {
-  return absl::StrFormat("%016x%016x", Fnv1a64(bytes), MultiplyXorshift(bytes));
+  return absl::BytesToHexString(Sha256(bytes).substr(0, 16));
 }
 
 std::string MessageHash(const google::protobuf::Message& message) {

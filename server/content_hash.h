@@ -4,7 +4,6 @@
 /// Content hashes: the ids of robots and workspaces, so the same content gets the same id
 /// on every server and after every restart.
 
-#include <cstdint>
 #include <string>
 
 #include <google/protobuf/message.h>
@@ -12,14 +11,14 @@
 
 namespace taskseq::server {
 
-/// 128 bits of `bytes` as 32 hex digits (two independent 64-bit hashes: FNV-1a and a
-/// multiply-xorshift). Not cryptographic: ids, not signatures.
+/// The SHA-256 digest of `bytes`: 32 raw bytes.
+std::string Sha256(absl::string_view bytes);
+
+/// The first 128 bits of SHA-256(`bytes`) as 32 hex digits: ids that replicas sharing a
+/// cache agree on and that no one can make collide.
 std::string ContentHash(absl::string_view bytes);
 
 /// ContentHash of the message's deterministic serialisation (map keys sorted).
 std::string MessageHash(const google::protobuf::Message& message);
-
-/// 64-bit FNV-1a (the checksum of cache files).
-uint64_t Fnv1a64(absl::string_view bytes);
 
 }  // namespace taskseq::server

@@ -11,6 +11,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "core/common/read_file.h"
 #include "core/common/status_macros.h"
 #include "core/model/mesh_source.h"
 #include "core/model/moveit_scene.h"
@@ -47,14 +48,19 @@ absl::StatusOr<kinematics::JointSpace> ToJointSpace(
   return kinematics::JointSpace::Create(std::move(limits), "joint_limits");
 }
 
-absl::StatusOr<std::string> ReadText(const std::filesystem::path& path, const std::string& field) {
-  std::ifstream in(path);
-  if (!in) {
-    return absl::NotFoundError(absl::StrCat(field, ": cannot open '", path.string(), "'"));
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+// At most kMaxEchoBytes of `text`, for an error message (gRPC caps the status's size).
+std::string Echo(absl::string_view text) {
+  constexpr size_t kMaxEchoBytes = 200;
+  if (text.size() <= kMaxEchoBytes) return std::string(text);
+  return absl::StrCat(text.substr(0, kMaxEchoBytes), "... (", text.size(), " bytes)");
+}
+
+// The file a request's `field` named as `given`, found at `path`; errors show `given`, not
+// where the server keeps its files.
+absl::StatusOr<std::string> ReadText(const std::filesystem::path& path, const std::string& given,
+                                     const std::string& field) {
+  return common::ReadRegularFile(path, kMaxModelFileBytes,
+                                 absl::StrCat(field, " '", Echo(given), "'"));
 }
 
 std::filesystem::path Resolve(const std::filesystem::path& job_dir, const std::string& path) {
@@ -125,8 +131,11 @@ absl::StatusOr<kinematics::IkChoice> ToIkChoice(const v1::IkOptions& ik, const s
     case v1::IK_SOLVER_NUMERIC:
       choice.family = kinematics::IkFamily::kNumeric;
       break;
-    default:
+    case v1::IK_SOLVER_UNSPECIFIED:
       break;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat(field, ".ik.solver: unknown value ", ik.solver()));
   }
   choice.free_joint = ik.free_joint();
   if (ik.free_joint_step() < 0 || std::isnan(ik.free_joint_step())) {
@@ -161,11 +170,14 @@ absl::StatusOr<kinematics::IkChoice> ToIkChoice(const v1::IkOptions& ik, const s
 absl::StatusOr<std::filesystem::path> ResolvePath(const std::filesystem::path& dir,
                                                   const std::string& path, bool confine,
                                                   const std::string& field) {
+  if (path.find('\0') != std::string::npos) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ": the path holds a NUL byte"));
+  }
   if (!confine) return Resolve(dir, path);
   auto candidates = model::CandidateModelPaths(path);
   if (!candidates.ok() || candidates->empty()) {
     return absl::InvalidArgumentError(
-        absl::StrCat(field, ": '", path, "' is outside the model root"));
+        absl::StrCat(field, ": '", Echo(path), "' is outside the model root"));
   }
   std::error_code ec;
   const std::filesystem::path root = std::filesystem::weakly_canonical(dir, ec);
@@ -174,15 +186,23 @@ absl::StatusOr<std::filesystem::path> ResolvePath(const std::filesystem::path& d
   const auto [end, unused] = std::mismatch(root.begin(), root.end(), full.begin(), full.end());
   if (ec || end != root.end()) {
     return absl::InvalidArgumentError(
-        absl::StrCat(field, ": '", path, "' is outside the model root"));
+        absl::StrCat(field, ": '", Echo(path), "' is outside the model root"));
   }
   return full;
+}
+
+// Every collision check visits the obstacles: their number bounds its time.
+absl::Status CheckObstacleCount(size_t count) {
+  if (count <= kMaxObstacles) return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat("obstacles: ", count, " (with the scene's), at most ", kMaxObstacles));
 }
 
 absl::StatusOr<std::unique_ptr<sequencing::RobotCell>> BuildPlanarCell(
     const v1::CreateWorkspaceRequest& spec) {
   const auto& planar = spec.robot().planar();
   std::vector<double> lengths(planar.link_lengths().begin(), planar.link_lengths().end());
+  TASKSEQ_RETURN_IF_ERROR(CheckObstacleCount(spec.obstacles_size()));
   std::vector<collision::PlanarBox> boxes;
   for (int i = 0; i < spec.obstacles_size(); ++i) {
     const auto& o = spec.obstacles(i);
@@ -227,6 +247,7 @@ absl::StatusOr<std::unique_ptr<sequencing::RobotCell>> BuildChainCell(
       obstacles.push_back(std::move(o));
     }
   }
+  TASKSEQ_RETURN_IF_ERROR(CheckObstacleCount(obstacles.size()));
   const model::RobotModel& m = robot.model;
   auto ik = kinematics::MakeIkSolver(m.chain, robot.ik);
   if (!ik.ok()) return Prefixed(ik.status(), "robot.");
@@ -283,14 +304,14 @@ absl::StatusOr<v1::RobotUpload> ReadRobotFiles(const v1::UrdfRobot& urdf,
   v1::RobotUpload upload;
   TASKSEQ_ASSIGN_OR_RETURN(const std::filesystem::path urdf_path,
                            ResolvePath(dir, urdf.path(), confine, "robot.urdf.path"));
-  auto xml = ReadText(urdf_path, "robot.urdf.path");
+  auto xml = ReadText(urdf_path, urdf.path(), "robot.urdf.path");
   if (!xml.ok()) return xml.status();
   upload.set_urdf_xml(*std::move(xml));
   if (!urdf.srdf_path().empty()) {
     TASKSEQ_ASSIGN_OR_RETURN(const std::filesystem::path srdf_path,
                              ResolvePath(dir, urdf.srdf_path(), confine, "robot.urdf.srdf_path"));
     TASKSEQ_ASSIGN_OR_RETURN(*upload.mutable_srdf_xml(),
-                             ReadText(srdf_path, "robot.urdf.srdf_path"));
+                             ReadText(srdf_path, urdf.srdf_path(), "robot.urdf.srdf_path"));
   }
   auto uris = model::CollisionMeshUris(upload.urdf_xml());
   if (!uris.ok()) return Prefixed(uris.status(), "robot.urdf: ");
@@ -344,6 +365,10 @@ absl::StatusOr<std::vector<sequencing::Task>> ToTasks(
   for (int i = 0; i < tasks.size(); ++i) {
     const auto& t = tasks[i];
     const std::string at = absl::StrCat(field, "[", i, "]");
+    if (t.id().size() > kMaxIdBytes) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(at, ".id: ", t.id().size(), " bytes, at most ", kMaxIdBytes));
+    }
     TASKSEQ_ASSIGN_OR_RETURN(geometry::Pose pose, ToPose(t.pose(), at + ".pose"));
     if (t.free_axis_step() < 0 || !std::isfinite(t.free_axis_step()) ||
         (t.free_axis_step() > 0 && t.free_axis_step() < 1e-3)) {
@@ -434,32 +459,59 @@ v1::SolveResult ToProtoResult(const std::string& name, sequencing::Method method
 
 absl::StatusOr<sequencing::SequencingOptions> ToOptions(const v1::SolveOptions& o) {
   sequencing::SequencingOptions out;
-  out.method = o.method() == v1::METHOD_ROBOTSP ? sequencing::Method::kRoboTsp
-                                                : sequencing::Method::kTaskseq;
-  if (o.correlation().k() < 0) {
-    return absl::InvalidArgumentError("options.correlation.k: must be >= 0");
+  switch (o.method()) {
+    case v1::METHOD_UNSPECIFIED:
+    case v1::METHOD_TASKSEQ:
+      out.method = sequencing::Method::kTaskseq;
+      break;
+    case v1::METHOD_ROBOTSP:
+      out.method = sequencing::Method::kRoboTsp;
+      break;
+    default:
+      return absl::InvalidArgumentError(absl::StrCat("options.method: unknown value ", o.method()));
   }
-  if (o.correlation().k() > 0) out.correlation.k = o.correlation().k();
-  out.correlation.radius = o.correlation().radius();
-  out.correlation.lambda = o.correlation().lambda();
+  const auto in_range = [](double value, double low, double high) {
+    return value >= low && value <= high;  // false for NaN
+  };
+  const auto& corr = o.correlation();
+  if (!in_range(corr.k(), 0, kMaxCorrelationK)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("options.correlation.k: must be in 0..", kMaxCorrelationK));
+  }
+  if (corr.k() > 0) out.correlation.k = corr.k();
+  if (!in_range(corr.radius(), 0.0, kMaxCorrelationWeight)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("options.correlation.radius: must be in 0..", kMaxCorrelationWeight));
+  }
+  if (!in_range(corr.lambda(), 0.0, kMaxCorrelationWeight)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("options.correlation.lambda: must be in 0..", kMaxCorrelationWeight));
+  }
+  out.correlation.radius = corr.radius();
+  out.correlation.lambda = corr.lambda();
   const auto& rm = o.roadmap();
-  if (rm.nodes() < 0 || rm.nodes() > 2000000) {
-    return absl::InvalidArgumentError("options.roadmap.nodes: must be in 0..2000000");
+  if (!in_range(rm.nodes(), 0, kMaxRoadmapNodes)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("options.roadmap.nodes: must be in 0..", kMaxRoadmapNodes));
   }
   if (rm.nodes() > 0) out.roadmap.sampling.target_count = rm.nodes();
-  if (rm.connection_factor() < 0 || !std::isfinite(rm.connection_factor())) {
-    return absl::InvalidArgumentError("options.roadmap.connection_factor: must be >= 0");
+  if (!in_range(rm.connection_factor(), 0.0, kMaxConnectionFactor)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("options.roadmap.connection_factor: must be in 0..", kMaxConnectionFactor));
   }
   if (rm.connection_factor() > 0) out.roadmap.connection_factor = rm.connection_factor();
-  if (rm.max_neighbours() < 0) {
-    return absl::InvalidArgumentError("options.roadmap.max_neighbours: must be >= 0");
+  if (!in_range(rm.max_neighbours(), 0, roadmap::RoadmapOptions::kMaxNeighbours)) {
+    return absl::InvalidArgumentError(absl::StrCat("options.roadmap.max_neighbours: must be in 0..",
+                                                   roadmap::RoadmapOptions::kMaxNeighbours));
   }
   if (rm.max_neighbours() > 0) out.roadmap.max_neighbours = rm.max_neighbours();
-  if (o.gtsp_time_limit_s() < 0 || std::isnan(o.gtsp_time_limit_s())) {
+  if (!(o.gtsp_time_limit_s() >= 0)) {
     return absl::InvalidArgumentError("options.gtsp_time_limit_s: must be >= 0");
   }
   if (o.gtsp_time_limit_s() > 0) out.gtsp_time_limit_s = o.gtsp_time_limit_s();
   switch (o.gtsp_mode()) {
+    case v1::GTSP_MODE_UNSPECIFIED:
+      break;
     case v1::GTSP_MODE_FAST:
       out.gtsp_mode = gtsp::GtspMode::kFast;
       break;
@@ -470,15 +522,19 @@ absl::StatusOr<sequencing::SequencingOptions> ToOptions(const v1::SolveOptions& 
       out.gtsp_mode = gtsp::GtspMode::kDefault;
       break;
     default:
-      break;
+      return absl::InvalidArgumentError(
+          absl::StrCat("options.gtsp_mode: unknown value ", o.gtsp_mode()));
   }
   if (o.seed() != 0) out.seed = o.seed();
-  if (o.resolution() < 0 || !std::isfinite(o.resolution())) {
-    return absl::InvalidArgumentError("options.resolution: must be > 0");
+  if (o.resolution() != 0 && !in_range(o.resolution(), kMinResolution, kMaxResolution)) {
+    return absl::InvalidArgumentError(absl::StrCat("options.resolution: must be 0 (default) or in ",
+                                                   kMinResolution, "..", kMaxResolution, " rad"));
   }
   if (o.resolution() > 0) out.resolution = o.resolution();
   out.smooth = !o.no_smoothing();
-  if (o.threads() < 0) return absl::InvalidArgumentError("options.threads: must be >= 0");
+  if (!in_range(o.threads(), 0, kMaxThreads)) {
+    return absl::InvalidArgumentError(absl::StrCat("options.threads: must be in 0..", kMaxThreads));
+  }
   out.num_threads = o.threads();
   return out;
 }
@@ -498,11 +554,9 @@ absl::StatusOr<v1::SolveJob> ParseJobJson(const std::string& json) {
 }
 
 absl::StatusOr<v1::SolveJob> ReadJobFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open the job file"));
-  std::stringstream text;
-  text << in.rdbuf();
-  auto job = ParseJobJson(text.str());
+  auto text = common::ReadRegularFile(path, kMaxJobFileBytes, absl::StrCat(path, ": the job file"));
+  if (!text.ok()) return text.status();
+  auto job = ParseJobJson(*text);
   if (!job.ok())
     return absl::InvalidArgumentError(absl::StrCat(path, ": ", job.status().message()));
   return job;
@@ -517,7 +571,8 @@ absl::Status InlineJobFiles(v1::SolveJob& job, const std::filesystem::path& job_
   if (!job.scene_path().empty()) {
     TASKSEQ_ASSIGN_OR_RETURN(const std::filesystem::path scene,
                              ResolvePath(job_dir, job.scene_path(), confine, "scene_path"));
-    TASKSEQ_ASSIGN_OR_RETURN(*job.mutable_scene_yaml(), ReadText(scene, "scene_path"));
+    TASKSEQ_ASSIGN_OR_RETURN(*job.mutable_scene_yaml(),
+                             ReadText(scene, job.scene_path(), "scene_path"));
     job.clear_scene_path();
   }
   return absl::OkStatus();

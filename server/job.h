@@ -25,6 +25,23 @@ namespace taskseq::server {
 /// Most tasks one job may hold.
 inline constexpr int kMaxTasks = 100000;
 
+// Bounds on a job's options, checked at the door (proto field in the name's comment).
+inline constexpr int kMaxCorrelationK = 10000;         ///< options.correlation.k
+inline constexpr double kMaxCorrelationWeight = 1e6;   ///< .radius [m], .lambda [m^2/rad^2]
+inline constexpr int kMaxRoadmapNodes = 2000000;       ///< options.roadmap.nodes
+inline constexpr double kMaxConnectionFactor = 100.0;  ///< options.roadmap.connection_factor
+inline constexpr double kMinResolution = 1e-4;         ///< options.resolution [rad]
+inline constexpr double kMaxResolution = 0.1;          ///< options.resolution [rad]
+inline constexpr int kMaxThreads = 256;                ///< options.threads
+/// Most obstacles a cell may hold (obstacles and scene_path's objects together).
+inline constexpr size_t kMaxObstacles = 10000;
+/// Longest task id [bytes] (tasks[i].id, update.add[i].id).
+inline constexpr size_t kMaxIdBytes = 256;
+/// Largest URDF, SRDF or scene file a request may name [bytes].
+inline constexpr size_t kMaxModelFileBytes = size_t{64} << 20;
+/// Largest job file the CLI reads [bytes].
+inline constexpr size_t kMaxJobFileBytes = size_t{256} << 20;
+
 /// A URDF robot, parsed and checked: what a robot id names. Immutable.
 struct LoadedRobot {
   model::RobotModel model;                                 ///< Its chain ends at the TCP.

@@ -134,7 +134,7 @@ absl::StatusOr<std::shared_ptr<const LoadedRobot>> ModelCache::GetRobot(const st
     }
   }
   if (options_.dir.empty() || !ValidId(id)) return UnknownId("robot", id);
-  auto bytes = ReadCacheFile(RobotPath(id));
+  auto bytes = ReadCacheFile(RobotPath(id), options_.memory_budget_bytes);
   if (!bytes.ok()) {
     if (bytes.status().code() != absl::StatusCode::kNotFound) {
       spdlog::warn("{}; ignoring it", std::string(bytes.status().message()));
@@ -231,7 +231,7 @@ absl::StatusOr<std::shared_ptr<Workspace>> ModelCache::FindWorkspace(const std::
     }
   }
   if (options_.dir.empty() || !ValidId(id)) return UnknownId("workspace", id);
-  auto bytes = ReadCacheFile(SpecPath(id));
+  auto bytes = ReadCacheFile(SpecPath(id), options_.memory_budget_bytes);
   if (!bytes.ok()) {
     if (bytes.status().code() != absl::StatusCode::kNotFound) {
       spdlog::warn("{}; ignoring it", std::string(bytes.status().message()));
@@ -253,7 +253,7 @@ absl::Status ModelCache::EnsureRoadmap(Workspace& ws, const common::Termination&
   if (ws.ready_.load()) return absl::OkStatus();
   const kinematics::JointSpace& space = ws.cell_->joint_space();
   if (!options_.dir.empty()) {
-    auto bytes = ReadCacheFile(RoadmapPath(ws.id_));
+    auto bytes = ReadCacheFile(RoadmapPath(ws.id_), options_.memory_budget_bytes);
     if (bytes.ok()) {
       auto map = roadmap::Roadmap::Deserialize(*bytes, space);
       if (map.ok()) {

@@ -7,6 +7,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/common/status_macros.h"
@@ -78,10 +80,11 @@ PlannerService::PlannerService(ServiceOptions options)
       admission_(options_.max_concurrent, options_.max_queue) {}
 
 PlannerService::~PlannerService() {
-  // Sessions end on gRPC's threads (OnDone) before the server's Wait returns, but through
-  // synchronisation inside gRPC; taking their lock orders the last SolveEnded before the
-  // list is destroyed, in a way the thread sanitizer sees too.
-  const std::lock_guard<std::mutex> lock(sessions_mutex_);
+  // A session's worker may outlive its call, and it uses this service: wait for the last.
+  // Every stage polls its stop, so once cancelled they end promptly.
+  CancelAll();
+  std::unique_lock<std::mutex> lock(sessions_mutex_);
+  sessions_changed_.wait(lock, [&] { return sessions_.empty(); });
 }
 
 std::string PlannerService::NextRequestId() {
@@ -95,10 +98,37 @@ absl::Status PlannerService::Authorize(const grpc::ServerContextBase& context) c
   if (it == metadata.end()) {
     return absl::UnauthenticatedError("authorization: a bearer token is required");
   }
-  if (std::string(it->second.data(), it->second.size()) != "Bearer " + options_.auth_token) {
+  // "<scheme> <token>"; the scheme is case-insensitive (RFC 7235).
+  const absl::string_view value(it->second.data(), it->second.size());
+  const size_t space = value.find(' ');
+  if (space == absl::string_view::npos ||
+      !absl::EqualsIgnoreCase(value.substr(0, space), "bearer")) {
+    return absl::UnauthenticatedError("authorization: a bearer token is required");
+  }
+  if (absl::StripAsciiWhitespace(value.substr(space + 1)) != options_.auth_token) {
     return absl::UnauthenticatedError("authorization: the bearer token is wrong");
   }
   return absl::OkStatus();
+}
+
+absl::Status PlannerService::CheckRequestSize(size_t bytes) const {
+  // The job as read, the session's copy, the prepared job and the revision being solved.
+  constexpr double kCopies = 4.0;
+  const double limit = options_.max_job_memory_bytes;
+  if (!(limit > 0.0) || kCopies * static_cast<double>(bytes) <= limit) return absl::OkStatus();
+  return absl::ResourceExhaustedError(absl::StrFormat(
+      "request: the job is %.1f MiB as sent; the server holds %g copies of it, over this job's "
+      "limit of %.0f MiB (--max-job-memory-mb)",
+      static_cast<double>(bytes) / 1048576.0, kCopies, limit / 1048576.0));
+}
+
+absl::Status PlannerService::CheckResultSize(size_t bytes) const {
+  const size_t limit = options_.max_message_bytes;
+  if (limit == 0 || bytes <= limit) return absl::OkStatus();
+  return absl::ResourceExhaustedError(
+      absl::StrFormat("result: %d bytes, more than this server sends in one message (%d bytes: "
+                      "--max-message-mb)",
+                      bytes, limit));
 }
 
 absl::Status PlannerService::CheckModelRoot(const std::string& field) const {
@@ -168,10 +198,20 @@ grpc::Status PlannerService::CreateWorkspace(grpc::ServerContext* context,
     if (!upload.ok()) return log.Done(upload.status());
     *spec.mutable_robot()->mutable_upload() = *std::move(upload);
   }
-  auto workspace = cache_.OpenWorkspace(spec);
-  if (!workspace.ok()) return log.Done(workspace.status());
+  // Building a workspace is a job like a solve: it holds a slot, and its clock counts the
+  // model loading too.
+  if (absl::Status admitted = admission_.Acquire([&] { return context->IsCancelled(); });
+      !admitted.ok()) {
+    return log.Done(admitted);
+  }
+  struct Release {
+    Admission& admission;
+    ~Release() { admission.Release(); }
+  } release{admission_};
   const common::Termination stop = WithJobTimeLimit({});
   const CancelWatcher watcher(context, stop);
+  auto workspace = cache_.OpenWorkspace(spec);
+  if (!workspace.ok()) return log.Done(workspace.status());
   std::mutex write_mutex;
   auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);
   const common::ProgressSink progress = [&](const common::ProgressEvent& e) {
@@ -246,14 +286,49 @@ grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveEvent>* PlannerService::Solve
 
 void PlannerService::SolveStarted(const void* session, const common::Termination& stop) {
   const std::lock_guard<std::mutex> lock(sessions_mutex_);
-  sessions_.emplace_back(session, stop);
+  sessions_.push_back({session, stop, std::nullopt});
+}
+
+void PlannerService::SolveRunning(const void* session, const common::Termination& stop) {
+  const std::lock_guard<std::mutex> lock(sessions_mutex_);
+  for (SessionEntry& s : sessions_) {
+    if (s.session == session) s.stop = stop;
+  }
+}
+
+void PlannerService::CallEnded(const void* session) {
+  const std::lock_guard<std::mutex> lock(sessions_mutex_);
+  for (SessionEntry& s : sessions_) {
+    if (s.session == session && !s.stopping_since) {
+      s.stopping_since = std::chrono::steady_clock::now();
+    }
+  }
 }
 
 void PlannerService::SolveEnded(const void* session) {
   const std::lock_guard<std::mutex> lock(sessions_mutex_);
   sessions_.erase(std::remove_if(sessions_.begin(), sessions_.end(),
-                                 [&](const auto& s) { return s.first == session; }),
+                                 [&](const SessionEntry& s) { return s.session == session; }),
                   sessions_.end());
+  sessions_changed_.notify_all();
+}
+
+bool PlannerService::WaitForSessions(std::chrono::steady_clock::time_point deadline) {
+  std::unique_lock<std::mutex> lock(sessions_mutex_);
+  return sessions_changed_.wait_until(lock, deadline, [&] { return sessions_.empty(); });
+}
+
+int PlannerService::StuckSolves(double seconds) {
+  const auto now = std::chrono::steady_clock::now();
+  const auto before = now - std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                std::chrono::duration<double>(seconds));
+  const std::lock_guard<std::mutex> lock(sessions_mutex_);
+  int stuck = 0;
+  for (SessionEntry& s : sessions_) {
+    if (!s.stopping_since && s.stop.ShouldStop()) s.stopping_since = now;
+    if (s.stopping_since && *s.stopping_since < before) ++stuck;
+  }
+  return stuck;
 }
 
 common::Termination PlannerService::WithJobTimeLimit(const common::Termination& stop) const {
@@ -274,7 +349,7 @@ absl::Status PlannerService::ExplainLimit(const absl::Status& status,
 
 void PlannerService::CancelAll() {
   const std::lock_guard<std::mutex> lock(sessions_mutex_);
-  for (const auto& [session, stop] : sessions_) stop.Cancel();
+  for (const SessionEntry& s : sessions_) s.stop.Cancel();
 }
 
 }  // namespace taskseq::server

@@ -6,8 +6,12 @@
 /// SolveSession; errors become statuses in status_mapping only.
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <filesystem>
 #include <memory>
+#include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +39,8 @@ struct ServiceOptions {
   /// pairs, GTSP matrices); past it RESOURCE_EXHAUSTED before it is allocated. 0: no limit.
   double max_job_memory_bytes = 4.0 * (1 << 30);
   std::string auth_token;  ///< Non-empty: "authorization: Bearer <token>" is required.
+  /// Largest message the server sends [bytes] (gRPC's limit, --max-message-mb); 0: none.
+  size_t max_message_bytes = 0;
   std::string version;
 };
 
@@ -82,11 +88,27 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
   /// root) and checks its tasks and options.
   absl::StatusOr<PreparedJob> PrepareJob(v1::SolveJob job);
 
+  /// ResourceExhausted naming --max-job-memory-mb when a job of `bytes` (as sent) would
+  /// not fit its memory: the service holds a few copies of it before the core sees it.
+  absl::Status CheckRequestSize(size_t bytes) const;
+
+  /// ResourceExhausted naming --max-message-mb when a result of `bytes` is larger than the
+  /// server may send (gRPC would drop it, and the client would see only a transport error).
+  absl::Status CheckResultSize(size_t bytes) const;
+
   /// A fresh id for a request's log line and a solve's job id.
   std::string NextRequestId();
 
   /// Cancels every running and queued solve (shutdown).
   void CancelAll();
+
+  /// Waits until every session has ended (its worker too), or `deadline`; false on timeout.
+  bool WaitForSessions(std::chrono::steady_clock::time_point deadline);
+
+  /// Solves told to stop (their call ended, or their deadline, limit or cancel tripped) more
+  /// than `seconds` ago whose worker still runs: work that does not stop when told to. A
+  /// server with any is not healthy. Call it periodically: it notes when stops trip.
+  int StuckSolves(double seconds);
 
   /// Writes what the caches learned since (roadmap edge verdicts) to the cache directory.
   void Persist() { cache_.Persist(); }
@@ -94,7 +116,11 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
   /// The caches and the admission gate solve sessions use.
   ModelCache& cache() { return cache_; }
   Admission& admission() { return admission_; }
-  /// Called by a session when it ends.
+  /// Called by a session once admitted: `stop` is its job's stop, its time limit included.
+  void SolveRunning(const void* session, const common::Termination& stop);
+  /// Called by a session when its call ends (gRPC is done with it); its worker may run on.
+  void CallEnded(const void* session);
+  /// Called by a session when it ends: its call and its worker are done.
   void SolveEnded(const void* session);
   /// Called by a session just before it ends with OK.
   void CountCompleted() { ++solves_completed_; }
@@ -115,8 +141,16 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
   Admission admission_;
   std::atomic<long> next_id_{1};
   std::atomic<long> solves_completed_{0};
+  // A session's stop, and since when it has been told to stop (its call ended or its stop
+  // tripped, as StuckSolves or CallEnded saw); unset while it may run.
+  struct SessionEntry {
+    const void* session;
+    common::Termination stop;
+    std::optional<std::chrono::steady_clock::time_point> stopping_since;
+  };
   std::mutex sessions_mutex_;
-  std::vector<std::pair<const void*, common::Termination>> sessions_;
+  std::condition_variable sessions_changed_;
+  std::vector<SessionEntry> sessions_;
 };
 
 }  // namespace taskseq::server

@@ -18,6 +18,7 @@
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
+#include "absl/strings/ascii.h"
 #include "core/taskseq_core.h"
 #include "server/planner_service.h"
 
@@ -38,6 +39,7 @@ struct Flags {
   std::string tls_key;
   int max_message_mb = 64;
   double grace_s = 10;
+  double stuck_s = 5;
   std::string log_level = "info";
 };
 
@@ -48,6 +50,33 @@ bool ReadFile(const std::string& path, std::string& out) {
   text << in.rdbuf();
   out = text.str();
   return true;
+}
+
+// How long shutdown waits for cancelled solves' workers once every call has ended.
+constexpr auto kWorkerStopWait = std::chrono::seconds(2);
+
+// Waits for SIGTERM or SIGINT and returns it; meanwhile, once a second, health says
+// NOT_SERVING while some solve has not stopped `stuck_s` seconds after it was told to, so
+// that a liveness probe restarts the server.
+int WatchUntilSignal(const sigset_t& signals, taskseq::server::PlannerService& service,
+                     grpc::HealthCheckServiceInterface& health, double stuck_s) {
+  const timespec period{1, 0};
+  bool serving = true;
+  while (true) {
+    const int signal = sigtimedwait(&signals, nullptr, &period);
+    if (signal > 0) return signal;
+    const int stuck = service.StuckSolves(stuck_s);
+    if ((stuck == 0) != serving) {
+      serving = stuck == 0;
+      if (serving) {
+        spdlog::info("health: SERVING again (no stuck solve)");
+      } else {
+        spdlog::error("health: NOT_SERVING: {} solves still run {} s after they were told to stop",
+                      stuck, stuck_s);
+      }
+      health.SetServingStatus(serving);
+    }
+  }
 }
 
 int Serve(const Flags& flags) {
@@ -63,17 +92,28 @@ int Serve(const Flags& flags) {
   options.max_job_memory_bytes = flags.max_job_memory_mb * 1048576.0;
   options.max_job_seconds = flags.max_job_s;
   options.version = std::string(taskseq::Version());
+  options.max_message_bytes = static_cast<size_t>(flags.max_message_mb) << 20;
   if (!flags.token_file.empty()) {
     if (!ReadFile(flags.token_file, options.auth_token)) {
       std::fprintf(stderr, "taskseq-server: --token-file %s: cannot read it\n",
                    flags.token_file.c_str());
       return 2;
     }
-    while (!options.auth_token.empty() && std::isspace(options.auth_token.back()) != 0) {
-      options.auth_token.pop_back();
+    options.auth_token = std::string(absl::StripAsciiWhitespace(options.auth_token));
+    // A blank token would turn authentication off without a word.
+    if (options.auth_token.empty()) {
+      std::fprintf(stderr, "taskseq-server: --token-file %s: the token is empty\n",
+                   flags.token_file.c_str());
+      return 2;
     }
   } else if (const char* token = std::getenv("TASKSEQ_TOKEN"); token != nullptr) {
-    options.auth_token = token;
+    options.auth_token = std::string(absl::StripAsciiWhitespace(token));
+    if (options.auth_token.empty()) {
+      std::fprintf(stderr,
+                   "taskseq-server: TASKSEQ_TOKEN is set but empty; unset it to run without a "
+                   "token\n");
+      return 2;
+    }
   }
   std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
   if (!flags.tls_cert.empty() || !flags.tls_key.empty()) {
@@ -121,10 +161,11 @@ int Serve(const Flags& flags) {
   std::fprintf(stdout, "listening on %s:%d\n", host.c_str(), port);
   std::fflush(stdout);
 
-  int signal = 0;
-  sigwait(&signals, &signal);
+  grpc::HealthCheckServiceInterface* health = server->GetHealthCheckService();
+  health->SetServingStatus(taskseq::v1::Planner::service_full_name(), true);
+  const int signal = WatchUntilSignal(signals, service, *health, flags.stuck_s);
   spdlog::info("signal {}: shutting down, {} s grace for solves in flight", signal, flags.grace_s);
-  server->GetHealthCheckService()->Shutdown();
+  health->Shutdown();
   // In-flight calls may finish within the grace period; then gRPC cancels them, which
   // stops their solves.
   const auto deadline = std::chrono::system_clock::now() +
@@ -132,6 +173,13 @@ int Serve(const Flags& flags) {
   server->Shutdown(deadline);
   service.CancelAll();
   server->Wait();
+  // Every call has ended; their workers were cancelled and stop within milliseconds, unless
+  // one is stuck. A stuck worker still uses the service: exit without tearing it down.
+  if (!service.WaitForSessions(std::chrono::steady_clock::now() + kWorkerStopWait)) {
+    spdlog::error("{} solves did not stop when cancelled; exiting without writing the cache",
+                  service.StuckSolves(0));
+    std::_Exit(1);
+  }
   service.Persist();
   spdlog::info("stopped");
   return 0;
@@ -166,6 +214,9 @@ int Run(int argc, char** argv) {
       ->check(CLI::Range(1, 2047));
   app.add_option("--grace-s", flags.grace_s, "On SIGTERM, seconds for solves in flight")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--stuck-s", flags.stuck_s,
+                 "Health is NOT_SERVING while a solve runs this long after it was told to stop")
+      ->check(CLI::Range(0.1, 3600.0));
   app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   try {

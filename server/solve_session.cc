@@ -1,13 +1,16 @@
 #include "server/solve_session.h"
 
 #include <chrono>
+#include <new>
 #include <set>
+#include <thread>
 #include <utility>
 
 #include <spdlog/spdlog.h>
 
 #include "absl/strings/str_cat.h"
 #include "core/common/status_macros.h"
+#include "core/common/stop_status.h"
 #include "server/job.h"
 #include "server/status_mapping.h"
 
@@ -81,6 +84,9 @@ void SolveSession::OnReadDone(bool ok) {
       if (got_job_) return invalid("request.job: the job came twice");
       got_job_ = true;
       job_ = std::move(*request_.mutable_job());
+      if (absl::Status fits = service_.CheckRequestSize(job_.ByteSizeLong()); !fits.ok()) {
+        return EndLocked(fits);
+      }
       break;
     case v1::SolveRequest::kTasks:
       if (working_) return invalid("request.tasks: the solve has started; send an update");
@@ -90,6 +96,9 @@ void SolveSession::OnReadDone(bool ok) {
       }
       for (v1::Task& t : *request_.mutable_tasks()->mutable_tasks()) {
         *job_.add_tasks() = std::move(t);
+      }
+      if (absl::Status fits = service_.CheckRequestSize(job_.ByteSizeLong()); !fits.ok()) {
+        return EndLocked(fits);
       }
       break;
     case v1::SolveRequest::kStart:
@@ -109,12 +118,39 @@ void SolveSession::OnReadDone(bool ok) {
 
 void SolveSession::StartWorkLocked() {
   working_ = true;
-  worker_ = std::thread([this] { Work(); });
+  ++holders_;
+  // Detached: the worker holds the session (Release), so no thread ever joins it.
+  std::thread([this] { Work(); }).detach();
 }
 
 void SolveSession::Work() {
-  const absl::Status status = RunSolves();
+  absl::Status status;
+  // Nothing may leave the thread: an exception would end the process, every solve with it.
+  try {
+    status = RunSolves();
+  } catch (const std::bad_alloc&) {
+    status = absl::ResourceExhaustedError(
+        absl::StrCat("solve: out of memory in stage '", CurrentStage(), "'"));
+  } catch (const std::exception& e) {
+    status = absl::InternalError(
+        absl::StrCat("solve: internal error in stage '", CurrentStage(), "': ", e.what()));
+  }
   End(status);
+  Release();
+}
+
+std::string SolveSession::CurrentStage() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return last_stage_.empty() ? "model" : last_stage_;
+}
+
+void SolveSession::Release() {
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (--holders_ > 0) return;
+  }
+  service_.SolveEnded(this);
+  delete this;
 }
 
 absl::Status SolveSession::RunSolves() {
@@ -125,17 +161,10 @@ absl::Status SolveSession::RunSolves() {
     job = job_;
     early.swap(early_);
   }
-  // Loading the robot and building its cell, and the roadmap below, are part of the first
-  // result's timings: they are what a cold job spends before the method's stages.
-  const Seconds model_clock;
-  TASKSEQ_ASSIGN_OR_RETURN(PreparedJob prepared, service_.PrepareJob(std::move(job)));
-  const double model_s = model_clock.Elapsed();
-  {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    job_ = prepared.job;
-  }
-  if (!early.empty()) TASKSEQ_RETURN_IF_ERROR(ApplyUpdates(std::move(early)));
-
+  // Options are checked before the job queues (a bad one is refused at once); the model is
+  // loaded once admitted, on the job's clock: loading, the cell, the roadmap and the stages
+  // all count against the server's per-job limit, and hold one slot.
+  TASKSEQ_RETURN_IF_ERROR(ToOptions(job.options()).status());
   absl::Status admitted = service_.admission().Acquire([&] { return stop_.ShouldStop(); });
   if (!admitted.ok()) {
     if (stop_.Check() == common::StopReason::kBudget) {
@@ -147,9 +176,21 @@ absl::Status SolveSession::RunSolves() {
     Admission& admission;
     ~Release() { admission.Release(); }
   } release{service_.admission()};
-
-  // The job's own clock starts once it runs: the client's deadline and the server's limit.
   const common::Termination job_stop = service_.WithJobTimeLimit(stop_);
+  service_.SolveRunning(this, job_stop);
+
+  // Loading the robot and building its cell, and the roadmap below, are part of the first
+  // result's timings: they are what a cold job spends before the method's stages.
+  const Seconds model_clock;
+  TASKSEQ_ASSIGN_OR_RETURN(PreparedJob prepared, service_.PrepareJob(std::move(job)));
+  const double model_s = model_clock.Elapsed();
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    job_ = prepared.job;
+  }
+  if (!early.empty()) TASKSEQ_RETURN_IF_ERROR(ApplyUpdates(std::move(early)));
+  TASKSEQ_RETURN_IF_ERROR(service_.ExplainLimit(common::StopStatus(job_stop, "model"), stop_));
+
   Workspace& workspace = *prepared.workspace;
   {
     v1::SolveEvent event;
@@ -201,6 +242,7 @@ absl::Status SolveSession::RunSolves() {
     for (const auto& s : out.stops()) warm_order.push_back(s.task_id());
     v1::SolveEvent event;
     *event.mutable_result() = std::move(out);
+    TASKSEQ_RETURN_IF_ERROR(service_.CheckResultSize(event.ByteSizeLong()));
     Send(std::move(event), false);
     service_.cache().Trim();
 
@@ -293,7 +335,12 @@ void SolveSession::OnWriteDone(bool ok) {
 
 void SolveSession::OnCancel() {
   const std::lock_guard<std::mutex> lock(mutex_);
-  EndLocked(absl::CancelledError("solve: the call was cancelled"));
+  // gRPC cancels a call whose deadline passed too: say which it was.
+  if (std::chrono::system_clock::now() >= context_->deadline()) {
+    EndLocked(absl::DeadlineExceededError("solve: the client's deadline passed"));
+  } else {
+    EndLocked(absl::CancelledError("solve: the call was cancelled"));
+  }
 }
 
 void SolveSession::End(const absl::Status& status) {
@@ -322,20 +369,17 @@ void SolveSession::FinishLocked() {
 void SolveSession::OnDone() {
   // gRPC calls this after every other reaction; the lock makes that order visible to
   // ThreadSanitizer too, which does not see inside gRPC.
-  std::thread worker;
   absl::Status status;
   {
     const std::lock_guard<std::mutex> lock(mutex_);
-    worker = std::move(worker_);
     status = end_status_;
   }
-  if (worker.joinable()) worker.join();
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
   spdlog::info("{} Solve {} {:.1f} ms{}{}", request_id_, absl::StatusCodeToString(status.code()),
                ms, status.ok() ? "" : ": ", std::string(status.message()));
-  service_.SolveEnded(this);
-  delete this;
+  service_.CallEnded(this);
+  Release();
 }
 
 }  // namespace taskseq::server

@@ -11,7 +11,6 @@
 #include <deque>
 #include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <grpcpp/grpcpp.h>
@@ -22,7 +21,8 @@
 
 namespace taskseq::server {
 
-/// Deletes itself when gRPC is done with it (OnDone).
+/// Deletes itself when both gRPC (OnDone) and its worker thread are done with it. gRPC's
+/// threads never wait for the worker: a worker slow to stop holds only itself.
 class SolveSession final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveEvent> {
  public:
   SolveSession(PlannerService& service, grpc::CallbackServerContext* context);
@@ -35,6 +35,10 @@ class SolveSession final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::
  private:
   void StartWorkLocked();
   void Work();
+  // Drops one of the session's two holders (gRPC's call, the worker); the last deletes it.
+  void Release();
+  // The stage the solve last reported ("model" before any), for an internal error's message.
+  std::string CurrentStage();
   absl::Status RunSolves();
   absl::Status ApplyUpdates(std::vector<v1::TaskUpdate> updates);
   // Queues an event; a droppable one (progress) is coalesced or skipped when writes lag.
@@ -68,7 +72,7 @@ class SolveSession final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::
   absl::Status end_status_;
   std::chrono::steady_clock::time_point last_progress_;
   std::string last_stage_;
-  std::thread worker_;
+  int holders_ = 1;  // gRPC's call, and the worker while it runs
 };
 
 }  // namespace taskseq::server

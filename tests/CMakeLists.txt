@@ -109,6 +109,12 @@ add_test(NAME service.hostile_input
 set_tests_properties(service.hostile_input PROPERTIES TIMEOUT 900)
 
 # Soak: 200 solves, 8 clients, random cancellations, a kill -9 and a restart midway.
+add_test(NAME service.wedge
+         COMMAND ${TASKSEQ_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/tests/server/wedge_test.py
+                 --server $<TARGET_FILE:taskseq-server> --proto ${PROJECT_SOURCE_DIR}/proto
+                 --examples ${PROJECT_SOURCE_DIR}/examples)
+set_tests_properties(service.wedge PROPERTIES TIMEOUT 600)
+
 add_test(NAME service.soak
          COMMAND ${TASKSEQ_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/tests/server/soak_test.py
                  --server $<TARGET_FILE:taskseq-server> --proto ${PROJECT_SOURCE_DIR}/proto

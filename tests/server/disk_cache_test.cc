@@ -11,6 +11,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
+constexpr size_t kMaxBytes = 1 << 20;
+
 fs::path FreshDir(const std::string& name) {
   fs::path dir = fs::temp_directory_path() / ("taskseq_disk_cache_test_" + name);
   fs::remove_all(dir);
@@ -21,10 +23,11 @@ TEST(DiskCacheTest, WhatIsWrittenIsReadBackAndAbsenceIsNotFound) {
   const fs::path dir = FreshDir("roundtrip");
   const std::string bytes("roadmap\0bytes", 13);
   ASSERT_TRUE(WriteCacheFile(dir / "a" / "x.bin", bytes).ok());
-  const auto read = ReadCacheFile(dir / "a" / "x.bin");
+  const auto read = ReadCacheFile(dir / "a" / "x.bin", kMaxBytes);
   ASSERT_TRUE(read.ok()) << read.status();
   EXPECT_EQ(*read, bytes);
-  EXPECT_EQ(ReadCacheFile(dir / "missing.bin").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(ReadCacheFile(dir / "missing.bin", kMaxBytes).status().code(),
+            absl::StatusCode::kNotFound);
   fs::remove_all(dir);
 }
 
@@ -38,9 +41,9 @@ TEST(DiskCacheTest, ATruncatedOrCorruptFileIsDataLossNeverTrusted) {
     f.seekp(static_cast<std::streamoff>(size / 2));
     f.put('X');
   }
-  EXPECT_EQ(ReadCacheFile(path).status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_EQ(ReadCacheFile(path, kMaxBytes).status().code(), absl::StatusCode::kDataLoss);
   fs::resize_file(path, size / 3);
-  EXPECT_EQ(ReadCacheFile(path).status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_EQ(ReadCacheFile(path, kMaxBytes).status().code(), absl::StatusCode::kDataLoss);
   fs::remove_all(dir);
 }
 
@@ -49,8 +52,49 @@ TEST(ContentHashTest, SameBytesSameIdOtherBytesOtherId) {
   EXPECT_NE(ContentHash("urdf"), ContentHash("urdg"));
   EXPECT_EQ(ContentHash("").size(), 32u);
   EXPECT_EQ(ContentHash("x").find_first_not_of("0123456789abcdef"), std::string::npos);
-  // FNV-1a's published test value for "a".
-  EXPECT_EQ(Fnv1a64("a"), 0xaf63dc4c8601ec8cULL);
+  // FIPS 180-2's example "abc": SHA-256 ba7816bf 8f01cfea ...
+  EXPECT_EQ(ContentHash("abc"), "ba7816bf8f01cfea414140de5dae2223");
+  EXPECT_EQ(Sha256("abc").size(), 32u);
+}
+
+TEST(DiskCacheTest, ALinkOrSomethingElseThanAFileIsNeverRead) {
+  const fs::path dir = FreshDir("links");
+  ASSERT_TRUE(WriteCacheFile(dir / "real.bin", "roadmap").ok());
+  fs::create_symlink(dir / "real.bin", dir / "link.bin");
+  EXPECT_EQ(ReadCacheFile(dir / "link.bin", kMaxBytes).status().code(),
+            absl::StatusCode::kDataLoss);
+  fs::create_symlink("/dev/zero", dir / "zero.bin");
+  EXPECT_EQ(ReadCacheFile(dir / "zero.bin", kMaxBytes).status().code(),
+            absl::StatusCode::kDataLoss);
+  fs::create_directory(dir / "folder.bin");
+  EXPECT_EQ(ReadCacheFile(dir / "folder.bin", kMaxBytes).status().code(),
+            absl::StatusCode::kDataLoss);
+  fs::remove_all(dir);
+}
+
+TEST(DiskCacheTest, AFileLargerThanTheBoundIsDataLoss) {
+  const fs::path dir = FreshDir("large");
+  ASSERT_TRUE(WriteCacheFile(dir / "x.bin", std::string(kMaxBytes + 1, 'r')).ok());
+  const auto read = ReadCacheFile(dir / "x.bin", kMaxBytes);
+  EXPECT_EQ(read.status().code(), absl::StatusCode::kDataLoss) << read.status();
+  EXPECT_TRUE(ReadCacheFile(dir / "x.bin", kMaxBytes + 1).ok());
+  fs::remove_all(dir);
+}
+
+TEST(DiskCacheTest, WritingOverAPlantedLinkReplacesTheLinkNotItsTarget) {
+  const fs::path dir = FreshDir("planted");
+  fs::create_directories(dir);
+  const fs::path victim = dir / "victim.txt";
+  std::ofstream(victim) << "precious";
+  fs::create_symlink(victim, dir / "x.bin");
+  ASSERT_TRUE(WriteCacheFile(dir / "x.bin", "roadmap").ok());
+  std::ifstream in(victim);
+  std::string text;
+  std::getline(in, text);
+  EXPECT_EQ(text, "precious");
+  EXPECT_FALSE(fs::is_symlink(dir / "x.bin"));
+  EXPECT_EQ(*ReadCacheFile(dir / "x.bin", kMaxBytes), "roadmap");
+  fs::remove_all(dir);
 }
 
 }  // namespace

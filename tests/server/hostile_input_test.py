@@ -14,19 +14,26 @@ import tempfile
 
 import taskseq_stubs
 
-LINK = ("<link name='{name}'><collision><geometry><box size='0.1 0.1 0.1'/></geometry>"
+LINK = ("<link name='{name}'><collision><geometry>{geometry}</geometry>"
         "</collision></link>")
+BOX = "<box size='0.1 0.1 0.1'/>"
 JOINT = ("<joint name='{name}' type='revolute'><parent link='{parent}'/><child link='{child}'/>"
-         "<axis xyz='0 0 1'/><limit lower='-3' upper='3' effort='1' velocity='1'/></joint>")
+         "<origin xyz='0.5 0 0'/><axis xyz='0 0 1'/>"
+         "<limit lower='-{limit}' upper='{limit}' effort='1' velocity='1'/>{extra}</joint>")
 
 
-def urdf(links, joints, mesh=None):
-    body = "".join(LINK.format(name=l) for l in links)
+def urdf(links, joints, mesh=None, geometry=None, limit="3", extra=""):
+    """A URDF of box links; `geometry` replaces the second link's; `extra` goes in the last
+    joint."""
+    body = "".join(LINK.format(name=l, geometry=geometry if i == 1 and geometry else BOX)
+                   for i, l in enumerate(links))
     if mesh is not None:
         body += (f"<link name='m'><collision><geometry><mesh filename='{mesh}'/></geometry>"
                  "</collision></link>")
         joints = joints + [("jm", "base", "m")]
-    body += "".join(JOINT.format(name=n, parent=p, child=c) for n, p, c in joints)
+    body += "".join(JOINT.format(name=n, parent=p, child=c, limit=limit,
+                                 extra=extra if i == len(joints) - 1 else "")
+                    for i, (n, p, c) in enumerate(joints))
     return f"<robot name='r'>{body}</robot>"
 
 
@@ -45,11 +52,31 @@ def main():
             edit(job)
             return job
 
-        def robot_job(xml):
-            # Each entry writes its own URDF beside the job file when it runs.
-            return {"urdf": xml,
-                    "job": {"robot": {"urdf": {"path": "robot.urdf"}},
+        def robot_job(xml, path="robot.urdf", setup=None, ik=None):
+            # Each entry writes its own URDF beside the job file when it runs (or `setup`
+            # makes what `path` names).
+            robot = {"path": path, **({"ik": ik} if ik else {})}
+            return {"urdf": xml, "setup": setup,
+                    "job": {"robot": {"urdf": robot},
                             "tasks": [{"id": "a", "pose": {"position": {"x": 0.3}}}]}}
+
+        def fifo(path):
+            if not os.path.exists(path):
+                os.mkfifo(path)
+
+        def dev_zero_link(path):
+            if not os.path.lexists(path):
+                os.symlink("/dev/zero", path)
+
+        def folder(path):
+            os.makedirs(path, exist_ok=True)
+
+        def options(**edit):
+            return job_with(lambda j: j["options"].update(edit))
+
+        def limits(value):
+            return job_with(lambda j: j.update(
+                jointLimits=[{"lower": -value, "upper": value}] * 2))
 
         def task(i):
             return {"id": str(i), "pose": {"position": {"x": 1.0, "y": 1.0}}, "positionOnly": True}
@@ -90,6 +117,50 @@ def main():
              "mesh '/etc/passwd'"),
             ("oversized mesh", robot_job(urdf(["base", "l1", "tool0"], chain, mesh="big.stl")),
              "67108865 bytes, more than it may have (64 MiB)"),
+            # Each of these once crashed, hung or wedged a solve (issue "Hostile input").
+            ("maxNeighbours 2^31-1", options(roadmap={"maxNeighbours": 2147483647}),
+             "options.roadmap.max_neighbours: must be in 0..1000"),
+            ("threads 10000", options(threads=10000), "options.threads: must be in 0..256"),
+            ("resolution 1e-12", options(resolution=1e-12),
+             "options.resolution: must be 0 (default) or in 0.0001..0.1 rad"),
+            ("resolution 1e308", options(resolution=1e308),
+             "options.resolution: must be 0 (default) or in 0.0001..0.1 rad"),
+            ("correlation radius NaN", options(correlation={"radius": "NaN"}),
+             "options.correlation.radius: must be in 0..1e+06"),
+            ("unknown method", options(method=7), "options.method: unknown value 7"),
+            ("unknown GTSP mode", options(gtspMode=9), "options.gtsp_mode: unknown value 9"),
+            ("joint limits +-1e3", limits(1e3), "joint_limits[0]: limits must be within +-100"),
+            ("joint limits +-1e308", limits(1e308),
+             "joint_limits[0]: limits must be within +-100"),
+            ("joint limits +-50", limits(50.0), "more than a revolute joint may turn"),
+            ("10,001 obstacles",
+             job_with(lambda j: j.update(obstacles=[j["obstacles"][0]] * 10001)),
+             "obstacles: 10001 (with the scene's), at most 10000"),
+            ("a 1,000-byte task id", job_with(lambda j: j["tasks"][0].update(id="x" * 1000)),
+             "tasks[0].id: 1000 bytes, at most 256"),
+            ("URDF 60,000 elements deep",
+             robot_job("<robot name='r'>" + "<a>" * 60000 + "</a>" * 60000 + "</robot>"),
+             "urdf: elements nest more than 100 deep"),
+            ("URDF limits +-1e5", robot_job(urdf(["base", "l1", "tool0"], chain, limit="1e5")),
+             "limits must be within +-100"),
+            ("sphere radius inf",
+             robot_job(urdf(["base", "l1", "tool0"], chain, geometry="<sphere radius='inf'/>")),
+             "link 'l1': 1 of its 1 <collision> elements could not be read"),
+            ("cylinder radius NaN", robot_job(urdf(["base", "l1", "tool0"], chain,
+                                                   geometry="<cylinder radius='nan' length='1'/>")),
+             "link 'l1': 1 of its 1 <collision> elements could not be read"),
+            ("mimic joint", robot_job(urdf(["base", "l1", "tool0"], chain,
+                                           extra="<mimic joint='j1'/>")),
+             "joint 'j2': mimics joint 'j1'"),
+            ("unknown IK solver",
+             robot_job(urdf(["base", "l1", "tool0"], chain), ik={"solver": 9}),
+             "robot.urdf.ik.solver: unknown value 9"),
+            ("a FIFO as the URDF", robot_job(None, "fifo.urdf", fifo),
+             "robot.urdf.path 'fifo.urdf': is not a regular file"),
+            ("a folder as the URDF", robot_job(None, "folder.urdf", folder),
+             "robot.urdf.path 'folder.urdf': is a folder, not a file"),
+            ("/dev/zero as the URDF", robot_job(None, "zero.urdf", dev_zero_link),
+             "robot.urdf.path 'zero.urdf': is not a regular file"),
         ]
 
         server, address = taskseq_stubs.start_server(args.server, ["--log-level", "warn"])
@@ -98,8 +169,11 @@ def main():
             for name, job, expected in table:
                 path = os.path.join(tmp, "job.json")
                 if isinstance(job, dict) and "urdf" in job:
-                    with open(os.path.join(tmp, "robot.urdf"), "w") as f:
-                        f.write(job["urdf"])
+                    if job["setup"] is not None:
+                        job["setup"](os.path.join(tmp, job["job"]["robot"]["urdf"]["path"]))
+                    else:
+                        with open(os.path.join(tmp, "robot.urdf"), "w") as f:
+                            f.write(job["urdf"])
                     job = job["job"]
                 with open(path, "w") as f:
                     f.write(job if isinstance(job, str) else json.dumps(job))

@@ -305,6 +305,48 @@ TEST(PlannerServiceTest, AJobOverTheTimeLimitIsStoppedWithItsReason) {
   EXPECT_THAT(client_late.message(), Not(HasSubstr("--max-job-s")));
 }
 
+TEST(PlannerServiceTest, AJobTooLargeForItsMemoryAsSentIsRefusedBeforeItQueues) {
+  ServiceOptions options;
+  options.max_job_memory_bytes = 8.0 * (1 << 20);
+  TestServer server(options);
+  // 30 tasks with 100,000-byte ids: each id is over the 256-byte bound, but the size of the
+  // job as sent is checked first, as it arrives (4 copies of 2.9 MiB pass 8 MiB).
+  v1::SolveJob job = PlanarJob();
+  for (v1::Task& t : *job.mutable_tasks()) t.set_id(std::string(100000, 'x') + t.id());
+  const absl::Status big = server.Client()->Solve(job, {}, 30).status();
+  EXPECT_EQ(big.code(), absl::StatusCode::kResourceExhausted) << big;
+  EXPECT_THAT(big.message(), HasSubstr("request: the job is 2.9 MiB as sent"));
+  EXPECT_THAT(big.message(), HasSubstr("--max-job-memory-mb"));
+  EXPECT_TRUE(server.Client()->GetServerInfo().ok());
+}
+
+TEST(PlannerServiceTest, AResultLargerThanTheServerMaySendIsRefusedNamingTheLimit) {
+  ServiceOptions options;
+  options.max_message_bytes = 1000;  // the planar tour's result is some kilobytes
+  TestServer server(options);
+  const absl::Status big = server.Client()->Solve(PlanarJob(), {}).status();
+  EXPECT_EQ(big.code(), absl::StatusCode::kResourceExhausted) << big;
+  EXPECT_THAT(big.message(), HasSubstr("more than this server sends in one message"));
+  EXPECT_EQ(server.Client()->GetServerInfo()->solves_completed(), 0);
+}
+
+TEST(PlannerServiceTest, ASolveToldToStopThatRunsOnCountsAsStuckUntilItEnds) {
+  PlannerService service({});
+  const int session = 0;
+  const common::Termination stop;
+  service.SolveStarted(&session, stop);
+  EXPECT_EQ(service.StuckSolves(0.0), 0);
+  stop.Cancel();
+  EXPECT_EQ(service.StuckSolves(0.05), 0);  // noted as stopping from now
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(service.StuckSolves(0.05), 1);
+  EXPECT_EQ(service.StuckSolves(10.0), 0);
+  EXPECT_FALSE(service.WaitForSessions(std::chrono::steady_clock::now()));
+  service.SolveEnded(&session);
+  EXPECT_EQ(service.StuckSolves(0.0), 0);
+  EXPECT_TRUE(service.WaitForSessions(std::chrono::steady_clock::now()));
+}
+
 TEST(PlannerServiceTest, AFullQueueIsRefused) {
   ServiceOptions options;
   options.max_concurrent = 1;

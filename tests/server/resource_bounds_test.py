@@ -2,10 +2,10 @@
 """Per-job resource bounds against the real taskseq-server. Under an address-space limit
 (RLIMIT_AS) the server refuses jobs whose estimated memory passes --max-job-memory-mb with
 RESOURCE_EXHAUSTED naming what would not fit, and stays up; a job past --max-job-s gets
-DEADLINE_EXCEEDED naming the limit. A control run without the memory bound shows that the
-same job does kill the process under the same address-space limit (so the refusal is what
-saves it). Sanitizer builds pass --no-rlimit: their shadow memory does not fit any such
-limit."""
+DEADLINE_EXCEEDED naming the limit. Without the memory bound, under the same address-space
+limit, the same job runs out of memory on its own thread: it ends with RESOURCE_EXHAUSTED
+and the server goes on solving. Sanitizer builds pass --no-rlimit: their shadow memory does
+not fit any such limit."""
 
 import argparse
 import os
@@ -128,13 +128,21 @@ def main():
             check(process.wait(timeout=60) == 0, "the timed server did not exit cleanly")
 
         if rlimit:
-            # Control: no memory bound, same address space, same job: the process dies.
+            # No memory bound, same address space, same job: the allocation that fails is
+            # caught on the solve's own thread, and only that job ends (it once killed the
+            # whole server). The bound above refuses it sooner, naming what would not fit.
             process, address = start(args.server, ["--max-job-memory-mb", "0"], rlimit)
-            code, details = solve(address, many)
-            status = process.wait(timeout=120)
-            print(f"control, no memory bound: {code.name}; server exit status {status}")
-            check(status != 0, "without the bound the server survived: the control proves "
-                               "nothing (raise the job's size)")
+            try:
+                code, details = solve(address, many)
+                print(f"no memory bound: {code.name}: {details}")
+                check(code == grpc.StatusCode.RESOURCE_EXHAUSTED, f"got {code}")
+                check("out of memory" in details, details)
+                check(process.poll() is None, "out of memory, the server died")
+                code, result = solve(address, planar)
+                check(code == grpc.StatusCode.OK, f"the planar job after running out: {code}")
+            finally:
+                process.terminate()
+                check(process.wait(timeout=60) == 0, "the unbounded server did not exit cleanly")
         print("resource bounds OK")
 
 

@@ -140,7 +140,7 @@ TEST(RobotJobTest, BadRobotJobsNameTheField) {
   v1::SolveJob base = ReadExample("ur5_table.json", 3);
   v1::SolveJob j = base;
   j.mutable_robot()->mutable_urdf()->set_path("robots/ur5/missing.urdf");
-  EXPECT_THAT(error(j), HasSubstr("robot.urdf.path: cannot open"));
+  EXPECT_THAT(error(j), HasSubstr("robot.urdf.path 'robots/ur5/missing.urdf': no such file"));
   j = base;
   j.mutable_robot()->mutable_urdf()->set_tip_link("flange");
   EXPECT_THAT(error(j), HasSubstr("tip_link: 'flange' is not a link"));
@@ -158,7 +158,7 @@ TEST(RobotJobTest, BadRobotJobsNameTheField) {
   EXPECT_THAT(error(j), HasSubstr("tasks[0].free_axis_step"));
   j = base;
   j.set_scene_path("no_such_scene.yaml");
-  EXPECT_THAT(error(j), HasSubstr("scene_path: cannot open"));
+  EXPECT_THAT(error(j), HasSubstr("scene_path 'no_such_scene.yaml': no such file"));
   j = base;
   j.add_home(0.0);
   EXPECT_THAT(error(j), HasSubstr("home: 7 values, the arm has 6 joints"));

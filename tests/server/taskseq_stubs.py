@@ -17,6 +17,18 @@ def generate(proto_dir, out_dir):
     sys.path.insert(0, out_dir)
 
 
+def load(proto_dir, out_dir):
+    """generate(), then the modules a client uses, as attributes: grpc, json_format, jobs
+    (planner_pb2), pb (planner_service_pb2) and rpc (its gRPC stubs)."""
+    generate(proto_dir, out_dir)
+    import types
+    import grpc
+    from google.protobuf import json_format
+    from taskseq.v1 import planner_pb2, planner_service_pb2, planner_service_pb2_grpc
+    return types.SimpleNamespace(grpc=grpc, json_format=json_format, jobs=planner_pb2,
+                                 pb=planner_service_pb2, rpc=planner_service_pb2_grpc)
+
+
 def check(condition, message):
     """Fails the test with `message` unless `condition` holds."""
     if not condition:
