@@ -41,4 +41,16 @@ class Admission {
   int queued_ = 0;
 };
 
+/// Holds a slot Acquire gave, and frees it when it goes out of scope.
+class AdmissionSlot {
+ public:
+  explicit AdmissionSlot(Admission& admission) : admission_(admission) {}
+  ~AdmissionSlot() { admission_.Release(); }
+  AdmissionSlot(const AdmissionSlot&) = delete;
+  AdmissionSlot& operator=(const AdmissionSlot&) = delete;
+
+ private:
+  Admission& admission_;
+};
+
 }  // namespace taskseq::server

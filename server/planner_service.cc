@@ -204,10 +204,7 @@ grpc::Status PlannerService::CreateWorkspace(grpc::ServerContext* context,
       !admitted.ok()) {
     return log.Done(admitted);
   }
-  struct Release {
-    Admission& admission;
-    ~Release() { admission.Release(); }
-  } release{admission_};
+  const AdmissionSlot slot(admission_);
   const common::Termination stop = WithJobTimeLimit({});
   const CancelWatcher watcher(context, stop);
   auto workspace = cache_.OpenWorkspace(spec);

@@ -172,10 +172,7 @@ absl::Status SolveSession::RunSolves() {
     }
     return admitted;
   }
-  struct Release {
-    Admission& admission;
-    ~Release() { admission.Release(); }
-  } release{service_.admission()};
+  const AdmissionSlot slot(service_.admission());
   const common::Termination job_stop = service_.WithJobTimeLimit(stop_);
   service_.SolveRunning(this, job_stop);
 
