@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <exception>
 #include <mutex>
 #include <system_error>
@@ -19,14 +20,17 @@ int ResolveThreads(int requested, int count) {
 void ParallelFor(int count, int num_threads,
                  const std::function<void(int index, int worker)>& body) {
   if (count <= 0) return;
-  std::atomic<int> next{0};
+  // 64 bits: each worker's last fetch_add goes past count, which must not wrap at INT_MAX.
+  std::atomic<std::int64_t> next{0};
   std::mutex error_mutex;
   std::exception_ptr error;
   const auto work = [&](int worker) {
     // An exception must not leave a worker thread (it would end the process): the first is
     // kept, the others' indices are left undone, and it is thrown again on the caller.
     try {
-      for (int i = next.fetch_add(1); i < count; i = next.fetch_add(1)) body(i, worker);
+      for (std::int64_t i = next.fetch_add(1); i < count; i = next.fetch_add(1)) {
+        body(static_cast<int>(i), worker);
+      }
     } catch (...) {
       next.store(count);
       const std::lock_guard<std::mutex> lock(error_mutex);

@@ -1,7 +1,9 @@
 #include "core/common/parallel_for.h"
 
 #include <atomic>
+#include <chrono>
 #include <new>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -35,14 +37,30 @@ TEST(ParallelForTest, ThreadsAreBoundedByTheWork) {
 }
 
 TEST(ParallelForTest, AnExceptionInAWorkerComesBackToTheCallerAndStopsTheRest) {
+  // Indices after the throwing one wait until it has thrown and then take a millisecond each,
+  // so a worker the scheduler holds back between taking index 10 and stopping the rest cannot
+  // let the other run through everything (a loaded machine did that once). The waits are
+  // bounded, so a broken stop fails in about two seconds rather than hanging.
+  constexpr int kCount = 2000;
   std::atomic<int> calls{0};
-  EXPECT_THROW(ParallelFor(100000, 2,
+  std::atomic<bool> thrown{false};
+  EXPECT_THROW(ParallelFor(kCount, 2,
                            [&](int i, int /*worker*/) {
                              calls.fetch_add(1);
-                             if (i == 10) throw std::bad_alloc();
+                             if (i == 10) {
+                               thrown.store(true);
+                               throw std::bad_alloc();
+                             }
+                             if (i < 10) return;
+                             const auto give_up =
+                                 std::chrono::steady_clock::now() + std::chrono::seconds(5);
+                             while (!thrown.load() && std::chrono::steady_clock::now() < give_up) {
+                               std::this_thread::yield();
+                             }
+                             std::this_thread::sleep_for(std::chrono::milliseconds(1));
                            }),
                std::bad_alloc);
-  EXPECT_LT(calls.load(), 100000);
+  EXPECT_LT(calls.load(), kCount / 2);
   // The pool is usable afterwards.
   std::atomic<int> after{0};
   ParallelFor(100, 2, [&](int, int) { after.fetch_add(1); });
