@@ -12,6 +12,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/common/status_macros.h"
+#include "server/bearer_token.h"
 #include "server/job.h"
 #include "server/solve_session.h"
 #include "server/status_mapping.h"
@@ -92,23 +93,7 @@ std::string PlannerService::NextRequestId() {
 }
 
 absl::Status PlannerService::Authorize(const grpc::ServerContextBase& context) const {
-  if (options_.auth_token.empty()) return absl::OkStatus();
-  const auto& metadata = context.client_metadata();
-  const auto it = metadata.find("authorization");
-  if (it == metadata.end()) {
-    return absl::UnauthenticatedError("authorization: a bearer token is required");
-  }
-  // "<scheme> <token>"; the scheme is case-insensitive (RFC 7235).
-  const absl::string_view value(it->second.data(), it->second.size());
-  const size_t space = value.find(' ');
-  if (space == absl::string_view::npos ||
-      !absl::EqualsIgnoreCase(value.substr(0, space), "bearer")) {
-    return absl::UnauthenticatedError("authorization: a bearer token is required");
-  }
-  if (absl::StripAsciiWhitespace(value.substr(space + 1)) != options_.auth_token) {
-    return absl::UnauthenticatedError("authorization: the bearer token is wrong");
-  }
-  return absl::OkStatus();
+  return CheckBearerToken(context.client_metadata(), options_.auth_token);
 }
 
 absl::Status PlannerService::CheckRequestSize(size_t bytes) const {

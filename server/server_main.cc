@@ -10,6 +10,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
@@ -21,6 +22,7 @@
 #include "absl/strings/ascii.h"
 #include "core/taskseq_core.h"
 #include "server/planner_service.h"
+#include "server/reflection_guard.h"
 
 namespace {
 
@@ -141,6 +143,11 @@ int Serve(const Flags& flags) {
   int port = 0;
   builder.AddListeningPort(flags.listen, credentials, &port);
   builder.RegisterService(&service);
+  if (!options.auth_token.empty()) {
+    std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>> guards;
+    guards.push_back(std::make_unique<taskseq::server::ReflectionGuardFactory>(options.auth_token));
+    builder.experimental().SetInterceptorCreators(std::move(guards));
+  }
   builder.SetMaxReceiveMessageSize(flags.max_message_mb << 20);
   builder.SetMaxSendMessageSize(flags.max_message_mb << 20);
   if (flags.threads > 0) {

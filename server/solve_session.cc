@@ -66,7 +66,11 @@ void SolveSession::OnReadDone(bool ok) {
   if (!ok) {
     half_closed_ = true;
     changed_.notify_all();
-    if (!got_job_) {
+    // A cancelled call (or one gRPC ended, as for a message over its size limit) also ends
+    // its reads: say so, not that the job never came.
+    if (context_->IsCancelled()) {
+      EndLocked(CallCancelledStatus());
+    } else if (!got_job_) {
       EndLocked(absl::InvalidArgumentError("request: the stream ended before the job came"));
     } else if (!working_) {
       StartWorkLocked();
@@ -332,12 +336,25 @@ void SolveSession::OnWriteDone(bool ok) {
 
 void SolveSession::OnCancel() {
   const std::lock_guard<std::mutex> lock(mutex_);
-  // gRPC cancels a call whose deadline passed too: say which it was.
-  if (std::chrono::system_clock::now() >= context_->deadline()) {
-    EndLocked(absl::DeadlineExceededError("solve: the client's deadline passed"));
-  } else {
-    EndLocked(absl::CancelledError("solve: the call was cancelled"));
+  // A call gRPC cancelled never delivered the status we may have finished it with (a read
+  // can fail just before, as for a message over the size limit): log what the client saw.
+  if (end_requested_) {
+    end_status_ = CallCancelledStatus();
+    return;
   }
+  EndLocked(CallCancelledStatus());
+}
+
+absl::Status SolveSession::CallCancelledStatus() const {
+  // gRPC cancels a call whose deadline passed too: say which it was. The client's own timer
+  // usually fires first and its cancel arrives just before the deadline as the server has it.
+  constexpr auto kDeadlineSlack = std::chrono::milliseconds(100);
+  if (std::chrono::system_clock::now() + kDeadlineSlack >= context_->deadline()) {
+    return absl::DeadlineExceededError("solve: the client's deadline passed");
+  }
+  return absl::CancelledError(
+      "solve: the call was cancelled (by the client, or by gRPC for a message over "
+      "--max-message-mb)");
 }
 
 void SolveSession::End(const absl::Status& status) {

@@ -45,6 +45,8 @@ class SolveSession final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::
   void Send(v1::SolveEvent event, bool droppable);
   void End(const absl::Status& status);
   void EndLocked(const absl::Status& status);
+  // Why gRPC ended the call: its deadline passed, or it was cancelled.
+  absl::Status CallCancelledStatus() const;
   // Finishes the call with end_status_ (mutex_ held).
   void FinishLocked();
 

@@ -11,6 +11,8 @@ import shutil
 import signal
 import subprocess
 import tempfile
+import threading
+import time
 
 import taskseq_stubs
 from taskseq_stubs import check
@@ -26,6 +28,15 @@ def stop_server(server):
     code = server.wait(timeout=30)
     if code != 0:
         raise AssertionError(f"server exited with {code} after SIGTERM")
+
+
+def list_services(channel, metadata=None):
+    """Server reflection's list_services (field 7 of ServerReflectionRequest, an empty
+    string), sent as raw bytes: the reply is returned raw."""
+    reflect = channel.stream_stream("/grpc.reflection.v1alpha.ServerReflection/ServerReflectionInfo",
+                                    request_serializer=lambda m: m,
+                                    response_deserializer=lambda m: m)
+    return b"".join(reflect(iter([b"\x3a\x00"]), timeout=10, metadata=metadata))
 
 
 def solve(stub, pb, job):
@@ -88,6 +99,7 @@ def main():
                                          request_serializer=lambda m: m,
                                          response_deserializer=lambda m: m)
             check(health(b"", timeout=10) == b"\x08\x01", "health: SERVING")
+            check(b"taskseq.v1.Planner" in list_services(channel), "reflection lists the Planner")
 
             result = solve(stub, pb, job)
             check_tour(result, job)
@@ -123,6 +135,47 @@ def main():
         finally:
             stop_server(server)
 
+        # How a call ended is logged as what it was: a cancel before the job came, a deadline
+        # that passed before it and a message over --max-message-mb are not bad requests.
+        log_path = os.path.join(tmp, "server.log")
+        with open(log_path, "w") as log:
+            server, address = taskseq_stubs.start_server(
+                args.server, ["--cache-dir", "none", "--max-message-mb", "1"], stderr=log)
+        try:
+            channel = grpc.insecure_channel(address)
+            stub = rpc.PlannerStub(channel)
+            for timeout, cancel in ((30, True), (0.3, False)):
+                sent = threading.Event()
+
+                def requests():
+                    sent.wait(10)
+                    return
+                    yield  # A generator that sends nothing until told to end.
+                call = stub.Solve(requests(), timeout=timeout)
+                time.sleep(0.5)
+                if cancel:
+                    call.cancel()
+                sent.set()
+                try:
+                    list(call)
+                except grpc.RpcError:
+                    pass
+            try:
+                list(stub.Solve(iter([pb.SolveRequest(job=jobs.SolveJob(name="x" * (2 << 20)))]),
+                                timeout=10))
+                raise AssertionError("a 2 MiB message passed --max-message-mb 1")
+            except grpc.RpcError as e:
+                check(e.code() == grpc.StatusCode.RESOURCE_EXHAUSTED, f"2 MiB job: {e.code()}")
+            channel.close()
+            time.sleep(0.3)
+        finally:
+            stop_server(server)
+        with open(log_path) as f:
+            ended = [line.split(" Solve ")[1].split()[0] for line in f if " Solve " in line]
+        check(ended == ["CANCELLED", "DEADLINE_EXCEEDED", "CANCELLED"],
+              f"calls logged as {ended}")
+        print(f"python client: calls ended by the client or gRPC logged as {ended}")
+
         # TLS with a self-signed certificate, and a bearer token from the environment.
         if shutil.which("openssl") is None:
             print("python client: no openssl here; TLS not tested")
@@ -149,6 +202,23 @@ def main():
                 info = stub.GetServerInfo(pb.GetServerInfoRequest(), timeout=10,
                                           metadata=[("authorization", "Bearer t0ken")])
                 check(info.version, "server info over TLS with the token")
+                # Reflection sits behind the token too; health stays open to probes.
+                try:
+                    list_services(channel)
+                    raise AssertionError("reflection answered without the token")
+                except grpc.RpcError as e:
+                    check(e.code() == grpc.StatusCode.CANCELLED, f"reflection, no token: {e.code()}")
+                try:
+                    list_services(channel, [("authorization", "Bearer wrong")])
+                    raise AssertionError("reflection answered a wrong token")
+                except grpc.RpcError as e:
+                    check(e.code() == grpc.StatusCode.CANCELLED, f"reflection, wrong token: {e.code()}")
+                listed = list_services(channel, [("authorization", "bearer t0ken")])
+                check(b"taskseq.v1.Planner" in listed, "reflection with the token")
+                health = channel.unary_unary("/grpc.health.v1.Health/Check",
+                                             request_serializer=lambda m: m,
+                                             response_deserializer=lambda m: m)
+                check(health(b"", timeout=10) == b"\x08\x01", "health without the token")
                 channel.close()
                 plain = grpc.insecure_channel(address)
                 try:

@@ -35,10 +35,11 @@ def check(condition, message):
         raise AssertionError(message)
 
 
-def start_server(binary, flags=(), listen="127.0.0.1:0", env=None, preexec_fn=None):
-    """Starts taskseq-server with `flags`; returns (process, "HOST:PORT") once it listens."""
+def start_server(binary, flags=(), listen="127.0.0.1:0", env=None, preexec_fn=None, stderr=None):
+    """Starts taskseq-server with `flags` (its log to `stderr`, a file, if given); returns
+    (process, "HOST:PORT") once it listens."""
     process = subprocess.Popen([binary, "--listen", listen, *flags], stdout=subprocess.PIPE,
-                               text=True, env=env, preexec_fn=preexec_fn)
+                               text=True, env=env, preexec_fn=preexec_fn, stderr=stderr)
     line = process.stdout.readline()
     if not line.startswith("listening on "):
         process.kill()
