@@ -34,6 +34,7 @@ absl::StatusOr<ServiceHandle> Connect(const ConnectionFlags& flags) {
                         : flags.cache_dir.empty() ? DefaultCacheDir()
                                                   : std::filesystem::path(flags.cache_dir);
     options.cache.memory_budget_bytes = size_t{2} << 30;
+    options.cache.read_collada = true;  // In process, the files are the user's own.
     options.max_concurrent = 1;
     options.max_job_memory_bytes = flags.max_job_memory_mb * 1048576.0;
     options.max_job_seconds = flags.max_job_s;

@@ -31,7 +31,7 @@ find_package(assimp REQUIRED)
 find_package(yaml-cpp REQUIRED)
 taskseq_add_module(model
   SOURCES model/mesh_source.cc model/mesh_loader.cc model/srdf.cc model/urdf_model.cc
-          model/moveit_scene.cc model/xml_nesting.cc
+          model/moveit_scene.cc model/xml_nesting.cc model/collada_check.cc
   DEPS taskseq_collision
   PRIVATE_DEPS urdfdom::urdfdom_model console_bridge::console_bridge assimp::assimp yaml-cpp
                tinyxml absl::flat_hash_map)

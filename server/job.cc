@@ -267,9 +267,11 @@ absl::StatusOr<std::unique_ptr<sequencing::RobotCell>> BuildChainCell(
 
 }  // namespace
 
-absl::StatusOr<std::shared_ptr<const LoadedRobot>> LoadRobot(const v1::RobotUpload& upload) {
+absl::StatusOr<std::shared_ptr<const LoadedRobot>> LoadRobot(const v1::RobotUpload& upload,
+                                                             bool read_collada) {
   if (upload.urdf_xml().empty()) return absl::InvalidArgumentError("robot.urdf_xml: required");
-  const model::UrdfOptions options{upload.base_link(), upload.tip_link(), upload.srdf_xml()};
+  const model::UrdfOptions options{upload.base_link(), upload.tip_link(), upload.srdf_xml(),
+                                   read_collada};
   const model::InMemoryMeshSource meshes(
       std::map<std::string, std::string>(upload.meshes().begin(), upload.meshes().end()));
   auto loaded = model::LoadUrdf(upload.urdf_xml(), meshes, options);
@@ -591,7 +593,8 @@ absl::StatusOr<LoadedJob> LoadJob(const v1::SolveJob& given, const std::filesyst
   out.name = job.name().empty() ? "job" : job.name();
   std::shared_ptr<const LoadedRobot> robot;
   if (job.robot().has_upload()) {
-    TASKSEQ_ASSIGN_OR_RETURN(robot, LoadRobot(job.robot().upload()));
+    // A job file's robot is the user's own: trusted.
+    TASKSEQ_ASSIGN_OR_RETURN(robot, LoadRobot(job.robot().upload(), /*read_collada=*/true));
     out.notes = robot->model.warnings;
     out.notes.push_back(robot->description);
   }

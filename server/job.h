@@ -51,7 +51,9 @@ struct LoadedRobot {
 };
 
 /// Parses and checks an uploaded robot (URDF, SRDF, meshes by model-relative path, IK).
-absl::StatusOr<std::shared_ptr<const LoadedRobot>> LoadRobot(const v1::RobotUpload& upload);
+/// COLLADA collision meshes are read only with `read_collada` (see model::UrdfOptions).
+absl::StatusOr<std::shared_ptr<const LoadedRobot>> LoadRobot(const v1::RobotUpload& upload,
+                                                             bool read_collada);
 
 /// Reads a UrdfRobot's files into an upload: the URDF, its SRDF and the collision meshes it
 /// names, from the URDF's folder. Relative paths resolve against `dir`; with `confine`, a

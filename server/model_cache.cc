@@ -95,7 +95,7 @@ absl::StatusOr<std::string> ModelCache::PutRobot(const v1::RobotUpload& upload) 
     Touch("r:" + id);
     return id;
   }
-  auto robot = LoadRobot(upload);
+  auto robot = LoadRobot(upload, options_.read_collada);
   if (!robot.ok()) {
     const std::lock_guard<std::mutex> lock(mutex_);
     robots_.erase(id);

@@ -80,6 +80,8 @@ class ModelCache {
     /// A roadmap whose build is estimated to need more [bytes] is refused
     /// (ResourceExhausted) rather than built. 0: no limit.
     double max_build_bytes = 0.0;
+    /// Read COLLADA collision meshes in uploads (model::UrdfOptions::read_collada).
+    bool read_collada = false;
   };
 
   explicit ModelCache(Options options);

@@ -37,6 +37,7 @@ struct Flags {
   double max_job_memory_mb = 4096;
   double max_job_s = 0;
   std::string token_file;
+  bool read_collada = false;
   std::string tls_cert;
   std::string tls_key;
   int max_message_mb = 64;
@@ -89,6 +90,7 @@ int Serve(const Flags& flags) {
   options.model_root = flags.model_root;
   options.cache.dir = flags.cache_dir;
   options.cache.memory_budget_bytes = static_cast<size_t>(flags.memory_budget_mb * 1048576.0);
+  options.cache.read_collada = flags.read_collada;
   options.max_concurrent = flags.max_concurrent;
   options.max_queue = flags.max_queue;
   options.max_job_memory_bytes = flags.max_job_memory_mb * 1048576.0;
@@ -224,6 +226,9 @@ int Run(int argc, char** argv) {
   app.add_option("--stuck-s", flags.stuck_s,
                  "Health is NOT_SERVING while a solve runs this long after it was told to stop")
       ->check(CLI::Range(0.1, 3600.0));
+  app.add_flag("--read-collada", flags.read_collada,
+               "Read COLLADA (.dae) collision meshes: for trusted uploads only, as assimp's "
+               "importer is not safe on hostile files");
   app.add_option("--log-level", flags.log_level, "trace, debug, info, warn, error")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   try {

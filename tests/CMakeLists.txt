@@ -64,7 +64,7 @@ set_tests_properties(cli.solve_planar PROPERTIES PASS_REGULAR_EXPRESSION "21 of 
 
 taskseq_add_test(model_test
   SOURCES model/urdf_model_test.cc model/moveit_scene_test.cc model/motionbenchmaker_test.cc
-          model/xml_nesting_test.cc
+          model/xml_nesting_test.cc model/collada_check_test.cc
   DEPS taskseq_model GTest::gmock)
 add_test(NAME cli.model_ur5
          COMMAND taskseq model ${PROJECT_SOURCE_DIR}/examples/robots/ur5/ur5.urdf --base base_link)

@@ -8,7 +8,10 @@
 #include <vector>
 
 #include "absl/container/flat_hash_map.h"
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/string_view.h"
+#include "core/model/collada_check.h"
 
 namespace taskseq::model {
 
@@ -50,16 +53,37 @@ void Collect(const aiScene& scene, const aiNode& node, const aiMatrix4x4& X,
 
 }  // namespace
 
+bool IsSupportedMeshFormat(absl::string_view extension) {
+  const std::string ext = absl::AsciiStrToLower(extension);
+  return ext == "stl" || ext == "dae" || ext == "obj";
+}
+
 absl::StatusOr<std::shared_ptr<const collision::TriangleMesh>> ParseMesh(
     const MeshFile& file, const Eigen::Vector3d& scale) {
   if (!scale.allFinite() || (scale.array() == 0).any()) {
     return absl::InvalidArgumentError(
         absl::StrCat("mesh '", file.key, "': scale must be finite and non-zero"));
   }
+  // Only the formats robot descriptions use: each importer assimp runs on a client's bytes
+  // is code that can fail on them: in fuzz_robot_upload Debian's assimp aborted the process
+  // on an OFF file with a face past its vertices, and read a 498-byte PLY file for minutes.
+  if (!IsSupportedMeshFormat(file.extension)) {
+    return absl::InvalidArgumentError(absl::StrCat("mesh '", file.key, "': format '",
+                                                   file.extension, "' is not read (",
+                                                   kSupportedMeshFormats, ")"));
+  }
+  if (absl::AsciiStrToLower(file.extension) == "dae") {
+    const absl::Status numbers =
+        CheckColladaNumbers(file.bytes, absl::StrCat("mesh '", file.key, "'"));
+    if (!numbers.ok()) return numbers;
+  }
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFileFromMemory(file.bytes.data(), file.bytes.size(),
-                                                     aiProcess_Triangulate | aiProcess_SortByPType,
-                                                     file.extension.c_str());
+  // Validation first: it refuses what the later steps would assert on (faces that name
+  // vertices a mesh does not have), as an error rather than an abort.
+  const aiScene* scene = importer.ReadFileFromMemory(
+      file.bytes.data(), file.bytes.size(),
+      aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_SortByPType,
+      file.extension.c_str());
   if (scene == nullptr || scene->mRootNode == nullptr) {
     return absl::InvalidArgumentError(
         absl::StrCat("mesh '", file.key, "': cannot read: ", importer.GetErrorString()));

@@ -11,6 +11,7 @@
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/common/read_file.h"
@@ -156,7 +157,7 @@ std::string JointField(const urdf::Joint& j) { return absl::StrCat("joint '", j.
 absl::StatusOr<collision::Shape> ToShape(
     const urdf::Geometry& g, const std::string& field, const MeshSource& meshes,
     std::map<std::string, std::shared_ptr<const collision::TriangleMesh>>& cache,
-    RobotModel& model) {
+    const UrdfOptions& options, RobotModel& model) {
   switch (g.type) {
     case urdf::Geometry::BOX: {
       const auto& b = static_cast<const urdf::Box&>(g);
@@ -194,6 +195,12 @@ absl::StatusOr<collision::Shape> ToShape(
           return absl::Status(file.status().code(),
                               absl::StrCat(field, ": ", file.status().message()));
         }
+        if (!options.read_collada && absl::AsciiStrToLower(file->extension) == "dae") {
+          return absl::InvalidArgumentError(absl::StrCat(
+              field, ": mesh '", file->key,
+              "': COLLADA collision meshes are not read here (convert it to STL or OBJ; a "
+              "server reads them with --read-collada, for trusted uploads only)"));
+        }
         auto mesh = ParseMesh(*file, scale);
         if (!mesh.ok()) {
           return absl::InvalidArgumentError(absl::StrCat(field, ": ", mesh.status().message()));
@@ -201,7 +208,13 @@ absl::StatusOr<collision::Shape> ToShape(
         it = cache.emplace(key, *std::move(mesh)).first;
         ++model.num_meshes;
       }
-      model.num_triangles += static_cast<int>(it->second->triangles.size());
+      const size_t triangles = it->second->triangles.size();
+      if (triangles > static_cast<size_t>(kMaxRobotTriangles - model.num_triangles)) {
+        return absl::ResourceExhaustedError(absl::StrCat(
+            field, ": the robot's meshes would have more than ", kMaxRobotTriangles,
+            " triangles (this one has ", triangles, "); simplify its collision meshes"));
+      }
+      model.num_triangles += static_cast<int>(triangles);
       return collision::Shape::Mesh(it->second);
     }
   }
@@ -391,7 +404,7 @@ absl::StatusOr<RobotModel> LoadUrdf(const std::string& urdf_xml, const MeshSourc
       }
       auto X_LG = ToIsometry(collision->origin, field);
       if (!X_LG.ok()) return X_LG.status();
-      auto shape = ToShape(*collision->geometry, field, meshes, mesh_cache, model);
+      auto shape = ToShape(*collision->geometry, field, meshes, mesh_cache, options, model);
       if (!shape.ok()) return shape.status();
       const auto& [index, X_AL] = anchor.at(name);
       model.geometry.push_back({index, *std::move(shape), X_AL * *X_LG});

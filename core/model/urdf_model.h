@@ -26,6 +26,10 @@ struct UrdfOptions {
   std::string base_link;  ///< Empty: the root link.
   std::string tip_link;   ///< Empty: "tool0" when the URDF has one.
   std::string srdf_xml;   ///< Empty: no SRDF.
+  /// Whether COLLADA (.dae) collision meshes are read. assimp's COLLADA importer is not safe
+  /// on hostile bytes (it crashed and ran out of memory on small edited files), so a server
+  /// reads them only when told its uploads are trusted.
+  bool read_collada = true;
 };
 
 /// The loaded model. Links off the chain ride on the chain link above them; movable joints
@@ -44,13 +48,19 @@ struct RobotModel {
 
 /// Parses `urdf_xml`, reading meshes through `meshes`. InvalidArgument names the element
 /// ("link 'forearm': collision[0]: mesh 'package://m/x.stl': no such file ...",
-/// "tip_link 'flange' is not below base_link 'base'"); NotFound for a missing mesh.
+/// "tip_link 'flange' is not below base_link 'base'"); NotFound for a missing mesh;
+/// ResourceExhausted over kMaxRobotTriangles.
 absl::StatusOr<RobotModel> LoadUrdf(const std::string& urdf_xml, const MeshSource& meshes,
                                     const UrdfOptions& options);
 
 /// The mesh URIs the URDF's collision geometry names, each once, in link order (what must
 /// be uploaded with it). InvalidArgument for malformed XML.
 absl::StatusOr<std::vector<std::string>> CollisionMeshUris(const std::string& urdf_xml);
+
+/// Most mesh triangles a robot's collision geometry may have, over all its links (a mesh
+/// two links share counts twice). One collision check cannot be interrupted, and its time
+/// grows with them; the shipped robots have 3,472 (Panda) to 104,185 (UR5 with a gripper).
+inline constexpr int kMaxRobotTriangles = 1'000'000;
 
 /// Largest URDF file LoadUrdfFile reads [bytes].
 inline constexpr size_t kMaxUrdfBytes = size_t{64} << 20;

@@ -1,5 +1,5 @@
 # One libFuzzer executable per outside input; tests/fuzz/run_fuzzers runs them.
-foreach(target job_json urdf gtsplib moveit_scene roadmap)
+foreach(target job_json urdf gtsplib moveit_scene roadmap robot_upload cache_file)
   add_executable(fuzz_${target} fuzz_${target}.cc)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
 endforeach()
@@ -8,3 +8,5 @@ target_link_libraries(fuzz_urdf PRIVATE taskseq_model)
 target_link_libraries(fuzz_gtsplib PRIVATE taskseq_gtsp)
 target_link_libraries(fuzz_moveit_scene PRIVATE taskseq_model)
 target_link_libraries(fuzz_roadmap PRIVATE taskseq_roadmap)
+target_link_libraries(fuzz_robot_upload PRIVATE taskseq_service)
+target_link_libraries(fuzz_cache_file PRIVATE taskseq_service)

@@ -1,5 +1,7 @@
 #include "core/model/urdf_model.h"
 
+#include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -346,6 +348,38 @@ TEST_F(InlineModel, SymlinksOutOfTheRootAreRefused) {
   ASSERT_FALSE(file.ok());
   EXPECT_THAT(file.status().message(), HasSubstr("outside the model root"));
   fs::remove_all(dir);
+}
+
+TEST_F(InlineModel, MeshTrianglesAreBoundedOverTheWholeRobot) {
+  // A binary STL of 20,000 triangles (a fan around the origin), used by 50 collision
+  // elements: 1,000,000 triangles to check, just within kMaxRobotTriangles; 51 are over.
+  constexpr uint32_t kTriangles = 20'000;
+  std::string stl(80, '\0');
+  stl.append(reinterpret_cast<const char*>(&kTriangles), 4);
+  for (uint32_t i = 0; i < kTriangles; ++i) {
+    const float a = 0.001f * static_cast<float>(i);
+    const float b = a + 0.001f;
+    const float facet[12] = {0,           0,           1, 0,           0,           0,
+                             std::cos(a), std::sin(a), 0, std::cos(b), std::sin(b), 0};
+    stl.append(reinterpret_cast<const char*>(facet), sizeof(facet));
+    stl.append(2, '\0');
+  }
+  const InMemoryMeshSource upload(std::map<std::string, std::string>{{"fan.stl", stl}});
+  const auto tip_with = [](int copies) {
+    std::string tip;
+    for (int i = 0; i < copies; ++i) {
+      tip += "<collision><geometry><mesh filename='fan.stl'/></geometry></collision>";
+    }
+    return tip;
+  };
+  auto within = LoadUrdf(Arm(tip_with(50)), upload, {"", "tip", ""});
+  ASSERT_TRUE(within.ok()) << within.status();
+  EXPECT_EQ(within->num_triangles, 1'000'000);
+  EXPECT_EQ(within->num_meshes, 1);  // Read and parsed once.
+  const auto over = LoadUrdf(Arm(tip_with(51)), upload, {"", "tip", ""});
+  EXPECT_EQ(over.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(over.status().message(), HasSubstr("more than 1000000 triangles"));
+  EXPECT_THAT(over.status().message(), HasSubstr("link 'tip'"));
 }
 
 TEST_F(InlineModel, UploadedMeshesResolveByPackagePath) {

@@ -22,6 +22,15 @@ JOINT = ("<joint name='{name}' type='revolute'><parent link='{parent}'/><child l
          "<limit lower='-{limit}' upper='{limit}' effort='1' velocity='1'/>{extra}</joint>")
 
 
+def triangle_dae():
+    """One triangle in COLLADA: fuzz_robot_upload's seed, after its first byte (which picks
+    the format there)."""
+    seed = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "fuzz", "corpus",
+                        "robot_upload", "triangle.dae")
+    with open(seed) as f:
+        return f.read()[1:]
+
+
 def urdf(links, joints, mesh=None, geometry=None, limit="3", extra=""):
     """A URDF of box links; `geometry` replaces the second link's; `extra` goes in the last
     joint."""
@@ -71,6 +80,15 @@ def main():
         def folder(path):
             os.makedirs(path, exist_ok=True)
 
+        def with_mesh(name, content):
+            """A setup writing the URDF with one link colliding through mesh `name`, and it."""
+            def setup(path):
+                with open(path, "w") as f:
+                    f.write(urdf(["base", "l1", "tool0"], chain, mesh=name))
+                with open(os.path.join(os.path.dirname(path), name), "w") as f:
+                    f.write(content)
+            return setup
+
         def options(**edit):
             return job_with(lambda j: j["options"].update(edit))
 
@@ -117,6 +135,20 @@ def main():
              "mesh '/etc/passwd'"),
             ("oversized mesh", robot_job(urdf(["base", "l1", "tool0"], chain, mesh="big.stl")),
              "67108865 bytes, more than it may have (64 MiB)"),
+            # Mesh files that crashed Debian's assimp or made it allocate until memory ran out
+            # (fuzz_robot_upload). In process the files are the user's and COLLADA is read,
+            # after its numbers are checked; the server reads none without --read-collada.
+            ("COLLADA with a word among indices",
+             robot_job(None, setup=with_mesh("bad.dae", triangle_dae().replace("0 1 2</p>", "arm 2</p>"))),
+             ("mesh 'bad.dae': <p> holds 'arm', not a number",
+              "mesh 'bad.dae': COLLADA collision meshes are not read here")),
+            ("COLLADA array without a count",
+             robot_job(None, setup=with_mesh("bad.dae", triangle_dae().replace(' count="9"', ""))),
+             ("mesh 'bad.dae': <float_array> has no count",
+              "mesh 'bad.dae': COLLADA collision meshes are not read here")),
+            ("OFF mesh with a face past its vertices",
+             robot_job(None, setup=with_mesh("bad.off", "OFF\n4 2 0\n0 0 0\n0 0 1 2\n3 0 1 3\n")),
+             "mesh 'bad.off': format 'off' is not read (STL, COLLADA .dae, OBJ)"),
             # Each of these once crashed, hung or wedged a solve (issue "Hostile input").
             ("maxNeighbours 2^31-1", options(roadmap={"maxNeighbours": 2147483647}),
              "options.roadmap.max_neighbours: must be in 0..1000"),
@@ -183,8 +215,10 @@ def main():
                                          text=True, timeout=300)
                     # Progress lines may come first; the error is the last line, whole.
                     lines = run.stderr.strip().splitlines()
+                    want = expected if isinstance(expected, str) else \
+                        expected[0 if where == "in process" else 1]
                     ok = (run.returncode == 2 and lines and
-                          lines[-1].startswith("taskseq solve: ") and expected in lines[-1])
+                          lines[-1].startswith("taskseq solve: ") and want in lines[-1])
                     print(f"{'ok ' if ok else 'BAD'} {name} ({where}): exit {run.returncode}: "
                           f"{lines[-1] if lines else ''}"[:200])
                     if not ok:
