@@ -79,18 +79,16 @@ absl::Status WriteCacheFile(const std::filesystem::path& path, const std::string
 
 absl::StatusOr<std::string> ReadCacheFile(const std::filesystem::path& path, size_t max_bytes) {
   const std::string name = path.filename().string();
-  std::error_code ec;
-  const auto status = std::filesystem::symlink_status(path, ec);
-  if (ec || !std::filesystem::exists(status)) {
-    return absl::NotFoundError(absl::StrCat("cache: no file '", name, "'"));
-  }
   const auto corrupt = [&](absl::string_view why) {
     return absl::DataLossError(absl::StrCat("cache: '", name, "' is ", why));
   };
-  // Only what this server wrote: a regular file, not a link to somewhere else.
-  if (!std::filesystem::is_regular_file(status)) return corrupt("not a regular file");
-  auto read =
-      common::ReadRegularFile(path, max_bytes + kHeader, absl::StrCat("cache: '", name, "'"));
+  // Only what this server wrote: a regular file, not a link to somewhere else (refused by
+  // the open itself, so no link can be planted between a check and the read).
+  auto read = common::ReadRegularFile(
+      path, max_bytes + kHeader, absl::StrCat("cache: '", name, "'"), common::FinalLink::kRefuse);
+  if (absl::IsNotFound(read.status())) {
+    return absl::NotFoundError(absl::StrCat("cache: no file '", name, "'"));
+  }
   if (!read.ok()) return corrupt(read.status().message());
   const std::string& data = *read;
   if (data.size() < kHeader || std::memcmp(data.data(), kMagic, sizeof(kMagic)) != 0) {

@@ -35,16 +35,20 @@ std::string MiB(size_t bytes) {
 }  // namespace
 
 absl::StatusOr<std::string> ReadRegularFile(const std::filesystem::path& path, size_t max_bytes,
-                                            absl::string_view what) {
+                                            absl::string_view what, FinalLink final_link) {
   if (path.native().find('\0') != std::string::npos) {
     return absl::InvalidArgumentError(absl::StrCat(what, ": the path holds a NUL byte"));
   }
   // Non-blocking, so that opening a FIFO returns at once; fstat then refuses it.
-  const FileDescriptor fd(open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC));
+  const int no_follow = final_link == FinalLink::kRefuse ? O_NOFOLLOW : 0;
+  const FileDescriptor fd(open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | no_follow));
   if (fd.get() < 0) {
     const int error = errno;
     if (error == ENOENT || error == ENOTDIR) {
       return absl::NotFoundError(absl::StrCat(what, ": no such file"));
+    }
+    if (error == ELOOP && final_link == FinalLink::kRefuse) {
+      return absl::InvalidArgumentError(absl::StrCat(what, ": is a link, not a file"));
     }
     return absl::InvalidArgumentError(
         absl::StrCat(what, ": cannot open it (", std::strerror(error), ")"));

@@ -14,10 +14,16 @@
 
 namespace taskseq::common {
 
+/// Whether a symbolic link as the path's last part is followed.
+enum class FinalLink { kFollow, kRefuse };
+
 /// The bytes of the regular file at `path`, at most `max_bytes` of them. Errors start with
 /// `what` (e.g. "scene_path 'cell.json'"): NotFound when it does not exist; InvalidArgument
-/// when it is not a regular file, is larger than `max_bytes`, or its path holds a NUL.
+/// when it is not a regular file, is larger than `max_bytes`, or its path holds a NUL, and
+/// with FinalLink::kRefuse when it is a link (checked by the open itself, so a link planted
+/// between a check and the read cannot be followed).
 absl::StatusOr<std::string> ReadRegularFile(const std::filesystem::path& path, size_t max_bytes,
-                                            absl::string_view what);
+                                            absl::string_view what,
+                                            FinalLink final_link = FinalLink::kFollow);
 
 }  // namespace taskseq::common

@@ -30,6 +30,19 @@ TEST_F(ReadFileTest, AFileWithinTheBoundIsReadWhole) {
   EXPECT_EQ(*bytes, "<robot/>");
 }
 
+TEST_F(ReadFileTest, ALinkIsFollowedUnlessRefused) {
+  std::ofstream(dir_ / "a.bin") << "data";
+  fs::create_symlink(dir_ / "a.bin", dir_ / "link.bin");
+  const auto followed = ReadRegularFile(dir_ / "link.bin", 8, "x");
+  ASSERT_TRUE(followed.ok()) << followed.status();
+  EXPECT_EQ(*followed, "data");
+  const auto refused =
+      ReadRegularFile(dir_ / "link.bin", 8, "cache: 'link.bin'", FinalLink::kRefuse);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(refused.status().message(), "cache: 'link.bin': is a link, not a file");
+  EXPECT_TRUE(ReadRegularFile(dir_ / "a.bin", 8, "x", FinalLink::kRefuse).ok());
+}
+
 TEST_F(ReadFileTest, LargerThanTheBoundIsRefusedBeforeReading) {
   std::ofstream(dir_ / "a.urdf") << "<robot/>";
   const auto bytes = ReadRegularFile(dir_ / "a.urdf", 7, "robot.urdf.path 'a.urdf'");

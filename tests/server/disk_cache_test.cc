@@ -2,6 +2,7 @@
 
 #include <fstream>
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "server/content_hash.h"
@@ -61,7 +62,11 @@ TEST(DiskCacheTest, ALinkOrSomethingElseThanAFileIsNeverRead) {
   const fs::path dir = FreshDir("links");
   ASSERT_TRUE(WriteCacheFile(dir / "real.bin", "roadmap").ok());
   fs::create_symlink(dir / "real.bin", dir / "link.bin");
-  EXPECT_EQ(ReadCacheFile(dir / "link.bin", kMaxBytes).status().code(),
+  const auto link = ReadCacheFile(dir / "link.bin", kMaxBytes);
+  EXPECT_EQ(link.status().code(), absl::StatusCode::kDataLoss);
+  EXPECT_THAT(std::string(link.status().message()), ::testing::HasSubstr("is a link"));
+  fs::create_symlink(dir / "gone.bin", dir / "dangling.bin");
+  EXPECT_EQ(ReadCacheFile(dir / "dangling.bin", kMaxBytes).status().code(),
             absl::StatusCode::kDataLoss);
   fs::create_symlink("/dev/zero", dir / "zero.bin");
   EXPECT_EQ(ReadCacheFile(dir / "zero.bin", kMaxBytes).status().code(),
