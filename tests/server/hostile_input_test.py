@@ -7,8 +7,10 @@ the server still solves."""
 import argparse
 import copy
 import json
+import math
 import os
 import signal
+import struct
 import subprocess
 import tempfile
 
@@ -61,10 +63,11 @@ def main():
             edit(job)
             return job
 
-        def robot_job(xml, path="robot.urdf", setup=None, ik=None):
+        def robot_job(xml, path="robot.urdf", setup=None, ik=None, srdf=None):
             # Each entry writes its own URDF beside the job file when it runs (or `setup`
             # makes what `path` names).
-            robot = {"path": path, **({"ik": ik} if ik else {})}
+            robot = {"path": path, **({"ik": ik} if ik else {}),
+                     **({"srdfPath": srdf} if srdf else {})}
             return {"urdf": xml, "setup": setup,
                     "job": {"robot": {"urdf": robot},
                             "tasks": [{"id": "a", "pose": {"position": {"x": 0.3}}}]}}
@@ -79,6 +82,36 @@ def main():
 
         def folder(path):
             os.makedirs(path, exist_ok=True)
+
+        def fan_stl(triangles):
+            """A binary STL of `triangles` thin triangles fanned around the origin."""
+            out = bytearray(80) + struct.pack("<I", triangles)
+            for i in range(triangles):
+                a, b = 0.001 * i, 0.001 * (i + 1)
+                out += struct.pack("<12fH", 0, 0, 1, 0, 0, 0, math.cos(a), math.sin(a), 0,
+                                   math.cos(b), math.sin(b), 0, 0)
+            return bytes(out)
+
+        def many_meshes(path):
+            # 51 collision elements through one 20,000-triangle mesh: 1,020,000 to check.
+            body = "".join("<collision><geometry><mesh filename='fan.stl'/></geometry>"
+                           "</collision>" for _ in range(51))
+            with open(path, "w") as f:
+                f.write(urdf(["base", "l1", "tool0"], chain).replace(
+                    "<link name='tool0'>", "<link name='tool0'>" + body, 1))
+            with open(os.path.join(os.path.dirname(path), "fan.stl"), "wb") as f:
+                f.write(fan_stl(20000))
+
+        def with_file(name, content):
+            """A setup writing the usual URDF and `name` beside it."""
+            def setup(path):
+                with open(path, "w") as f:
+                    f.write(urdf(["base", "l1", "tool0"], chain))
+                target = os.path.join(os.path.dirname(path), name)
+                os.makedirs(os.path.dirname(target), exist_ok=True)
+                with open(target, "w") as f:
+                    f.write(content)
+            return setup
 
         def with_mesh(name, content):
             """A setup writing the URDF with one link colliding through mesh `name`, and it."""
@@ -193,6 +226,24 @@ def main():
              "robot.urdf.path 'folder.urdf': is a folder, not a file"),
             ("/dev/zero as the URDF", robot_job(None, "zero.urdf", dev_zero_link),
              "robot.urdf.path 'zero.urdf': is not a regular file"),
+            ("a NUL in the URDF path", robot_job(None, "robot.urdf\u0000.txt", lambda p: None),
+             "the path holds a NUL byte"),
+            ("a 1 MiB URDF path", robot_job(None, "x" * (1 << 20), lambda p: None),
+             "robot.urdf.path 'xxxxxxxx"),
+            ("a folder as the SRDF", robot_job(None, setup=with_file("folder.srdf/x", ""),
+                                               srdf="folder.srdf"),
+             "is a folder, not a file"),
+            ("SRDF 100,000 elements deep",
+             robot_job(None, setup=with_file("deep.srdf", "<robot name='r'>" + "<a>" * 100000 +
+                                             "</a>" * 100000 + "</robot>"), srdf="deep.srdf"),
+             "srdf: elements nest more than 100 deep"),
+            ("a folder as the scene", job_with(lambda j: j.update(scenePath=tmp)),
+             f"scene_path '{tmp}': is a folder, not a file"),
+            ("box size -1",
+             robot_job(urdf(["base", "l1", "tool0"], chain, geometry="<box size='-1 1 1'/>")),
+             "link 'l1': collision[0]: box size must be > 0"),
+            ("meshes over 1,000,000 triangles", robot_job(None, setup=many_meshes),
+             "the robot's meshes would have more than 1000000 triangles"),
         ]
 
         server, address = taskseq_stubs.start_server(args.server, ["--log-level", "warn"])
@@ -217,7 +268,8 @@ def main():
                     lines = run.stderr.strip().splitlines()
                     want = expected if isinstance(expected, str) else \
                         expected[0 if where == "in process" else 1]
-                    ok = (run.returncode == 2 and lines and
+                    # One line, short even when it echoes a 1 MiB path.
+                    ok = (run.returncode == 2 and lines and len(lines[-1]) < 2048 and
                           lines[-1].startswith("taskseq solve: ") and want in lines[-1])
                     print(f"{'ok ' if ok else 'BAD'} {name} ({where}): exit {run.returncode}: "
                           f"{lines[-1] if lines else ''}"[:200])
@@ -255,8 +307,12 @@ def main():
             still = subprocess.run([args.cli, "solve", os.path.join(args.examples,
                                     "planar_rr.json"), "--server", address],
                                    capture_output=True, text=True, timeout=300)
-            if still.returncode != 0 or server.poll() is not None:
-                failures.append("the server no longer solves")
+            # Its usual tour: nothing that came before left a mark on it.
+            if still.returncode != 0 or server.poll() is not None or \
+                    "cost 18.2180 rad" not in still.stdout:
+                failures.append(f"the server no longer solves as before: {still.stdout.strip()}")
+            else:
+                print(f"ok  the server still solves: {still.stdout.strip()}")
         finally:
             server.send_signal(signal.SIGTERM)
             server.wait(timeout=30)
