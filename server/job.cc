@@ -367,6 +367,9 @@ absl::StatusOr<std::vector<sequencing::Task>> ToTasks(
   for (int i = 0; i < tasks.size(); ++i) {
     const auto& t = tasks[i];
     const std::string at = absl::StrCat(field, "[", i, "]");
+    // An id is how a client names a task in updates and reads its stop: a made-up one (its
+    // index, as before) could collide with a real id "0".
+    if (t.id().empty()) return absl::InvalidArgumentError(absl::StrCat(at, ".id: required"));
     if (t.id().size() > kMaxIdBytes) {
       return absl::InvalidArgumentError(
           absl::StrCat(at, ".id: ", t.id().size(), " bytes, at most ", kMaxIdBytes));
@@ -377,8 +380,7 @@ absl::StatusOr<std::vector<sequencing::Task>> ToTasks(
       return absl::InvalidArgumentError(
           absl::StrCat(at, ".free_axis_step: must be 0 or at least 0.001 rad"));
     }
-    out.push_back(
-        {t.id().empty() ? absl::StrCat(i) : t.id(), pose, t.position_only(), t.free_axis_step()});
+    out.push_back({t.id(), pose, t.position_only(), t.free_axis_step()});
   }
   return out;
 }

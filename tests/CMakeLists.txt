@@ -52,7 +52,7 @@ set_tests_properties(cli.solve_reports_a_bad_job PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.solve_bad_job_message
          COMMAND sh -c "$<TARGET_FILE:taskseq> solve ${PROJECT_SOURCE_DIR}/tests/client/data/bad_quaternion.json 2>&1; test $? -eq 2")
 set_tests_properties(cli.solve_bad_job_message PROPERTIES
-                     PASS_REGULAR_EXPRESSION "tasks\\[1\\]\\.pose\\.rotation: quaternion norm is 2")
+                     PASS_REGULAR_EXPRESSION "tasks\\[1\\]\\.pose\\.orientation: quaternion norm is 2")
 add_test(NAME cli.gtsp_reports_a_malformed_file
          COMMAND sh -c "$<TARGET_FILE:taskseq> gtsp ${PROJECT_SOURCE_DIR}/tests/client/data/unknown_vertex.gtsp 2>&1; test $? -eq 2")
 set_tests_properties(cli.gtsp_reports_a_malformed_file PROPERTIES

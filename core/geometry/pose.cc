@@ -14,7 +14,9 @@ Pose::Pose(const Eigen::Vector3d& p_AB, const Eigen::Quaterniond& R_AB) : p_AB_(
 absl::StatusOr<Pose> Pose::FromQuaternion(double x, double y, double z, double qx, double qy,
                                           double qz, double qw, absl::string_view field) {
   const double values[] = {x, y, z, qx, qy, qz, qw};
-  const char* names[] = {"x", "y", "z", "qx", "qy", "qz", "qw"};
+  // As the job's message spells them (taskseq.v1.Pose), so a client can follow the path.
+  const char* names[] = {"position.x",    "position.y",    "position.z",   "orientation.x",
+                         "orientation.y", "orientation.z", "orientation.w"};
   for (int i = 0; i < 7; ++i) {
     if (!std::isfinite(values[i])) {
       return absl::InvalidArgumentError(
@@ -24,7 +26,7 @@ absl::StatusOr<Pose> Pose::FromQuaternion(double x, double y, double z, double q
   const Eigen::Quaterniond q(qw, qx, qy, qz);
   const double norm = q.norm();
   if (std::abs(norm - 1.0) > kQuaternionNormTolerance) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ".rotation: quaternion norm is ", norm,
+    return absl::InvalidArgumentError(absl::StrCat(field, ".orientation: quaternion norm is ", norm,
                                                    ", expected 1 within ",
                                                    kQuaternionNormTolerance));
   }

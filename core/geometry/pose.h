@@ -22,7 +22,8 @@ class Pose {
 
   /// Validates task-pose input (x, y, z, qx, qy, qz, qw): every number must be finite and
   /// the quaternion norm within 1e-3 of 1 (it is then normalised). Errors are
-  /// InvalidArgument and start with `field`, e.g. "tasks[3].pose: quaternion norm is 0".
+  /// InvalidArgument and start with `field`, then the part as the job's message names it:
+  /// "tasks[3].pose.orientation: quaternion norm is 0", "tasks[3].pose.position.x: ...".
   static absl::StatusOr<Pose> FromQuaternion(double x, double y, double z, double qx, double qy,
                                              double qz, double qw,
                                              absl::string_view field = "pose");

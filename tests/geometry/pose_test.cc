@@ -20,7 +20,7 @@ TEST(PoseTest, RejectsUnnormalisedQuaternionNamingTheField) {
   const auto X = Pose::FromQuaternion(0, 0, 0, 0, 0, 0, 1.01, "tasks[3].pose");
   ASSERT_FALSE(X.ok());
   EXPECT_EQ(X.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_NE(X.status().message().find("tasks[3].pose.rotation"), std::string::npos);
+  EXPECT_NE(X.status().message().find("tasks[3].pose.orientation"), std::string::npos);
   const auto zero = Pose::FromQuaternion(0, 0, 0, 0, 0, 0, 0, "tasks[0].pose");
   ASSERT_FALSE(zero.ok());
   EXPECT_NE(zero.status().message().find("norm is 0"), std::string::npos);
@@ -33,7 +33,7 @@ TEST(PoseTest, RejectsNonFiniteNumbers) {
   EXPECT_FALSE(Pose::FromQuaternion(0, 0, inf, 0, 0, 0, 1).ok());
   const auto X = Pose::FromQuaternion(0, 0, 0, nan, 0, 0, 1, "tasks[7].pose");
   ASSERT_FALSE(X.ok());
-  EXPECT_NE(X.status().message().find("tasks[7].pose.qx"), std::string::npos);
+  EXPECT_NE(X.status().message().find("tasks[7].pose.orientation.x"), std::string::npos);
 }
 
 TEST(PoseTest, CompositionAndInverse) {

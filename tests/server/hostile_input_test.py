@@ -144,9 +144,9 @@ def main():
              "tasks[3].pose"),
             ("zero quaternion", job_with(lambda j: j["tasks"][1]["pose"].update(
                 orientation={"x": 0, "y": 0, "z": 0, "w": 0})),
-             "tasks[1].pose.rotation: quaternion norm is 0"),
+             "tasks[1].pose.orientation: quaternion norm is 0"),
             ("unnormalised quaternion", job_with(lambda j: j["tasks"][1]["pose"].update(
-                orientation={"w": 2})), "tasks[1].pose.rotation: quaternion norm is 2"),
+                orientation={"w": 2})), "tasks[1].pose.orientation: quaternion norm is 2"),
             ("empty job", job_with(lambda j: j.update(tasks=[])), "tasks: the job has no tasks"),
             ("100,001 tasks", job_with(lambda j: j.update(tasks=[task(i) for i in range(100001)])),
              "at most 100000"),
@@ -201,6 +201,8 @@ def main():
             ("10,001 obstacles",
              job_with(lambda j: j.update(obstacles=[j["obstacles"][0]] * 10001)),
              "obstacles: 10001 (with the scene's), at most 10000"),
+            ("an empty task id", job_with(lambda j: j["tasks"][0].update(id="")),
+             "tasks[0].id: required"),
             ("a 1,000-byte task id", job_with(lambda j: j["tasks"][0].update(id="x" * 1000)),
              "tasks[0].id: 1000 bytes, at most 256"),
             ("URDF 60,000 elements deep",

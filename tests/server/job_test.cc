@@ -49,11 +49,11 @@ TEST(JobTest, BadJobsGetErrorsNamingTheField) {
   const std::string job = kJob;
   EXPECT_NE(Error("{not json").find("job:"), std::string::npos);
   EXPECT_NE(Error(Replace(job, "\"name\"", "\"nmae\"")).find("nmae"), std::string::npos);
-  EXPECT_NE(Error(Replace(job, "\"x\": 1,", "\"x\": \"NaN\",")).find("tasks[0].pose.x"),
+  EXPECT_NE(Error(Replace(job, "\"x\": 1,", "\"x\": \"NaN\",")).find("tasks[0].pose.position.x"),
             std::string::npos);
   EXPECT_NE(Error(Replace(job, "\"position\": {\"x\": 1, \"y\": 1}}",
                           "\"position\": {\"x\": 1, \"y\": 1}, \"orientation\": {\"w\": 0}}"))
-                .find("tasks[0].pose.rotation: quaternion norm is 0"),
+                .find("tasks[0].pose.orientation: quaternion norm is 0"),
             std::string::npos);
   EXPECT_NE(
       Error(Replace(job, "\"lower\": -6.28, \"upper\": 6.28}]", "\"lower\": 1, \"upper\": 0}]"))

@@ -533,11 +533,11 @@ TEST(PlannerServiceTest, BadRequestsGetTheirStatusAndNameTheField) {
        absl::StatusCode::kInvalidArgument, "tasks[2].pose"},
       {"zero quaternion",
        with([](v1::SolveJob& j) { j.mutable_tasks(1)->mutable_pose()->mutable_orientation(); }),
-       absl::StatusCode::kInvalidArgument, "tasks[1].pose.rotation: quaternion norm is 0"},
+       absl::StatusCode::kInvalidArgument, "tasks[1].pose.orientation: quaternion norm is 0"},
       {"unnormalised quaternion", with([](v1::SolveJob& j) {
          j.mutable_tasks(1)->mutable_pose()->mutable_orientation()->set_w(2.0);
        }),
-       absl::StatusCode::kInvalidArgument, "tasks[1].pose.rotation: quaternion norm is 2"},
+       absl::StatusCode::kInvalidArgument, "tasks[1].pose.orientation: quaternion norm is 2"},
       {"duplicate ids", with([](v1::SolveJob& j) { j.mutable_tasks(1)->set_id("0"); }),
        absl::StatusCode::kInvalidArgument, "duplicate"},
       {"lower > upper", with([](v1::SolveJob& j) {
