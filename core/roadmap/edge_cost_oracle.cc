@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/common/check.h"
+#include "core/common/status_macros.h"
 #include "core/common/stop_status.h"
 
 namespace taskseq::roadmap {
@@ -131,7 +132,8 @@ absl::Status EagerEdgeCosts::AddPairs(const std::vector<PairKey>& pairs,
                                       const common::Termination& stop,
                                       const common::ProgressSink& progress) {
   const std::vector<PairKey> fresh = NewPairs(pairs);
-  AddUnchecked(fresh, [](const PairKey&) { return std::numeric_limits<double>::infinity(); });
+  TASKSEQ_RETURN_IF_ERROR(AddUnchecked(
+      fresh, [](const PairKey&) { return std::numeric_limits<double>::infinity(); }, stop));
   return Estimate(fresh, stop, progress);
 }
 
@@ -141,13 +143,14 @@ double EagerEdgeCosts::BytesPerPair() const {
 }
 
 absl::Status LazyEdgeCosts::AddPairs(const std::vector<PairKey>& pairs,
-                                     const common::Termination& /*stop*/,
+                                     const common::Termination& stop,
                                      const common::ProgressSink& /*progress*/) {
+  TASKSEQ_RETURN_IF_ERROR(common::StopStatus(stop, "edge costs"));
   const std::vector<Eigen::VectorXd>& qs = *context_.configs;
   const kinematics::JointSpace& space = context_.motion->space();
-  AddUnchecked(NewPairs(pairs),
-               [&](const PairKey& key) { return space.Distance(qs[key.first], qs[key.second]); });
-  return absl::OkStatus();
+  return AddUnchecked(
+      NewPairs(pairs),
+      [&](const PairKey& key) { return space.Distance(qs[key.first], qs[key.second]); }, stop);
 }
 
 // Checked pairs are few (a tour's legs and their re-solves'): they are not charged per pair.

@@ -19,6 +19,7 @@
 
 #include "core/collision/motion_checker.h"
 #include "core/common/progress.h"
+#include "core/common/stop_status.h"
 #include "core/common/termination.h"
 #include "core/roadmap/edge_costs.h"
 #include "core/roadmap/roadmap.h"
@@ -122,16 +123,26 @@ class EdgeCostOracle {
   /// Stores a pair's roadmap estimate: the pair is checked.
   void Store(const PairKey& key, CostEstimate estimate);
 
-  /// Adds `fresh` (sorted, none added yet) unchecked, at the costs `bound` gives.
+  /// Adds `fresh` (sorted, none added yet) unchecked, at the costs `bound` gives. Millions
+  /// take a few hundred milliseconds, so `stop` is polled; when it stops, none are added.
   template <typename Bound>
-  void AddUnchecked(const std::vector<PairKey>& fresh, Bound&& bound) {
+  absl::Status AddUnchecked(const std::vector<PairKey>& fresh, Bound&& bound,
+                            const common::Termination& stop) {
+    constexpr size_t kPollEvery = size_t{1} << 15;
     const auto old_size = static_cast<std::ptrdiff_t>(pairs_.size());
     pairs_.reserve(pairs_.size() + fresh.size());
-    for (const PairKey& key : fresh) pairs_.push_back({key, bound(key)});
+    for (size_t i = 0; i < fresh.size(); ++i) {
+      if (i % kPollEvery == 0 && stop.ShouldStop()) {
+        pairs_.resize(static_cast<size_t>(old_size));
+        return common::StopStatus(stop, "edge costs");
+      }
+      pairs_.push_back({fresh[i], bound(fresh[i])});
+    }
     std::inplace_merge(pairs_.begin(), pairs_.begin() + old_size, pairs_.end(),
                        [](const Pair& a, const Pair& b) { return a.key < b.key; });
     num_unchecked_ += static_cast<long>(fresh.size());
     stats_.pairs += static_cast<long>(fresh.size());
+    return absl::OkStatus();
   }
 
   /// Bytes a pair holds in the sorted list (its entry, and its copy while the list grows).

@@ -146,6 +146,11 @@ TEST(EdgeCostOracleTest, AStopIsAnErrorOfItsKind) {
   const common::Termination cancelled;
   cancelled.Cancel();
   EXPECT_EQ(eager.AddPairs({{2, 3}}, cancelled, {}).code(), absl::StatusCode::kCancelled);
+  // Lazy pairs are only bounded, yet millions take a while: a stopped solve adds none.
+  LazyEdgeCosts lazy(cell.Context());
+  EXPECT_EQ(lazy.AddPairs({{0, 1}, {2, 3}}, cancelled, {}).code(), absl::StatusCode::kCancelled);
+  EXPECT_EQ(lazy.stats().pairs, 0);
+  EXPECT_FALSE(lazy.Contains({2, 3}));
 }
 
 }  // namespace
