@@ -123,7 +123,8 @@ absl::Status CheckCounts(const TiXmlElement& element, absl::string_view what, co
       return absl::InvalidArgumentError(absl::StrCat(what, ": <accessor source='", id.substr(0, 32),
                                                      "'> names no array in the file"));
     }
-    if (count > 0 && (stride == 0 || offset + (count - 1) * stride + 1 > array->second)) {
+    // assimp reads up to `stride` values for each of `count` elements from `offset` on.
+    if (count > 0 && (stride == 0 || offset + count * stride > array->second)) {
       return absl::InvalidArgumentError(absl::StrCat(what, ": <accessor source='", id.substr(0, 32),
                                                      "'> reads past its ", array->second,
                                                      " entries"));

@@ -67,6 +67,9 @@ TEST(ColladaCheckTest, CountsMustAgreeWithWhatTheFileHolds) {
       {"count=\"9\"", "count=\"1000000000000\"",
        "<float_array count='1000000000000'> holds 9 entries"},
       {"count=\"3\" stride", "count=\"4\" stride", "<accessor source='pa'> reads past its 9"},
+      // The last element's first value is inside, its other two past the end.
+      {"count=\"3\" stride=\"3\"", "count=\"3\" stride=\"3\" offset=\"1\"",
+       "<accessor source='pa'> reads past its 9"},
       {"source=\"#pa\"", "source=\"#nope\"", "<accessor source='nope'> names no array"},
       {"stride=\"3\"", "stride=\"-3\"", "stride='-3'"},
       {"count=\"1\"", "count=\"one\"", "<triangles count='one'>"},
