@@ -9,6 +9,7 @@
 
 #include "absl/container/flat_hash_map.h"
 #include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 #include "core/model/collada_check.h"
@@ -55,7 +56,11 @@ void Collect(const aiScene& scene, const aiNode& node, const aiMatrix4x4& X,
 
 bool IsSupportedMeshFormat(absl::string_view extension) {
   const std::string ext = absl::AsciiStrToLower(extension);
-  return ext == "stl" || ext == "dae" || ext == "obj";
+  return ext == "stl" || ext == "obj" || IsColladaFormat(ext);
+}
+
+bool IsColladaFormat(absl::string_view extension) {
+  return absl::EqualsIgnoreCase(extension, "dae");
 }
 
 absl::StatusOr<std::shared_ptr<const collision::TriangleMesh>> ParseMesh(
@@ -72,7 +77,7 @@ absl::StatusOr<std::shared_ptr<const collision::TriangleMesh>> ParseMesh(
                                                    file.extension, "' is not read (",
                                                    kSupportedMeshFormats, ")"));
   }
-  if (absl::AsciiStrToLower(file.extension) == "dae") {
+  if (IsColladaFormat(file.extension)) {
     const absl::Status numbers =
         CheckColladaNumbers(file.bytes, absl::StrCat("mesh '", file.key, "'"));
     if (!numbers.ok()) return numbers;

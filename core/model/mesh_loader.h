@@ -20,6 +20,9 @@ inline constexpr char kSupportedMeshFormats[] = "STL, COLLADA .dae, OBJ";
 /// Whether ParseMesh reads files of `extension` ("stl", "DAE"; any case).
 bool IsSupportedMeshFormat(absl::string_view extension);
 
+/// Whether `extension` (any case) names a COLLADA file.
+bool IsColladaFormat(absl::string_view extension);
+
 /// All triangles of `file`, scaled per axis, in the file's frame (z up: the root node's
 /// transform, through which assimp turns z-up COLLADA files y-up, is ignored, as ROS does).
 /// InvalidArgument names the file and assimp's reason; empty meshes and formats outside

@@ -11,7 +11,6 @@
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
-#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "core/common/read_file.h"
@@ -195,7 +194,7 @@ absl::StatusOr<collision::Shape> ToShape(
           return absl::Status(file.status().code(),
                               absl::StrCat(field, ": ", file.status().message()));
         }
-        if (!options.read_collada && absl::AsciiStrToLower(file->extension) == "dae") {
+        if (!options.read_collada && IsColladaFormat(file->extension)) {
           return absl::InvalidArgumentError(absl::StrCat(
               field, ": mesh '", file->key,
               "': COLLADA collision meshes are not read here (convert it to STL or OBJ; a "

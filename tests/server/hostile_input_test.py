@@ -102,11 +102,12 @@ def main():
             with open(os.path.join(os.path.dirname(path), "fan.stl"), "wb") as f:
                 f.write(fan_stl(20000))
 
-        def with_file(name, content):
-            """A setup writing the usual URDF and `name` beside it."""
+        def with_file(name, content, mesh=None):
+            """A setup writing the usual URDF (one link colliding through `mesh`, if given)
+            and `name` beside it."""
             def setup(path):
                 with open(path, "w") as f:
-                    f.write(urdf(["base", "l1", "tool0"], chain))
+                    f.write(urdf(["base", "l1", "tool0"], chain, mesh=mesh))
                 target = os.path.join(os.path.dirname(path), name)
                 os.makedirs(os.path.dirname(target), exist_ok=True)
                 with open(target, "w") as f:
@@ -115,12 +116,7 @@ def main():
 
         def with_mesh(name, content):
             """A setup writing the URDF with one link colliding through mesh `name`, and it."""
-            def setup(path):
-                with open(path, "w") as f:
-                    f.write(urdf(["base", "l1", "tool0"], chain, mesh=name))
-                with open(os.path.join(os.path.dirname(path), name), "w") as f:
-                    f.write(content)
-            return setup
+            return with_file(name, content, mesh=name)
 
         def options(**edit):
             return job_with(lambda j: j["options"].update(edit))
