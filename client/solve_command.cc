@@ -121,8 +121,11 @@ int RunSolve(const SolveArgs& args) {
 
   ProgressBar bar(isatty(STDERR_FILENO) != 0);
   const auto on_event = [&](const v1::SolveEvent& event) {
-    if (event.has_accepted()) {
-      for (const std::string& note : event.accepted().notes()) {
+    if (event.has_accepted() && event.accepted().queue_position() > 0) {
+      std::fprintf(stderr, "taskseq: %s queued, place %d\n", event.accepted().job_id().c_str(),
+                   event.accepted().queue_position());
+    } else if (event.has_started()) {
+      for (const std::string& note : event.started().notes()) {
         bar.Finish();
         std::fprintf(stderr, "taskseq: %s\n", note.c_str());
       }

@@ -6,6 +6,8 @@
 #   TASKSEQ_MODEL_ROOT      folder of URDFs the server may read (default: none)
 #   TASKSEQ_MAX_CONCURRENT  solves at once       (default: the CPUs)
 #   TASKSEQ_MAX_QUEUE       solves waiting       (default 64)
+#   TASKSEQ_MAX_STREAMS     Solve streams open   (default 128; 32 per client address)
+#   TASKSEQ_IDLE_STREAM_S   idle stream closed after (default 300)
 #   TASKSEQ_MEMORY_MB       cache memory budget  (default 2048)
 #   TASKSEQ_MAX_JOB_MEMORY_MB  estimated memory one job may use (default 1024)
 #   TASKSEQ_MAX_JOB_S       seconds one job may run (default 600)
@@ -18,6 +20,8 @@ set -- --listen "${TASKSEQ_LISTEN:-0.0.0.0:50051}" \
   --cache-dir "${TASKSEQ_CACHE_DIR:-/var/cache/taskseq}" \
   --max-concurrent "${TASKSEQ_MAX_CONCURRENT:-$(nproc)}" \
   --max-queue "${TASKSEQ_MAX_QUEUE:-64}" \
+  --max-streams "${TASKSEQ_MAX_STREAMS:-128}" \
+  --idle-stream-s "${TASKSEQ_IDLE_STREAM_S:-300}" \
   --memory-budget-mb "${TASKSEQ_MEMORY_MB:-2048}" \
   --max-job-memory-mb "${TASKSEQ_MAX_JOB_MEMORY_MB:-1024}" \
   --max-job-s "${TASKSEQ_MAX_JOB_S:-600}" \

@@ -1,5 +1,6 @@
 #include "server/admission.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include "absl/strings/str_cat.h"
@@ -10,25 +11,39 @@ Admission::Admission(int max_running, int max_queued)
     : max_running_(max_running < 1 ? 1 : max_running),
       max_queued_(max_queued < 0 ? 0 : max_queued) {}
 
-absl::Status Admission::Acquire(const std::function<bool()>& cancelled) {
+absl::Status Admission::Acquire(const std::function<bool()>& cancelled,
+                                const std::function<void(int position)>& on_queued) {
   std::unique_lock<std::mutex> lock(mutex_);
-  if (running_ < max_running_) {
+  if (running_ < max_running_ && waiting_.empty()) {
     ++running_;
     return absl::OkStatus();
   }
-  if (queued_ >= max_queued_) {
-    return absl::ResourceExhaustedError(absl::StrCat("server: ", running_, " solves running and ",
-                                                     queued_, " queued (the most it takes)"));
+  if (static_cast<int>(waiting_.size()) >= max_queued_) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("server: ", running_, " solves running and ", waiting_.size(),
+                     " queued (the most it takes: --max-concurrent, --max-queue)"));
   }
-  ++queued_;
-  while (running_ >= max_running_) {
+  const uint64_t ticket = next_ticket_++;
+  waiting_.push_back(ticket);
+  if (on_queued) {
+    const int position = static_cast<int>(waiting_.size());
+    lock.unlock();
+    on_queued(position);
+    lock.lock();
+  }
+  const auto leave = [&] {
+    waiting_.erase(std::find(waiting_.begin(), waiting_.end(), ticket));
+    // The next in line may be this one's successor: let it look.
+    freed_.notify_all();
+  };
+  while (running_ >= max_running_ || waiting_.front() != ticket) {
     freed_.wait_for(lock, std::chrono::milliseconds(5));
     if (cancelled()) {
-      --queued_;
+      leave();
       return absl::CancelledError("solve: cancelled while queued");
     }
   }
-  --queued_;
+  leave();
   ++running_;
   return absl::OkStatus();
 }
@@ -38,7 +53,8 @@ void Admission::Release() {
     const std::lock_guard<std::mutex> lock(mutex_);
     --running_;
   }
-  freed_.notify_one();
+  // Every waiter looks; only the first in line takes the slot.
+  freed_.notify_all();
 }
 
 int Admission::running() const {
@@ -48,7 +64,7 @@ int Admission::running() const {
 
 int Admission::queued() const {
   const std::lock_guard<std::mutex> lock(mutex_);
-  return queued_;
+  return static_cast<int>(waiting_.size());
 }
 
 }  // namespace taskseq::server

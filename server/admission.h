@@ -1,10 +1,13 @@
 #pragma once
 
 /// @file
-/// Admission of solves: at most max_running at once; up to max_queued more wait their turn;
-/// beyond that a request is refused (RESOURCE_EXHAUSTED), so the queue bounds memory.
+/// Admission of solves: at most max_running at once; up to max_queued more wait their turn,
+/// first come first served; beyond that a request is refused (RESOURCE_EXHAUSTED), so the
+/// queue bounds memory.
 
 #include <condition_variable>
+#include <cstdint>
+#include <deque>
 #include <functional>
 #include <mutex>
 
@@ -18,9 +21,12 @@ class Admission {
   /// At most `max_running` (>= 1) at once and `max_queued` (>= 0) waiting.
   Admission(int max_running, int max_queued);
 
-  /// Blocks until a slot is free. ResourceExhausted at once when the queue is full;
-  /// Cancelled when `cancelled()` turns true while waiting (polled every few ms).
-  absl::Status Acquire(const std::function<bool()>& cancelled);
+  /// Blocks until a slot is free and every earlier waiter has had one. ResourceExhausted
+  /// at once when the queue is full; Cancelled when `cancelled()` turns true while waiting
+  /// (polled every few ms). When it must wait, `on_queued(position)` is called once first,
+  /// without the gate's lock held (1: it runs next).
+  absl::Status Acquire(const std::function<bool()>& cancelled,
+                       const std::function<void(int position)>& on_queued = {});
 
   /// Frees a slot Acquire gave.
   void Release();
@@ -38,7 +44,8 @@ class Admission {
   mutable std::mutex mutex_;
   std::condition_variable freed_;
   int running_ = 0;
-  int queued_ = 0;
+  std::deque<uint64_t> waiting_;  // tickets, in arrival order
+  uint64_t next_ticket_ = 0;
 };
 
 /// Holds a slot Acquire gave, and frees it when it goes out of scope.

@@ -67,6 +67,14 @@ class CancelWatcher {
   std::thread thread_;
 };
 
+// A peer's address without its port ("ipv4:10.0.0.5:41234" -> "ipv4:10.0.0.5"): streams
+// from one host count together whatever port each uses.
+std::string ClientAddress(const std::string& peer) {
+  if (!absl::StartsWith(peer, "ipv4:") && !absl::StartsWith(peer, "ipv6:")) return peer;
+  const size_t colon = peer.rfind(':');
+  return colon > 4 ? peer.substr(0, colon) : peer;
+}
+
 ModelCache::Options CacheOptions(const ServiceOptions& options) {
   ModelCache::Options cache = options.cache;
   cache.max_build_bytes = options.max_job_memory_bytes;
@@ -266,12 +274,31 @@ grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveEvent>* PlannerService::Solve
   return new SolveSession(*this, context);
 }
 
-void PlannerService::SolveStarted(const void* session, const common::Termination& stop) {
+absl::Status PlannerService::SolveStarted(const void* session, const common::Termination& stop,
+                                          const std::string& peer) {
+  const std::string client = ClientAddress(peer);
   const std::lock_guard<std::mutex> lock(sessions_mutex_);
-  sessions_.push_back({session, stop, std::nullopt});
+  int open = 0;
+  int from_client = 0;
+  for (const SessionEntry& s : sessions_) {
+    if (!s.call_open) continue;
+    ++open;
+    if (s.client == client) ++from_client;
+  }
+  sessions_.push_back({session, stop, std::nullopt, client, true});
+  if (open >= options_.max_streams) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("server: ", open, " Solve streams open, the most it takes (--max-streams)"));
+  }
+  if (from_client >= options_.max_streams_per_client) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("server: ", from_client, " Solve streams open from ", client,
+                     ", the most it takes from one client (--max-streams-per-client)"));
+  }
+  return absl::OkStatus();
 }
 
-void PlannerService::SolveRunning(const void* session, const common::Termination& stop) {
+void PlannerService::WatchStop(const void* session, const common::Termination& stop) {
   const std::lock_guard<std::mutex> lock(sessions_mutex_);
   for (SessionEntry& s : sessions_) {
     if (s.session == session) s.stop = stop;
@@ -281,9 +308,9 @@ void PlannerService::SolveRunning(const void* session, const common::Termination
 void PlannerService::CallEnded(const void* session) {
   const std::lock_guard<std::mutex> lock(sessions_mutex_);
   for (SessionEntry& s : sessions_) {
-    if (s.session == session && !s.stopping_since) {
-      s.stopping_since = std::chrono::steady_clock::now();
-    }
+    if (s.session != session) continue;
+    s.call_open = false;
+    if (!s.stopping_since) s.stopping_since = std::chrono::steady_clock::now();
   }
 }
 

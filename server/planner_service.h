@@ -32,6 +32,13 @@ struct ServiceOptions {
   ModelCache::Options cache;
   int max_concurrent = 2;  ///< Solves running at once.
   int max_queue = 64;      ///< Solves waiting; more are refused (RESOURCE_EXHAUSTED).
+  /// Solve streams open at once (running, queued, or idle between updates), and from one
+  /// client address; more are refused (RESOURCE_EXHAUSTED).
+  int max_streams = 128;
+  int max_streams_per_client = 32;
+  /// A Solve stream that neither sends a message nor has a solve running for this long
+  /// [s] is ended (DEADLINE_EXCEEDED naming --idle-stream-s).
+  double idle_stream_seconds = 300.0;
   /// Most seconds one job may run once admitted (workspace build included), and one
   /// CreateWorkspace; past it DEADLINE_EXCEEDED. 0: no limit (the client's deadline holds).
   double max_job_seconds = 0.0;
@@ -116,16 +123,22 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
   /// The caches and the admission gate solve sessions use.
   ModelCache& cache() { return cache_; }
   Admission& admission() { return admission_; }
-  /// Called by a session once admitted: `stop` is its job's stop, its time limit included.
-  void SolveRunning(const void* session, const common::Termination& stop);
+  /// Called by a session as it runs a solve (`stop`: its job's, time limit included) and
+  /// between solves (its call's): the stop StuckSolves watches.
+  void WatchStop(const void* session, const common::Termination& stop);
   /// Called by a session when its call ends (gRPC is done with it); its worker may run on.
   void CallEnded(const void* session);
   /// Called by a session when it ends: its call and its worker are done.
   void SolveEnded(const void* session);
   /// Called by a session just before it ends with OK.
   void CountCompleted() { ++solves_completed_; }
-  /// Called by a session when it starts.
-  void SolveStarted(const void* session, const common::Termination& stop);
+  /// Called by a session when it starts, with its call's stop and gRPC's peer string. It is
+  /// registered in any case; ResourceExhausted when it is one stream too many, for the
+  /// server or for its client's address.
+  absl::Status SolveStarted(const void* session, const common::Termination& stop,
+                            const std::string& peer);
+  /// How long a Solve stream may be idle [s].
+  double idle_stream_seconds() const { return options_.idle_stream_seconds; }
 
   /// `stop`, plus the per-job time limit from now on (if any).
   common::Termination WithJobTimeLimit(const common::Termination& stop) const;
@@ -147,6 +160,8 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
     const void* session;
     common::Termination stop;
     std::optional<std::chrono::steady_clock::time_point> stopping_since;
+    std::string client;     // the peer's address without its port
+    bool call_open = true;  // until CallEnded: an open stream, counted against the bounds
   };
   std::mutex sessions_mutex_;
   std::condition_variable sessions_changed_;

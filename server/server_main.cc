@@ -32,6 +32,9 @@ struct Flags {
   std::string model_root;
   int max_concurrent = 2;
   int max_queue = 64;
+  int max_streams = 128;
+  int max_streams_per_client = 32;
+  double idle_stream_s = 300;
   int threads = 0;
   double memory_budget_mb = 4096;
   double max_job_memory_mb = 4096;
@@ -93,6 +96,9 @@ int Serve(const Flags& flags) {
   options.cache.read_collada = flags.read_collada;
   options.max_concurrent = flags.max_concurrent;
   options.max_queue = flags.max_queue;
+  options.max_streams = flags.max_streams;
+  options.max_streams_per_client = flags.max_streams_per_client;
+  options.idle_stream_seconds = flags.idle_stream_s;
   options.max_job_memory_bytes = flags.max_job_memory_mb * 1048576.0;
   options.max_job_seconds = flags.max_job_s;
   options.version = std::string(taskseq::Version());
@@ -205,6 +211,16 @@ int Run(int argc, char** argv) {
       ->check(CLI::Range(1, 1024));
   app.add_option("--max-queue", flags.max_queue, "Solves waiting; more get RESOURCE_EXHAUSTED")
       ->check(CLI::Range(0, 100000));
+  app.add_option("--max-streams", flags.max_streams,
+                 "Solve streams open at once (running, queued or idle between updates); more get "
+                 "RESOURCE_EXHAUSTED")
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--max-streams-per-client", flags.max_streams_per_client,
+                 "Solve streams open at once from one client address")
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--idle-stream-s", flags.idle_stream_s,
+                 "End a Solve stream with no message and no solve running for this long")
+      ->check(CLI::Range(0.1, 86400.0));
   app.add_option("--threads", flags.threads, "Most gRPC threads (0: gRPC's default)")
       ->check(CLI::Range(0, 4096));
   app.add_option("--memory-budget-mb", flags.memory_budget_mb, "Cache memory before LRU eviction")

@@ -1,5 +1,6 @@
 #include "server/solve_session.h"
 
+#include <algorithm>
 #include <chrono>
 #include <new>
 #include <set>
@@ -9,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "core/common/status_macros.h"
 #include "core/common/stop_status.h"
 #include "server/job.h"
@@ -41,6 +43,49 @@ common::Termination TerminationOf(const grpc::CallbackServerContext& context) {
       std::chrono::duration_cast<std::chrono::steady_clock::duration>(left));
 }
 
+// Applies one update to `job`: removes, then adds. A bad update leaves `job` part-changed;
+// the caller applies it to a copy.
+absl::Status ApplyUpdate(const v1::TaskUpdate& update, v1::SolveJob& job) {
+  std::set<std::string> known;
+  for (const v1::Task& t : job.tasks()) known.insert(t.id());
+  for (int i = 0; i < update.remove_size(); ++i) {
+    if (known.count(update.remove(i)) == 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("update.remove[", i, "]: no task '", update.remove(i), "'"));
+    }
+  }
+  const std::set<std::string> remove(update.remove().begin(), update.remove().end());
+  auto* tasks = job.mutable_tasks();
+  tasks->erase(std::remove_if(tasks->begin(), tasks->end(),
+                              [&](const v1::Task& t) { return remove.count(t.id()) > 0; }),
+               tasks->end());
+  TASKSEQ_RETURN_IF_ERROR(ToTasks(update.add(), "update.add").status());
+  std::set<std::string> ids;
+  for (const v1::Task& t : *tasks) ids.insert(t.id());
+  for (int i = 0; i < update.add_size(); ++i) {
+    const std::string& id = update.add(i).id();
+    if (id == "home") {
+      return absl::InvalidArgumentError(absl::StrCat("update.add[", i, "].id: 'home' is reserved"));
+    }
+    if (!ids.insert(id).second) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("update.add[", i, "].id: duplicate id '", id,
+                       "' (to replace a task, remove its id in the same update)"));
+    }
+    *tasks->Add() = update.add(i);
+  }
+  if (tasks->empty()) {
+    return absl::InvalidArgumentError(
+        "update.remove: it would remove every task; a job needs at least one (cancel the solve "
+        "instead)");
+  }
+  if (tasks->size() > kMaxTasks) {
+    return absl::ResourceExhaustedError(absl::StrCat("update.add: more than ", kMaxTasks,
+                                                     " tasks, at most ", kMaxTasks, " per job"));
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 SolveSession::SolveSession(PlannerService& service, grpc::CallbackServerContext* context)
@@ -48,33 +93,40 @@ SolveSession::SolveSession(PlannerService& service, grpc::CallbackServerContext*
       context_(context),
       request_id_(service.NextRequestId()),
       start_(std::chrono::steady_clock::now()),
-      stop_(TerminationOf(*context)) {
-  service_.SolveStarted(this, stop_);
-  if (const absl::Status auth = service_.Authorize(*context); !auth.ok()) {
-    End(auth);
+      stop_(TerminationOf(*context)),
+      last_activity_(start_) {
+  const absl::Status opened = service_.SolveStarted(this, stop_, context->peer());
+  absl::Status status = service_.Authorize(*context);
+  if (status.ok()) status = opened;
+  if (!status.ok()) {
+    End(status);
     return;
   }
   // Reactions run on other gRPC threads, handed the call by means ThreadSanitizer cannot
   // see (gRPC is not instrumented); taking mutex_, as they do, orders this constructor first.
   const std::lock_guard<std::mutex> lock(mutex_);
+  ++holders_;
+  // Detached: the worker holds the session (Release), so no thread ever joins it.
+  std::thread([this] { Work(); }).detach();
   StartRead(&request_);
 }
 
 void SolveSession::OnReadDone(bool ok) {
   const std::lock_guard<std::mutex> lock(mutex_);
   if (end_requested_) return;
+  last_activity_ = std::chrono::steady_clock::now();
   if (!ok) {
     half_closed_ = true;
-    changed_.notify_all();
     // A cancelled call (or one gRPC ended, as for a message over its size limit) also ends
     // its reads: say so, not that the job never came.
     if (context_->IsCancelled()) {
       EndLocked(CallCancelledStatus());
     } else if (!got_job_) {
       EndLocked(absl::InvalidArgumentError("request: the stream ended before the job came"));
-    } else if (!working_) {
-      StartWorkLocked();
+    } else {
+      start_requested_ = true;
     }
+    changed_.notify_all();
     return;
   }
   const auto invalid = [&](const std::string& message) {
@@ -93,7 +145,7 @@ void SolveSession::OnReadDone(bool ok) {
       }
       break;
     case v1::SolveRequest::kTasks:
-      if (working_) return invalid("request.tasks: the solve has started; send an update");
+      if (start_requested_) return invalid("request.tasks: the solve has started; send an update");
       if (job_.tasks_size() + request_.tasks().tasks_size() > kMaxTasks) {
         return EndLocked(absl::ResourceExhaustedError(absl::StrCat(
             "tasks: more than ", kMaxTasks, " tasks, at most ", kMaxTasks, " per job")));
@@ -106,25 +158,19 @@ void SolveSession::OnReadDone(bool ok) {
       }
       break;
     case v1::SolveRequest::kStart:
-      if (!working_) StartWorkLocked();
+      start_requested_ = true;
       break;
     case v1::SolveRequest::kUpdate:
-      (working_ ? pending_ : early_).push_back(std::move(*request_.mutable_update()));
-      changed_.notify_all();
+      (start_requested_ ? pending_ : early_)
+          .push_back({++updates_read_, std::move(*request_.mutable_update())});
       break;
     case v1::SolveRequest::kCancel:
       return EndLocked(absl::CancelledError("solve: cancelled by the client"));
     default:
       return invalid("request: an empty message (job, tasks, start, update or cancel)");
   }
+  changed_.notify_all();
   StartRead(&request_);
-}
-
-void SolveSession::StartWorkLocked() {
-  working_ = true;
-  ++holders_;
-  // Detached: the worker holds the session (Release), so no thread ever joins it.
-  std::thread([this] { Work(); }).detach();
 }
 
 void SolveSession::Work() {
@@ -158,8 +204,9 @@ void SolveSession::Release() {
 }
 
 absl::Status SolveSession::RunSolves() {
+  TASKSEQ_RETURN_IF_ERROR(WaitForStart());
   v1::SolveJob job;
-  std::vector<v1::TaskUpdate> early;
+  std::vector<NumberedUpdate> early;
   {
     const std::lock_guard<std::mutex> lock(mutex_);
     job = job_;
@@ -169,125 +216,213 @@ absl::Status SolveSession::RunSolves() {
   // loaded once admitted, on the job's clock: loading, the cell, the roadmap and the stages
   // all count against the server's per-job limit, and hold one slot.
   TASKSEQ_RETURN_IF_ERROR(ToOptions(job.options()).status());
-  absl::Status admitted = service_.admission().Acquire([&] { return stop_.ShouldStop(); });
+  const Seconds queue_clock;
+  TASKSEQ_RETURN_IF_ERROR(Admit(/*first=*/true));
+  PreparedJob prepared;
+  {
+    const AdmissionSlot slot(service_.admission());
+    const double queued_s = queue_clock.Elapsed();
+    const common::Termination job_stop = service_.WithJobTimeLimit(stop_);
+    service_.WatchStop(this, job_stop);
+
+    // Loading the robot and building its cell, and the roadmap below, are part of the first
+    // result's timings: they are what a cold job spends before the method's stages.
+    ColdStart cold;
+    const Seconds model_clock;
+    TASKSEQ_ASSIGN_OR_RETURN(prepared, service_.PrepareJob(std::move(job)));
+    cold.model_s = model_clock.Elapsed();
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      job_ = prepared.job;
+    }
+    TASKSEQ_RETURN_IF_ERROR(service_.ExplainLimit(common::StopStatus(job_stop, "model"), stop_));
+    {
+      v1::SolveEvent event;
+      v1::SolveStarted* started = event.mutable_started();
+      started->set_workspace_id(prepared.workspace->id());
+      for (const std::string& note : prepared.notes) started->add_notes(note);
+      started->set_queued_seconds(queued_s);
+      Send(std::move(event), false);
+    }
+    if (!early.empty()) ApplyUpdates(std::move(early));
+    const Seconds roadmap_clock;
+    TASKSEQ_RETURN_IF_ERROR(
+        service_.ExplainLimit(service_.cache().EnsureRoadmap(*prepared.workspace, job_stop,
+                                                             Progress(), &cold.roadmap_cached),
+                              stop_));
+    cold.roadmap_s = roadmap_clock.Elapsed();
+    TASKSEQ_RETURN_IF_ERROR(SolveRevision(1, prepared, job_stop, cold));
+  }
+  // Idle, the session's stop is its call's: a job time limit passing now is no stuck solve.
+  service_.WatchStop(this, stop_);
+  // Between results the session holds no slot: an open stream costs other clients nothing.
+  for (int revision = 2;; ++revision) {
+    TASKSEQ_ASSIGN_OR_RETURN(const bool updated, WaitForUpdates());
+    if (!updated) return absl::OkStatus();
+    TASKSEQ_RETURN_IF_ERROR(Admit(/*first=*/false));
+    const AdmissionSlot slot(service_.admission());
+    const common::Termination job_stop = service_.WithJobTimeLimit(stop_);
+    service_.WatchStop(this, job_stop);
+    TASKSEQ_RETURN_IF_ERROR(SolveRevision(revision, prepared, job_stop, std::nullopt));
+    service_.WatchStop(this, stop_);
+  }
+}
+
+common::ProgressSink SolveSession::Progress() {
+  return [this](const common::ProgressEvent& e) {
+    v1::SolveEvent event;
+    *event.mutable_progress() = ToProtoProgress(e);
+    Send(std::move(event), true);
+  };
+}
+
+bool SolveSession::WaitWhileActive(std::unique_lock<std::mutex>& lock,
+                                   const std::function<bool()>& ready) {
+  const auto idle_limit = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(service_.idle_stream_seconds()));
+  while (!ready()) {
+    const auto until = last_activity_ + idle_limit;
+    if (std::chrono::steady_clock::now() >= until) return false;
+    changed_.wait_until(lock, until);
+  }
+  return true;
+}
+
+absl::Status SolveSession::IdleError(const char* when) const {
+  return absl::DeadlineExceededError(
+      absl::StrFormat("solve: the stream was idle %g s %s (--idle-stream-s)",
+                      service_.idle_stream_seconds(), when));
+}
+
+absl::Status SolveSession::WaitForStart() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (!WaitWhileActive(lock, [&] { return start_requested_ || end_requested_; })) {
+    return IdleError("before its solve started");
+  }
+  // An ended call already has its status; what this returns is not used.
+  if (end_requested_) return absl::CancelledError("solve: ended");
+  return absl::OkStatus();
+}
+
+absl::StatusOr<bool> SolveSession::WaitForUpdates() {
+  while (true) {
+    std::vector<NumberedUpdate> updates;
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (!WaitWhileActive(lock,
+                           [&] { return !pending_.empty() || half_closed_ || end_requested_; })) {
+        return IdleError("after its last result");
+      }
+      if (end_requested_) return absl::CancelledError("solve: ended");
+      if (pending_.empty()) return false;
+      updates.swap(pending_);
+    }
+    if (ApplyUpdates(std::move(updates)) > 0) return true;
+  }
+}
+
+absl::Status SolveSession::Admit(bool first) {
+  const auto queued = [&](int position) {
+    v1::SolveEvent event;
+    if (first) {
+      v1::SolveAccepted* accepted = event.mutable_accepted();
+      accepted->set_job_id(request_id_);
+      accepted->set_queue_position(position);
+      const std::lock_guard<std::mutex> lock(mutex_);
+      accepted->set_tasks(job_.tasks_size());
+    } else {
+      v1::Progress* progress = event.mutable_progress();
+      progress->set_stage("queued");
+      progress->set_message(absl::StrCat("place ", position, " in the queue"));
+    }
+    Send(std::move(event), false);
+  };
+  bool told = false;
+  absl::Status admitted = service_.admission().Acquire([&] { return stop_.ShouldStop(); },
+                                                       [&](int position) {
+                                                         told = true;
+                                                         queued(position);
+                                                       });
   if (!admitted.ok()) {
     if (stop_.Check() == common::StopReason::kBudget) {
       return absl::DeadlineExceededError("solve: the deadline passed while it was queued");
     }
     return admitted;
   }
-  const AdmissionSlot slot(service_.admission());
-  const common::Termination job_stop = service_.WithJobTimeLimit(stop_);
-  service_.SolveRunning(this, job_stop);
-
-  // Loading the robot and building its cell, and the roadmap below, are part of the first
-  // result's timings: they are what a cold job spends before the method's stages.
-  const Seconds model_clock;
-  TASKSEQ_ASSIGN_OR_RETURN(PreparedJob prepared, service_.PrepareJob(std::move(job)));
-  const double model_s = model_clock.Elapsed();
-  {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    job_ = prepared.job;
-  }
-  if (!early.empty()) TASKSEQ_RETURN_IF_ERROR(ApplyUpdates(std::move(early)));
-  TASKSEQ_RETURN_IF_ERROR(service_.ExplainLimit(common::StopStatus(job_stop, "model"), stop_));
-
-  Workspace& workspace = *prepared.workspace;
-  {
-    v1::SolveEvent event;
-    v1::SolveAccepted* accepted = event.mutable_accepted();
-    accepted->set_job_id(request_id_);
-    accepted->set_tasks(prepared.job.tasks_size());
-    accepted->set_workspace_id(workspace.id());
-    for (const std::string& note : prepared.notes) accepted->add_notes(note);
-    Send(std::move(event), false);
-  }
-  const common::ProgressSink progress = [this](const common::ProgressEvent& e) {
-    v1::SolveEvent event;
-    *event.mutable_progress() = ToProtoProgress(e);
-    Send(std::move(event), true);
-  };
-  bool roadmap_cached = false;
-  const Seconds roadmap_clock;
-  TASKSEQ_RETURN_IF_ERROR(service_.ExplainLimit(
-      service_.cache().EnsureRoadmap(workspace, job_stop, progress, &roadmap_cached), stop_));
-  const double roadmap_s = roadmap_clock.Elapsed();
-
-  std::vector<std::string> warm_order;
-  for (int revision = 1;; ++revision) {
-    v1::SolveJob current;
-    {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      current = job_;
-    }
-    TASKSEQ_ASSIGN_OR_RETURN(sequencing::Problem problem, ToProblem(current, workspace.cell()));
-    problem.roadmap = workspace.roadmap();
-    problem.leg_cache = &workspace.legs();
-    problem.warm_start_order = warm_order;
-    auto result = sequencing::Solve(problem, prepared.options, job_stop, progress);
-    if (!result.ok()) return service_.ExplainLimit(result.status(), stop_);
-    if (revision == 1) {
-      result->timings.insert(result->timings.begin(), {"model", model_s});
-      sequencing::AddStageTime(result->timings, "roadmap", roadmap_s);
-    }
-    v1::SolveResult out = ToProtoResult(current.name().empty() ? "job" : current.name(),
-                                        prepared.options.method, *result);
-    out.set_revision(revision);
-    out.mutable_stats()->set_roadmap_cached(roadmap_cached || revision > 1);
-    if (!out.unreachable().empty()) {
-      v1::SolveEvent warning;
-      *warning.mutable_unreachable()->mutable_tasks() = out.unreachable();
-      Send(std::move(warning), false);
-    }
-    warm_order.clear();
-    for (const auto& s : out.stops()) warm_order.push_back(s.task_id());
-    v1::SolveEvent event;
-    *event.mutable_result() = std::move(out);
-    TASKSEQ_RETURN_IF_ERROR(service_.CheckResultSize(event.ByteSizeLong()));
-    Send(std::move(event), false);
-    service_.cache().Trim();
-
-    std::vector<v1::TaskUpdate> updates;
-    {
-      std::unique_lock<std::mutex> lock(mutex_);
-      changed_.wait(lock, [&] { return !pending_.empty() || half_closed_ || end_requested_; });
-      if (end_requested_) return absl::CancelledError("solve: cancelled");
-      if (pending_.empty()) return absl::OkStatus();
-      updates.swap(pending_);
-    }
-    TASKSEQ_RETURN_IF_ERROR(ApplyUpdates(std::move(updates)));
-  }
+  if (first && !told) queued(0);
+  return absl::OkStatus();
 }
 
-absl::Status SolveSession::ApplyUpdates(std::vector<v1::TaskUpdate> updates) {
-  const std::lock_guard<std::mutex> lock(mutex_);
-  for (v1::TaskUpdate& update : updates) {
-    std::set<std::string> remove(update.remove().begin(), update.remove().end());
-    std::set<std::string> known;
-    for (const v1::Task& t : job_.tasks()) known.insert(t.id());
-    for (int i = 0; i < update.remove_size(); ++i) {
-      const std::string& id = update.remove(i);
-      if (known.count(id) == 0) {
-        return absl::NotFoundError(absl::StrCat("update.remove[", i, "]: no task '", id, "'"));
-      }
-    }
-    auto* tasks = job_.mutable_tasks();
-    tasks->erase(std::remove_if(tasks->begin(), tasks->end(),
-                                [&](const v1::Task& t) { return remove.count(t.id()) > 0; }),
-                 tasks->end());
-    TASKSEQ_RETURN_IF_ERROR(ToTasks(update.add(), "update.add").status());
-    for (int i = 0; i < update.add_size(); ++i) {
-      if (update.add(i).id().empty()) {
-        return absl::InvalidArgumentError(absl::StrCat("update.add[", i, "].id: required"));
-      }
-      *tasks->Add() = std::move(*update.mutable_add(i));
-    }
-    if (tasks->size() > kMaxTasks) {
-      return absl::ResourceExhaustedError(absl::StrCat("update.add: more than ", kMaxTasks,
-                                                       " tasks, at most ", kMaxTasks, " per job"));
-    }
+absl::Status SolveSession::SolveRevision(int revision, const PreparedJob& prepared,
+                                         const common::Termination& job_stop,
+                                         const std::optional<ColdStart>& cold) {
+  v1::SolveJob current;
+  std::vector<std::string> warm_order;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    current = job_;
+    warm_order = warm_order_;
   }
+  const Workspace& workspace = *prepared.workspace;
+  TASKSEQ_ASSIGN_OR_RETURN(sequencing::Problem problem, ToProblem(current, workspace.cell()));
+  problem.roadmap = workspace.roadmap();
+  problem.leg_cache = &workspace.legs();
+  problem.warm_start_order = std::move(warm_order);
+  auto result = sequencing::Solve(problem, prepared.options, job_stop, Progress());
+  if (!result.ok()) return service_.ExplainLimit(result.status(), stop_);
+  if (cold) {
+    result->timings.insert(result->timings.begin(), {"model", cold->model_s});
+    sequencing::AddStageTime(result->timings, "roadmap", cold->roadmap_s);
+  }
+  v1::SolveResult out = ToProtoResult(current.name().empty() ? "job" : current.name(),
+                                      prepared.options.method, *result);
+  out.set_revision(revision);
+  out.mutable_stats()->set_roadmap_cached(!cold || cold->roadmap_cached);
+  if (!out.unreachable().empty()) {
+    v1::SolveEvent warning;
+    *warning.mutable_unreachable()->mutable_tasks() = out.unreachable();
+    Send(std::move(warning), false);
+  }
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    warm_order_.clear();
+    for (const auto& s : out.stops()) warm_order_.push_back(s.task_id());
+  }
+  v1::SolveEvent event;
+  *event.mutable_result() = std::move(out);
+  TASKSEQ_RETURN_IF_ERROR(service_.CheckResultSize(event.ByteSizeLong()));
+  Send(std::move(event), false);
+  service_.cache().Trim();
+  // The solve stops here on a loaded machine too: the idle time starts once it is done.
+  const std::lock_guard<std::mutex> lock(mutex_);
+  last_activity_ = std::chrono::steady_clock::now();
   return absl::OkStatus();
+}
+
+int SolveSession::ApplyUpdates(std::vector<NumberedUpdate> updates) {
+  int applied = 0;
+  for (NumberedUpdate& numbered : updates) {
+    v1::SolveJob job;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      job = job_;
+    }
+    const absl::Status status = ApplyUpdate(numbered.update, job);
+    if (status.ok()) {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      job_ = std::move(job);
+      ++applied;
+      continue;
+    }
+    v1::SolveEvent event;
+    v1::UpdateRejected* rejected = event.mutable_update_rejected();
+    rejected->set_update(numbered.number);
+    rejected->set_message(CapStatusMessage(std::string(status.message())));
+    spdlog::info("{} Solve update {} rejected: {}", request_id_, numbered.number,
+                 rejected->message());
+    Send(std::move(event), false);
+  }
+  return applied;
 }
 
 void SolveSession::Send(v1::SolveEvent event, bool droppable) {

@@ -1,21 +1,26 @@
 #pragma once
 
 /// @file
-/// One Solve call: a gRPC callback reactor that reads the job and its task batches, runs
-/// the solve on a worker thread (admitted by the service), streams progress and results,
-/// and keeps reading while it runs, so updates re-solve (warm from the last tour) and a
-/// cancel message or a cancelled call stops the work.
+/// One Solve call: a gRPC callback reactor that reads the job and its task batches, and a
+/// worker thread that waits for the start, takes a slot from the service for each solve,
+/// streams progress and results, and between results waits (holding no slot) for updates,
+/// which re-solve warm from the last tour. A cancel message, a cancelled call or a stream
+/// idle for the service's idle limit ends it.
 
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <grpcpp/grpcpp.h>
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 
+#include "core/common/progress.h"
 #include "core/common/termination.h"
 #include "server/planner_service.h"
 
@@ -33,14 +38,46 @@ class SolveSession final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::
   void OnDone() override;
 
  private:
-  void StartWorkLocked();
+  // An update as the client sent it, numbered from 1 in the stream's order.
+  struct NumberedUpdate {
+    int number = 0;
+    v1::TaskUpdate update;
+  };
+  // What a cold first solve spent before the method's stages, for its timings.
+  struct ColdStart {
+    double model_s = 0.0;
+    double roadmap_s = 0.0;
+    bool roadmap_cached = false;
+  };
+
   void Work();
   // Drops one of the session's two holders (gRPC's call, the worker); the last deletes it.
   void Release();
   // The stage the solve last reported ("model" before any), for an internal error's message.
   std::string CurrentStage();
   absl::Status RunSolves();
-  absl::Status ApplyUpdates(std::vector<v1::TaskUpdate> updates);
+  // Waits for the start (a start message, or the half-close after the job).
+  absl::Status WaitForStart();
+  // Waits for updates after a result and applies them: true when the job changed, false
+  // when the client half-closed.
+  absl::StatusOr<bool> WaitForUpdates();
+  // Waits (mutex_ held by `lock`) until `ready` or the stream has been idle for the
+  // service's limit; false on the latter.
+  bool WaitWhileActive(std::unique_lock<std::mutex>& lock, const std::function<bool()>& ready);
+  // The stream's idle limit passed: DeadlineExceeded naming the flag.
+  absl::Status IdleError(const char* when) const;
+  // Streams core progress as (droppable) progress events.
+  common::ProgressSink Progress();
+  // Takes a solve slot, telling the client at once where it stands: the first solve's
+  // `accepted` event, or an update's "queued" progress when it must wait.
+  absl::Status Admit(bool first);
+  // Solves the current job as `revision` and streams its result.
+  absl::Status SolveRevision(int revision, const PreparedJob& prepared,
+                             const common::Termination& job_stop,
+                             const std::optional<ColdStart>& cold);
+  // Applies each update to the job, or rejects it (an event naming the field) leaving the
+  // job as it was; returns how many were applied.
+  int ApplyUpdates(std::vector<NumberedUpdate> updates);
   // Queues an event; a droppable one (progress) is coalesced or skipped when writes lag.
   void Send(v1::SolveEvent event, bool droppable);
   void End(const absl::Status& status);
@@ -60,11 +97,15 @@ class SolveSession final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::
   std::condition_variable changed_;
   v1::SolveRequest request_;  // read buffer
   bool got_job_ = false;
-  bool working_ = false;
+  bool start_requested_ = false;
   bool half_closed_ = false;
+  int updates_read_ = 0;
+  // A message read, or a result sent: the stream's idle time counts from the later.
+  std::chrono::steady_clock::time_point last_activity_;
   v1::SolveJob job_;
-  std::vector<v1::TaskUpdate> early_;    // updates sent before the solve started
-  std::vector<v1::TaskUpdate> pending_;  // updates to re-solve with after a result
+  std::vector<NumberedUpdate> early_;    // updates sent before the start
+  std::vector<NumberedUpdate> pending_;  // updates to re-solve with after a result
+  std::vector<std::string> warm_order_;  // the last result's tour, by task id
   std::deque<v1::SolveEvent> outbox_;
   v1::SolveEvent writing_;
   bool write_in_flight_ = false;

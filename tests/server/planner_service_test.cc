@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <thread>
 #include <vector>
 
@@ -51,6 +52,13 @@ fs::path TempDir(const std::string& name) {
 std::vector<std::string> StopIds(const v1::SolveResult& r) {
   std::vector<std::string> ids;
   for (const auto& s : r.stops()) ids.push_back(s.task_id());
+  return ids;
+}
+
+// Every task a result names: its stops and its unreachable tasks.
+std::vector<std::string> TaskIds(const v1::SolveResult& r) {
+  std::vector<std::string> ids = StopIds(r);
+  for (const auto& u : r.unreachable()) ids.push_back(u.task_id());
   return ids;
 }
 
@@ -334,7 +342,7 @@ TEST(PlannerServiceTest, ASolveToldToStopThatRunsOnCountsAsStuckUntilItEnds) {
   PlannerService service({});
   const int session = 0;
   const common::Termination stop;
-  service.SolveStarted(&session, stop);
+  ASSERT_TRUE(service.SolveStarted(&session, stop, "ipv4:127.0.0.1:1").ok());
   EXPECT_EQ(service.StuckSolves(0.0), 0);
   stop.Cancel();
   EXPECT_EQ(service.StuckSolves(0.05), 0);  // noted as stopping from now
@@ -600,17 +608,213 @@ TEST(PlannerServiceTest, BadRequestsGetTheirStatusAndNameTheField) {
   fs::remove_all(root);
 }
 
+// A Solve stream held open for updates: writes the job and a start, and reads events.
+class UpdatableStream {
+ public:
+  UpdatableStream(client::PlannerClient& client, const v1::SolveJob& job, double timeout_s = 120)
+      : context_(client.NewContext(timeout_s)), stream_(client.stub().Solve(context_.get())) {
+    v1::SolveRequest request;
+    *request.mutable_job() = job;
+    EXPECT_TRUE(stream_->Write(request));
+    request.Clear();
+    request.mutable_start();
+    EXPECT_TRUE(stream_->Write(request));
+  }
+
+  bool Write(const v1::SolveRequest& request) { return stream_->Write(request); }
+
+  /// Reads events until one `done` accepts; false when the stream ends first.
+  bool ReadUntil(const std::function<bool(const v1::SolveEvent&)>& done) {
+    v1::SolveEvent event;
+    while (stream_->Read(&event)) {
+      events_.push_back(event);
+      if (done(event)) return true;
+    }
+    return false;
+  }
+
+  /// Half-closes, reads what is left and returns how the call ended.
+  grpc::Status Close() {
+    stream_->WritesDone();
+    ReadUntil([](const v1::SolveEvent&) { return false; });
+    return stream_->Finish();
+  }
+
+  /// Reads to the end without half-closing (the server ends the call).
+  grpc::Status Drain() {
+    ReadUntil([](const v1::SolveEvent&) { return false; });
+    return stream_->Finish();
+  }
+
+  const std::vector<v1::SolveEvent>& events() const { return events_; }
+
+ private:
+  std::unique_ptr<grpc::ClientContext> context_;
+  std::unique_ptr<grpc::ClientReaderWriter<v1::SolveRequest, v1::SolveEvent>> stream_;
+  std::vector<v1::SolveEvent> events_;
+};
+
+bool IsResult(const v1::SolveEvent& e) { return e.has_result(); }
+
+v1::SolveRequest RemoveTask(const std::string& id) {
+  v1::SolveRequest request;
+  request.mutable_update()->add_remove(id);
+  return request;
+}
+
+// With one slot, a stream that has its result and stays open for updates holds none: another
+// client's solve runs meanwhile, and an update on the open stream takes a slot again.
+TEST(PlannerServiceTest, AStreamIdleBetweenUpdatesHoldsNoSlot) {
+  ServiceOptions options;
+  options.max_concurrent = 1;
+  options.max_queue = 4;
+  TestServer server(options);
+  auto client = server.Client();
+  UpdatableStream open(*client, PlanarJob());
+  ASSERT_TRUE(open.ReadUntil(IsResult));
+  EXPECT_EQ(server.service().admission().running(), 0);
+
+  auto other = server.Client()->Solve(PlanarJob(), {}, 30);
+  ASSERT_TRUE(other.ok()) << other.status();
+
+  ASSERT_TRUE(open.Write(RemoveTask("0")));
+  ASSERT_TRUE(open.ReadUntil(IsResult));
+  EXPECT_EQ(open.events().back().result().revision(), 2);
+  EXPECT_THAT(StopIds(open.events().back().result()), Not(::testing::Contains("0")));
+  const grpc::Status closed = open.Close();
+  EXPECT_TRUE(closed.ok()) << closed.error_message();
+}
+
+// A solve that must wait is told so at once, with its place in the queue; `started` (with
+// the workspace) follows when it gets a slot.
+TEST(PlannerServiceTest, AQueuedSolveIsAcceptedAtOnceWithItsPlace) {
+  ServiceOptions options;
+  options.max_concurrent = 1;
+  TestServer server(options);
+  Admission& admission = server.service().admission();
+  ASSERT_TRUE(admission.Acquire([] { return false; }).ok());  // the one slot, taken
+
+  auto client = server.Client();
+  UpdatableStream queued(*client, PlanarJob());
+  ASSERT_TRUE(queued.ReadUntil([](const v1::SolveEvent& e) { return e.has_accepted(); }));
+  ASSERT_EQ(queued.events().size(), 1u);
+  EXPECT_EQ(queued.events()[0].accepted().queue_position(), 1);
+  EXPECT_FALSE(queued.events()[0].accepted().job_id().empty());
+  EXPECT_EQ(admission.queued(), 1);
+
+  admission.Release();
+  ASSERT_TRUE(queued.ReadUntil([](const v1::SolveEvent& e) { return e.has_started(); }));
+  EXPECT_FALSE(queued.events().back().started().workspace_id().empty());
+  EXPECT_GT(queued.events().back().started().queued_seconds(), 0.0);
+  ASSERT_TRUE(queued.ReadUntil(IsResult));
+
+  // An update that must wait says so as progress, stage "queued".
+  ASSERT_TRUE(admission.Acquire([] { return false; }).ok());
+  ASSERT_TRUE(queued.Write(RemoveTask("0")));
+  ASSERT_TRUE(queued.ReadUntil([](const v1::SolveEvent& e) { return e.has_progress(); }));
+  EXPECT_EQ(queued.events().back().progress().stage(), "queued");
+  EXPECT_THAT(queued.events().back().progress().message(), HasSubstr("place 1"));
+  admission.Release();
+  ASSERT_TRUE(queued.ReadUntil(IsResult));
+  EXPECT_EQ(queued.events().back().result().revision(), 2);
+  EXPECT_TRUE(queued.Close().ok());
+}
+
+// A bad update is rejected by an event naming the field; the stream stays open, the job as
+// it was, and the next good update re-solves.
+TEST(PlannerServiceTest, ABadUpdateIsRejectedAndTheStreamGoesOn) {
+  TestServer server({});
+  auto client = server.Client();
+  const v1::SolveJob planar = PlanarJob();
+  UpdatableStream open(*client, planar);
+  ASSERT_TRUE(open.ReadUntil(IsResult));
+
+  v1::SolveRequest duplicate;
+  *duplicate.mutable_update()->add_add() = planar.tasks(1);
+  v1::SolveRequest remove_all;
+  for (const v1::Task& t : planar.tasks()) remove_all.mutable_update()->add_remove(t.id());
+  v1::SolveRequest bad_pose;
+  v1::Task* nan = bad_pose.mutable_update()->add_add();
+  nan->set_id("nan");
+  nan->mutable_pose()->mutable_position()->set_x(std::nan(""));
+  bad_pose.mutable_update()->add_remove("0");  // not applied: the update is all or nothing
+  const std::vector<std::pair<v1::SolveRequest, std::string>> bad = {
+      {duplicate, "update.add[0].id: duplicate id '1'"},
+      {remove_all, "update.remove: it would remove every task"},
+      {RemoveTask("no-such-task"), "update.remove[0]: no task 'no-such-task'"},
+      {bad_pose, "update.add[0].pose.position.x"},
+  };
+  for (size_t i = 0; i < bad.size(); ++i) {
+    ASSERT_TRUE(open.Write(bad[i].first));
+    ASSERT_TRUE(open.ReadUntil([](const v1::SolveEvent& e) { return e.has_update_rejected(); }));
+    const v1::UpdateRejected& rejected = open.events().back().update_rejected();
+    EXPECT_EQ(rejected.update(), static_cast<int>(i) + 1);
+    EXPECT_THAT(rejected.message(), HasSubstr(bad[i].second));
+  }
+  ASSERT_TRUE(open.Write(RemoveTask("0")));
+  ASSERT_TRUE(open.ReadUntil(IsResult));
+  const v1::SolveResult& second = open.events().back().result();
+  EXPECT_EQ(second.revision(), 2);
+  EXPECT_EQ(second.stops_size() + second.unreachable_size(), planar.tasks_size() - 1);
+  EXPECT_THAT(TaskIds(second), Not(::testing::Contains("0")));
+  EXPECT_THAT(TaskIds(second), ::testing::Contains("1"));
+  EXPECT_TRUE(open.Close().ok());
+}
+
+// A stream idle past the limit is ended naming it: before its job starts, and after its
+// result; a solve running is not idle.
+TEST(PlannerServiceTest, AnIdleStreamIsEndedNamingTheLimit) {
+  ServiceOptions options;
+  options.idle_stream_seconds = 0.3;
+  TestServer server(options);
+  auto client = server.Client();
+  {
+    auto context = client->NewContext(30);
+    auto stream = client->stub().Solve(context.get());
+    v1::SolveEvent event;
+    EXPECT_FALSE(stream->Read(&event));
+    const grpc::Status status = stream->Finish();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+    EXPECT_THAT(status.error_message(), HasSubstr("before its solve started (--idle-stream-s)"));
+  }
+  // A running solve is not idle: this cold one may take longer than the limit.
+  UpdatableStream open(*client, PlanarJob());
+  ASSERT_TRUE(open.ReadUntil(IsResult));
+  const grpc::Status status = open.Drain();
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  EXPECT_THAT(status.error_message(), HasSubstr("after its last result (--idle-stream-s)"));
+}
+
+TEST(PlannerServiceTest, StreamsBeyondTheBoundsAreRefusedNamingThem) {
+  ServiceOptions options;
+  options.max_streams_per_client = 1;
+  TestServer server(options);
+  auto client = server.Client();
+  auto context = client->NewContext(30);
+  auto held = client->stub().Solve(context.get());  // open, nothing sent
+  // The server registers a stream when its call arrives: the first try may come before.
+  absl::Status second;
+  for (int attempt = 0; attempt < 20 && second.ok(); ++attempt) {
+    second = server.Client()->Solve(PlanarJob(), {}, 30).status();
+  }
+  EXPECT_EQ(second.code(), absl::StatusCode::kResourceExhausted) << second;
+  EXPECT_THAT(std::string(second.message()), HasSubstr("(--max-streams-per-client)"));
+  context->TryCancel();
+  held->Finish();
+}
+
 TEST(PlannerServiceTest, BadStreamsGetTheirStatus) {
   TestServer server({});
   auto client = server.Client();
+  std::vector<v1::SolveEvent> events;
   const auto run = [&](const std::vector<v1::SolveRequest>& requests) {
     auto context = client->NewContext(30);
     auto stream = client->stub().Solve(context.get());
     for (const auto& r : requests) stream->Write(r);
     stream->WritesDone();
+    events.clear();
     v1::SolveEvent event;
-    while (stream->Read(&event)) {
-    }
+    while (stream->Read(&event)) events.push_back(event);
     return stream->Finish();
   };
   v1::SolveRequest job;
@@ -632,9 +836,17 @@ TEST(PlannerServiceTest, BadStreamsGetTheirStatus) {
   EXPECT_THAT(s.error_message(), HasSubstr("the job came twice"));
   s = run({job, empty});
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  // A bad update is rejected by an event; the job solves as it was.
   s = run({job, remove_unknown});
-  EXPECT_EQ(s.error_code(), grpc::StatusCode::NOT_FOUND);
-  EXPECT_THAT(s.error_message(), HasSubstr("update.remove[0]: no task 'no-such-task'"));
+  EXPECT_TRUE(s.ok()) << s.error_message();
+  const auto rejected = std::find_if(events.begin(), events.end(),
+                                     [](const auto& e) { return e.has_update_rejected(); });
+  ASSERT_NE(rejected, events.end());
+  EXPECT_EQ(rejected->update_rejected().update(), 1);
+  EXPECT_THAT(rejected->update_rejected().message(),
+              HasSubstr("update.remove[0]: no task 'no-such-task'"));
+  EXPECT_TRUE(events.back().has_result());
+  EXPECT_EQ(static_cast<int>(TaskIds(events.back().result()).size()), PlanarJob().tasks_size());
 
   // 100,001 tasks, streamed in batches: refused as too many, not as too large a message.
   v1::SolveJob huge = PlanarJob();

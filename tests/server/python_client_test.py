@@ -2,11 +2,14 @@
 """An independent client: Python's grpcio with stubs generated from our proto now, against
 a real taskseq-server process on a loopback port. It solves the planar job and checks the
 tour, checks health and a bad request's status, then stops the server with SIGTERM and
-restarts it on the same cache directory."""
+restarts it on the same cache directory. It holds streams open as a cell controller does:
+an idle stream holds no slot, a queued solve is told its place at once, a bad update is
+rejected and the stream goes on, and an idle stream is ended naming the limit."""
 
 import argparse
 import math
 import os
+import queue
 import shutil
 import signal
 import subprocess
@@ -39,10 +42,10 @@ def list_services(channel, metadata=None):
     return b"".join(reflect(iter([b"\x3a\x00"]), timeout=10, metadata=metadata))
 
 
-def solve(stub, pb, job):
+def solve(stub, pb, job, timeout=120):
     results = []
     accepted = []
-    for event in stub.Solve(iter([pb.SolveRequest(job=job)]), timeout=120):
+    for event in stub.Solve(iter([pb.SolveRequest(job=job)]), timeout=timeout):
         if event.HasField("accepted"):
             accepted.append(event.accepted.job_id)
         if event.HasField("result"):
@@ -69,6 +72,106 @@ def check_tour(result, job):
     check(abs(total - result.cost) < 1e-9, "the cost is the sum of the legs")
     for u in result.unreachable:
         check(u.reason, f"unreachable task {u.task_id} has a reason")
+
+
+class OpenStream:
+    """A Solve stream that stays open for updates: requests come from a queue."""
+
+    def __init__(self, stub, pb, job, timeout):
+        self.pb = pb
+        self.requests = queue.Queue()
+        self.requests.put(pb.SolveRequest(job=job))
+        self.requests.put(pb.SolveRequest(start=pb.StartSolve()))
+        self.call = stub.Solve(iter(self.requests.get, None), timeout=timeout)
+
+    def send(self, request):
+        self.requests.put(request)
+
+    def until(self, field):
+        """Reads events until one carries `field`; returns it and the time it took."""
+        start = time.monotonic()
+        for event in self.call:
+            if event.HasField(field):
+                return event, time.monotonic() - start
+        raise AssertionError(f"the stream ended before a {field} event")
+
+    def close(self):
+        self.requests.put(None)
+        for _ in self.call:
+            pass
+
+
+def check_streams(args, jobs, pb, rpc, job):
+    """Streams held open, with one solve slot (--max-concurrent 1)."""
+    import grpc
+    server, address = taskseq_stubs.start_server(
+        args.server, ["--cache-dir", "none", "--max-concurrent", "1", "--idle-stream-s", "4"])
+    try:
+        channel = grpc.insecure_channel(address)
+        stub = rpc.PlannerStub(channel)
+        # 1. A stream that has its result and stays open holds no slot.
+        held = OpenStream(stub, pb, job, timeout=120)
+        first, _ = held.until("result")
+        start = time.monotonic()
+        try:
+            other = solve(stub, pb, job, timeout=20)
+        except grpc.RpcError as e:
+            raise AssertionError(f"a solve beside an idle open stream: {e.code()}") from e
+        beside = time.monotonic() - start
+        check(abs(other.cost - first.result.cost) < 1e-9, "the same tour beside an open stream")
+        print(f"python client: a solve beside an idle open stream took {beside:.2f} s")
+
+        # 5. Bad updates are rejected by events naming the field; the stream goes on.
+        duplicate = pb.SolveRequest(update=pb.TaskUpdate(add=[job.tasks[1]]))
+        everything = pb.SolveRequest(update=pb.TaskUpdate(remove=[t.id for t in job.tasks]))
+        unknown = pb.SolveRequest(update=pb.TaskUpdate(remove=["no-such-task"]))
+        for number, (update, field) in enumerate(
+                ((duplicate, "update.add[0].id"), (everything, "update.remove"),
+                 (unknown, "update.remove[0]")), start=1):
+            held.send(update)
+            event, _ = held.until("update_rejected")
+            check(event.update_rejected.update == number, f"rejected update {number}")
+            check(event.update_rejected.message.startswith(field),
+                  f"update {number}: {event.update_rejected.message}")
+        held.send(pb.SolveRequest(update=pb.TaskUpdate(remove=[job.tasks[0].id])))
+        event, _ = held.until("result")
+        check(event.result.revision == 2, "the good update after three bad ones re-solved")
+        named = [s.task_id for s in event.result.stops] + [u.task_id for u in event.result.unreachable]
+        check(job.tasks[0].id not in named and len(named) == len(job.tasks) - 1,
+              "revision 2 holds every task but the removed one")
+        print("python client: 3 bad updates rejected by events, the 4th re-solved as revision 2")
+
+        # 2. A queued solve is told so at once: `accepted` with its place.
+        slow = jobs.SolveJob()
+        slow.CopyFrom(job)
+        slow.options.roadmap.nodes = 400000
+        busy = OpenStream(stub, pb, slow, timeout=60)
+        busy.until("started")
+        waiting = OpenStream(stub, pb, job, timeout=60)
+        event, first_event_s = waiting.until("accepted")
+        check(event.accepted.queue_position == 1, f"queue position {event.accepted.queue_position}")
+        check(first_event_s < 2.0, f"accepted after {first_event_s:.2f} s in the queue")
+        busy.send(pb.SolveRequest(cancel=pb.CancelSolve()))
+        try:
+            busy.close()
+        except grpc.RpcError as e:
+            check(e.code() == grpc.StatusCode.CANCELLED, f"the slow solve: {e.code()}")
+        event, _ = waiting.until("started")
+        check(event.started.queued_seconds > 0, "started says how long it queued")
+        waiting.until("result")
+        waiting.close()
+        print(f"python client: a queued solve got 'accepted' (place 1) after {first_event_s:.3f} s")
+
+        # 1. (bounds) An idle stream is ended after --idle-stream-s, naming it.
+        try:
+            held.until("result")
+            raise AssertionError("an idle stream sent another result")
+        except grpc.RpcError as e:
+            check(e.code() == grpc.StatusCode.DEADLINE_EXCEEDED, f"idle stream: {e.code()}")
+            check("--idle-stream-s" in e.details(), f"idle stream: {e.details()}")
+        channel.close()
+    finally:
+        stop_server(server)
 
 
 def main():
@@ -134,6 +237,8 @@ def main():
             channel.close()
         finally:
             stop_server(server)
+
+        check_streams(args, jobs, pb, rpc, job)
 
         # How a call ended is logged as what it was: a cancel before the job came, a deadline
         # that passed before it and a message over --max-message-mb are not bad requests.
