@@ -131,8 +131,9 @@ int RunSolve(const SolveArgs& args) {
       }
     } else if (event.has_progress()) {
       const v1::Progress& p = event.progress();
-      bar.Update({p.stage(), p.fraction(), 1.0,
-                  p.best_cost() > 0 ? p.best_cost() : std::numeric_limits<double>::infinity(),
+      // The bar fills over the whole solve; the stage names where it is.
+      bar.Update({p.stage(), p.overall(), 1.0,
+                  p.has_best_cost() ? p.best_cost() : std::numeric_limits<double>::infinity(),
                   p.message()});
     }
   };

@@ -404,15 +404,6 @@ absl::StatusOr<sequencing::Problem> ToProblem(const v1::SolveJob& job,
   return problem;
 }
 
-v1::Progress ToProtoProgress(const common::ProgressEvent& event) {
-  v1::Progress p;
-  p.set_stage(event.stage);
-  p.set_fraction(event.total > 0 ? event.done / event.total : 0.0);
-  p.set_best_cost(std::isfinite(event.best_cost) ? event.best_cost : 0.0);
-  p.set_message(event.message);
-  return p;
-}
-
 v1::SolveResult ToProtoResult(const std::string& name, sequencing::Method method,
                               const sequencing::SequencingResult& result) {
   v1::SolveResult out;

@@ -13,7 +13,6 @@
 #include <Eigen/Geometry>
 #include "absl/status/statusor.h"
 
-#include "core/common/progress.h"
 #include "core/kinematics/ik_solver.h"
 #include "core/model/urdf_model.h"
 #include "core/sequencing/pipeline.h"
@@ -81,8 +80,6 @@ absl::StatusOr<sequencing::SequencingOptions> ToOptions(const v1::SolveOptions& 
 absl::StatusOr<sequencing::Problem> ToProblem(const v1::SolveJob& job,
                                               const sequencing::RobotCell& cell);
 
-/// A progress report as the API streams it (fraction of the stage; best cost 0 when none).
-v1::Progress ToProtoProgress(const common::ProgressEvent& event);
 
 /// The result as the API returns it.
 v1::SolveResult ToProtoResult(const std::string& name, sequencing::Method method,

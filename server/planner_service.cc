@@ -14,6 +14,7 @@
 #include "core/common/status_macros.h"
 #include "server/bearer_token.h"
 #include "server/job.h"
+#include "server/solve_progress.h"
 #include "server/solve_session.h"
 #include "server/status_mapping.h"
 
@@ -204,13 +205,14 @@ grpc::Status PlannerService::CreateWorkspace(grpc::ServerContext* context,
   if (!workspace.ok()) return log.Done(workspace.status());
   std::mutex write_mutex;
   auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+  SolveProgress converter(/*revision=*/0);
   const common::ProgressSink progress = [&](const common::ProgressEvent& e) {
     const std::lock_guard<std::mutex> lock(write_mutex);
     const auto now = std::chrono::steady_clock::now();
     if (now - last < std::chrono::milliseconds(50)) return;
     last = now;
     v1::WorkspaceEvent event;
-    *event.mutable_progress() = ToProtoProgress(e);
+    *event.mutable_progress() = converter.Next(e);
     writer->Write(event);
   };
   const absl::Status built = cache_.EnsureRoadmap(**workspace, stop, progress);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #include <new>
 #include <set>
 #include <thread>
@@ -14,6 +15,7 @@
 #include "core/common/status_macros.h"
 #include "core/common/stop_status.h"
 #include "server/job.h"
+#include "server/solve_progress.h"
 #include "server/status_mapping.h"
 
 namespace taskseq::server {
@@ -217,7 +219,7 @@ absl::Status SolveSession::RunSolves() {
   // all count against the server's per-job limit, and hold one slot.
   TASKSEQ_RETURN_IF_ERROR(ToOptions(job.options()).status());
   const Seconds queue_clock;
-  TASKSEQ_RETURN_IF_ERROR(Admit(/*first=*/true));
+  TASKSEQ_RETURN_IF_ERROR(Admit(1));
   PreparedJob prepared;
   {
     const AdmissionSlot slot(service_.admission());
@@ -245,13 +247,15 @@ absl::Status SolveSession::RunSolves() {
       Send(std::move(event), false);
     }
     if (!early.empty()) ApplyUpdates(std::move(early));
+    // One progress for the roadmap and the stages: its overall fraction spans both.
+    const common::ProgressSink progress = Progress(1);
     const Seconds roadmap_clock;
     TASKSEQ_RETURN_IF_ERROR(
         service_.ExplainLimit(service_.cache().EnsureRoadmap(*prepared.workspace, job_stop,
-                                                             Progress(), &cold.roadmap_cached),
+                                                             progress, &cold.roadmap_cached),
                               stop_));
     cold.roadmap_s = roadmap_clock.Elapsed();
-    TASKSEQ_RETURN_IF_ERROR(SolveRevision(1, prepared, job_stop, cold));
+    TASKSEQ_RETURN_IF_ERROR(SolveRevision(1, prepared, job_stop, progress, cold));
   }
   // Idle, the session's stop is its call's: a job time limit passing now is no stuck solve.
   service_.WatchStop(this, stop_);
@@ -259,19 +263,21 @@ absl::Status SolveSession::RunSolves() {
   for (int revision = 2;; ++revision) {
     TASKSEQ_ASSIGN_OR_RETURN(const bool updated, WaitForUpdates());
     if (!updated) return absl::OkStatus();
-    TASKSEQ_RETURN_IF_ERROR(Admit(/*first=*/false));
+    TASKSEQ_RETURN_IF_ERROR(Admit(revision));
     const AdmissionSlot slot(service_.admission());
     const common::Termination job_stop = service_.WithJobTimeLimit(stop_);
     service_.WatchStop(this, job_stop);
-    TASKSEQ_RETURN_IF_ERROR(SolveRevision(revision, prepared, job_stop, std::nullopt));
+    TASKSEQ_RETURN_IF_ERROR(
+        SolveRevision(revision, prepared, job_stop, Progress(revision), std::nullopt));
     service_.WatchStop(this, stop_);
   }
 }
 
-common::ProgressSink SolveSession::Progress() {
-  return [this](const common::ProgressEvent& e) {
+common::ProgressSink SolveSession::Progress(int revision) {
+  auto converter = std::make_shared<SolveProgress>(revision);
+  return [this, converter](const common::ProgressEvent& e) {
     v1::SolveEvent event;
-    *event.mutable_progress() = ToProtoProgress(e);
+    *event.mutable_progress() = converter->Next(e);
     Send(std::move(event), true);
   };
 }
@@ -321,7 +327,8 @@ absl::StatusOr<bool> SolveSession::WaitForUpdates() {
   }
 }
 
-absl::Status SolveSession::Admit(bool first) {
+absl::Status SolveSession::Admit(int revision) {
+  const bool first = revision == 1;
   const auto queued = [&](int position) {
     v1::SolveEvent event;
     if (first) {
@@ -334,6 +341,7 @@ absl::Status SolveSession::Admit(bool first) {
       v1::Progress* progress = event.mutable_progress();
       progress->set_stage("queued");
       progress->set_message(absl::StrCat("place ", position, " in the queue"));
+      progress->set_revision(revision);
     }
     Send(std::move(event), false);
   };
@@ -355,6 +363,7 @@ absl::Status SolveSession::Admit(bool first) {
 
 absl::Status SolveSession::SolveRevision(int revision, const PreparedJob& prepared,
                                          const common::Termination& job_stop,
+                                         const common::ProgressSink& progress,
                                          const std::optional<ColdStart>& cold) {
   v1::SolveJob current;
   std::vector<std::string> warm_order;
@@ -368,7 +377,7 @@ absl::Status SolveSession::SolveRevision(int revision, const PreparedJob& prepar
   problem.roadmap = workspace.roadmap();
   problem.leg_cache = &workspace.legs();
   problem.warm_start_order = std::move(warm_order);
-  auto result = sequencing::Solve(problem, prepared.options, job_stop, Progress());
+  auto result = sequencing::Solve(problem, prepared.options, job_stop, progress);
   if (!result.ok()) return service_.ExplainLimit(result.status(), stop_);
   if (cold) {
     result->timings.insert(result->timings.begin(), {"model", cold->model_s});

@@ -66,14 +66,15 @@ class SolveSession final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::
   bool WaitWhileActive(std::unique_lock<std::mutex>& lock, const std::function<bool()>& ready);
   // The stream's idle limit passed: DeadlineExceeded naming the flag.
   absl::Status IdleError(const char* when) const;
-  // Streams core progress as (droppable) progress events.
-  common::ProgressSink Progress();
-  // Takes a solve slot, telling the client at once where it stands: the first solve's
-  // `accepted` event, or an update's "queued" progress when it must wait.
-  absl::Status Admit(bool first);
+  // Streams the core progress of the solve of `revision` as (droppable) progress events.
+  common::ProgressSink Progress(int revision);
+  // Takes a slot for the solve of `revision`, telling the client at once where it stands:
+  // the first solve's `accepted` event, or an update's "queued" progress when it must wait.
+  absl::Status Admit(int revision);
   // Solves the current job as `revision` and streams its result.
   absl::Status SolveRevision(int revision, const PreparedJob& prepared,
                              const common::Termination& job_stop,
+                             const common::ProgressSink& progress,
                              const std::optional<ColdStart>& cold);
   // Applies each update to the job, or rejects it (an event naming the field) leaving the
   // job as it was; returns how many were applied.

@@ -38,6 +38,7 @@ taskseq_add_test(roadmap_test
 taskseq_add_test(server_test
   SOURCES server/job_test.cc server/robot_job_test.cc server/admission_test.cc
           server/disk_cache_test.cc server/status_mapping_test.cc server/bearer_token_test.cc
+          server/solve_progress_test.cc
   DEPS taskseq_service GTest::gmock)
 
 # The service on a real loopback server, through our client.

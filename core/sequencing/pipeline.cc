@@ -217,7 +217,9 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
   Problem in_window = problem;
   in_window.cell = &window_cell;
   in_window.roadmap = nullptr;  // A shared roadmap spans the limits: its paths leave the window.
-  SolveState window(in_window, options, stop, progress);
+  const common::ProgressSink window_progress = common::InPass(progress, 1, 2);
+  const common::ProgressSink torus_progress = common::InPass(progress, 2, 2);
+  SolveState window(in_window, options, stop, window_progress);
   const absl::Status chosen = ChooseCheckedTour(window);
   if (!chosen.ok() && !absl::IsNotFound(chosen)) return chosen;
   if (chosen.ok() && window.configs.reachable.empty()) return ResultOf(window, chosen);
@@ -255,12 +257,12 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
   std::optional<roadmap::Roadmap> torus_roadmap;
   if (on_torus.roadmap == nullptr && window.roadmap != nullptr) {
     absl::StatusOr<roadmap::Roadmap> connected = roadmap::Roadmap::FromFreeNodes(
-        *torus, window.roadmap->nodes(), options.roadmap, stop, progress, &window.memory);
+        *torus, window.roadmap->nodes(), options.roadmap, stop, torus_progress, &window.memory);
     if (!connected.ok()) return connected.status();
     torus_roadmap = *std::move(connected);
     on_torus.roadmap = &*torus_roadmap;
   }
-  SolveState on(on_torus, torus_options, stop, progress);
+  SolveState on(on_torus, torus_options, stop, torus_progress);
   on.first_solve_cold_trials = kTorusColdTrials;
   // Where the window's legs are the torus's motions, those it found blocked are blocked there
   // too: checked before the torus's first GTSP solve, not one lazy round each.
@@ -290,7 +292,7 @@ absl::StatusOr<SequencingResult> SolveOnTheTorus(const Problem& problem,
     if (lifted.ok()) {
       lifted->stats.estimated_peak_memory_bytes += window.memory.used_bytes();
       const absl::Status lift =
-          LiftTorusTour(problem, *torus, options, stop, progress, to_beat, *lifted);
+          LiftTorusTour(problem, *torus, options, stop, torus_progress, to_beat, *lifted);
       torus_timings = lifted->timings;
       if (!lift.ok()) lifted = lift;
     } else {
@@ -352,10 +354,15 @@ absl::StatusOr<SequencingResult> Solve(const Problem& problem, const SequencingO
                                        const common::ProgressSink& progress) {
   TASKSEQ_RETURN_IF_ERROR(ValidateProblem(problem));
   const kinematics::JointSpace& limits = problem.cell->joint_space();
-  if (UsesLazyCosts(options, limits) && TorusSpace(limits)) {
-    return SolveOnTheTorus(problem, options, stop, progress);
+  absl::StatusOr<SequencingResult> result = UsesLazyCosts(options, limits) && TorusSpace(limits)
+                                                ? SolveOnTheTorus(problem, options, stop, progress)
+                                                : SolveStages(problem, options, stop, progress);
+  // Once per solve, whichever pass's tour it is.
+  if (result.ok()) {
+    common::Report(progress,
+                   {"done", 1, 1, result->cost, absl::StrCat(result->stops.size(), " stops")});
   }
-  return SolveStages(problem, options, stop, progress);
+  return result;
 }
 
 }  // namespace taskseq::sequencing

@@ -1,7 +1,6 @@
 // The result of a solve: the refined tour from home, its dense legs, the stats.
 #include <algorithm>
 
-#include "absl/strings/str_cat.h"
 #include "core/refine/path_validation.h"
 #include "core/sequencing/stages.h"
 
@@ -38,7 +37,6 @@ SequencingResult TakeResult(SolveState& state) {
   if (state.edge_costs != nullptr) {
     result.stats.configuration_pairs = state.edge_costs->stats().pairs;
   }
-  state.Report("done", 1, 1, result.cost, absl::StrCat(result.stops.size(), " stops"));
   return std::move(result);
 }
 

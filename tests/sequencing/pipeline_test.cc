@@ -4,6 +4,7 @@
 #include <iterator>
 #include <numbers>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -38,7 +39,9 @@ TEST(PipelineTest, AtPlusMinusTwoPiTheLiftedTorusTourIsValidAndNoDearerThanAtPlu
   auto narrow = testing::LoadPlanar(std::numbers::pi, true);
   auto wide = testing::LoadPlanar(kTwoPi, true);
   const auto at_pi = Solve(narrow.problem, options);
-  const auto at_two_pi = Solve(wide.problem, options);
+  std::vector<common::ProgressEvent> events;
+  const auto at_two_pi = Solve(wide.problem, options, common::Termination(),
+                               [&events](const common::ProgressEvent& e) { events.push_back(e); });
   ASSERT_TRUE(at_pi.ok()) << at_pi.status();
   ASSERT_TRUE(at_two_pi.ok()) << at_two_pi.status();
   EXPECT_EQ(at_two_pi->stops.size(), at_pi->stops.size());
@@ -49,6 +52,26 @@ TEST(PipelineTest, AtPlusMinusTwoPiTheLiftedTorusTourIsValidAndNoDearerThanAtPlu
   const auto lift = std::find_if(at_two_pi->timings.begin(), at_two_pi->timings.end(),
                                  [](const StageTiming& t) { return t.stage == "lift"; });
   EXPECT_NE(lift, at_two_pi->timings.end());  // the torus was solved, and lifted
+
+  // Progress says so: the window's stages are pass 1 of 2, the torus's pass 2, and the
+  // solve reports done once, last.
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.back().stage, "done");
+  EXPECT_EQ(std::count_if(events.begin(), events.end(),
+                          [](const common::ProgressEvent& e) { return e.stage == "done"; }),
+            1);
+  const auto torus_begins = std::find_if(
+      events.begin(), events.end(), [](const common::ProgressEvent& e) { return e.pass == 2; });
+  ASSERT_NE(torus_begins, events.end());
+  EXPECT_NE(torus_begins, events.begin());
+  for (auto e = events.begin(); e != std::prev(events.end()); ++e) {
+    EXPECT_EQ(e->passes, 2) << e->stage;
+    if (e < torus_begins) {
+      EXPECT_EQ(e->pass, 1) << e->stage;
+    }
+  }
+  EXPECT_TRUE(std::any_of(torus_begins, events.end(),
+                          [](const common::ProgressEvent& e) { return e.stage == "ik"; }));
 }
 
 TEST(PipelineTest, PlanarTourIsValidReachesItsTasksAndCostsItsPaths) {

@@ -4,7 +4,8 @@ a real taskseq-server process on a loopback port. It solves the planar job and c
 tour, checks health and a bad request's status, then stops the server with SIGTERM and
 restarts it on the same cache directory. It holds streams open as a cell controller does:
 an idle stream holds no slot, a queued solve is told its place at once, a bad update is
-rejected and the stream goes on, and an idle stream is ended naming the limit."""
+rejected and the stream goes on, and an idle stream is ended naming the limit. Every solve's
+progress is checked as a bar would draw it."""
 
 import argparse
 import math
@@ -42,16 +43,40 @@ def list_services(channel, metadata=None):
     return b"".join(reflect(iter([b"\x3a\x00"]), timeout=10, metadata=metadata))
 
 
+# The stages progress may name, as planner_service.proto documents them.
+STAGES = {"queued", "roadmap", "ik", "correlation", "edge costs", "gtsp", "refine", "lift",
+          "confirm", "done"}
+
+
+def check_progress(progress):
+    """A solve's progress events, as a client drawing a bar reads them."""
+    check(progress, "progress events")
+    check(all(p.stage in STAGES for p in progress),
+          f"documented stages only: {sorted({p.stage for p in progress} - STAGES)}")
+    overall = [p.overall for p in progress]
+    check(all(b >= a for a, b in zip(overall, overall[1:])), f"overall only grows: {overall}")
+    check(progress[-1].stage == "done" and overall[-1] == 1.0, "the last is done, overall 1")
+    first_gtsp = next(i for i, p in enumerate(progress) if p.stage == "gtsp")
+    check(not any(p.HasField("best_cost") for p in progress[:first_gtsp]),
+          "no best cost before the GTSP finds a tour")
+    check(all(p.HasField("best_cost") and p.best_cost > 0 for p in progress[first_gtsp:]),
+          "a best cost on every event once there is a tour")
+
+
 def solve(stub, pb, job, timeout=120):
     results = []
     accepted = []
+    progress = []
     for event in stub.Solve(iter([pb.SolveRequest(job=job)]), timeout=timeout):
         if event.HasField("accepted"):
             accepted.append(event.accepted.job_id)
+        if event.HasField("progress"):
+            progress.append(event.progress)
         if event.HasField("result"):
             results.append(event.result)
     check(len(accepted) == 1 and accepted[0], "one accepted event with a job id")
     check(len(results) == 1, f"one result, got {len(results)}")
+    check_progress(progress)
     return results[0]
 
 
