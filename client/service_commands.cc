@@ -19,6 +19,13 @@ int Fail(const char* command, const absl::Status& status) {
 }
 
 void PrintWorkspace(const v1::Workspace& w) {
+  if (w.roadmap_nodes() == 0) {  // not read into memory: what the listing knows of it
+    std::printf("%s  %d obstacles  seed %llu  roadmap %s%s\n", w.workspace_id().c_str(),
+                w.obstacle_count(), static_cast<unsigned long long>(w.seed()),
+                w.roadmap_built() ? "stored, not read yet" : "not built (a solve builds it)",
+                w.from_disk() ? "  (cache directory)" : "");
+    return;
+  }
   std::printf("%s  %d joints  %d nodes  %d edges (%d checked)  %.1f MiB  built in %.2f s%s\n",
               w.workspace_id().c_str(), w.dof(), w.roadmap_nodes(), w.roadmap_edges(),
               w.edges_checked(), static_cast<double>(w.memory_bytes()) / 1048576.0,

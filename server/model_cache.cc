@@ -31,8 +31,36 @@ bool ValidId(const std::string& id) {
          });
 }
 
-absl::Status UnknownId(const std::string& what, const std::string& id) {
-  return absl::NotFoundError(absl::StrCat(what, ": no ", what, " '", id, "'"));
+// Why `id`, given as `field`, names no stored `what`: InvalidArgument when it is no id at
+// all (the request is wrong), NotFound when it is one this cache does not hold.
+absl::Status NoSuch(const char* field, const char* what, const std::string& id) {
+  if (id.empty()) return absl::InvalidArgumentError(absl::StrCat(field, ": required"));
+  if (!ValidId(id)) {
+    constexpr size_t kShown = 64;
+    return absl::InvalidArgumentError(absl::StrCat(field, ": '", id.substr(0, kShown),
+                                                   id.size() > kShown ? "..." : "", "' is not a ",
+                                                   what, " id (32 hex digits)"));
+  }
+  return absl::NotFoundError(absl::StrCat(field, ": no ", what, " '", id, "'"));
+}
+
+// A stored file that is there but cannot be used: the client must send it again.
+absl::Status Damaged(const char* field, const char* what, const std::string& id,
+                     const std::string& why, const char* remedy) {
+  return absl::FailedPreconditionError(absl::StrCat(field, ": the stored ", what, " '", id,
+                                                    "' cannot be read (", why, "); ", remedy));
+}
+
+// What a workspace was made from, as the API describes it (without its obstacles).
+v1::Workspace DescribeSpec(const std::string& id, const v1::CreateWorkspaceRequest& spec) {
+  v1::Workspace out;
+  out.set_workspace_id(id);
+  out.set_robot_id(spec.robot().robot_id());
+  *out.mutable_joint_limits() = spec.joint_limits();
+  *out.mutable_roadmap() = spec.roadmap();
+  out.set_seed(spec.seed());
+  out.set_obstacle_count(spec.obstacles_size());
+  return out;
 }
 
 }  // namespace
@@ -42,11 +70,14 @@ size_t Workspace::memory_bytes() const {
   return (size_t{16} << 10) + (map != nullptr ? map->memory_bytes() : 0) + legs_.memory_bytes();
 }
 
-v1::Workspace Workspace::Describe() const {
-  v1::Workspace out;
-  out.set_workspace_id(id_);
-  out.set_robot_id(spec_.robot().robot_id());
+v1::Workspace Workspace::Describe(bool with_obstacles) const {
+  v1::Workspace out = DescribeSpec(id_, spec_);
+  if (with_obstacles) {
+    *out.mutable_obstacles() = spec_.obstacles();
+    out.set_scene_yaml(spec_.scene_yaml());
+  }
   out.set_dof(cell_->joint_space().dof());
+  out.set_roadmap_built(ready_.load());
   if (const roadmap::Roadmap* map = roadmap()) {
     out.set_roadmap_nodes(map->num_nodes());
     out.set_roadmap_edges(map->num_edges());
@@ -133,18 +164,21 @@ absl::StatusOr<std::shared_ptr<const LoadedRobot>> ModelCache::GetRobot(const st
       return slot->robot;
     }
   }
-  if (options_.dir.empty() || !ValidId(id)) return UnknownId("robot", id);
+  if (options_.dir.empty() || !ValidId(id)) return NoSuch("robot.robot_id", "robot", id);
   auto bytes = ReadCacheFile(RobotPath(id), options_.memory_budget_bytes);
   if (!bytes.ok()) {
-    if (bytes.status().code() != absl::StatusCode::kNotFound) {
-      spdlog::warn("{}; ignoring it", std::string(bytes.status().message()));
+    if (bytes.status().code() == absl::StatusCode::kNotFound) {
+      return NoSuch("robot.robot_id", "robot", id);
     }
-    return UnknownId("robot", id);
+    spdlog::warn("{}", std::string(bytes.status().message()));
+    return Damaged("robot.robot_id", "robot", id, std::string(bytes.status().message()),
+                   "upload it again");
   }
   v1::RobotUpload upload;
   if (!upload.ParseFromString(*bytes) || MessageHash(upload) != id) {
-    spdlog::warn("cache: robot file for '{}' does not match its id; ignoring it", id);
-    return UnknownId("robot", id);
+    spdlog::warn("cache: robot file for '{}' does not match its id", id);
+    return Damaged("robot.robot_id", "robot", id, "its content does not match its id",
+                   "upload it again");
   }
   TASKSEQ_RETURN_IF_ERROR(PutRobot(upload).status());
   {
@@ -230,20 +264,60 @@ absl::StatusOr<std::shared_ptr<Workspace>> ModelCache::FindWorkspace(const std::
       }
     }
   }
-  if (options_.dir.empty() || !ValidId(id)) return UnknownId("workspace", id);
+  if (options_.dir.empty() || !ValidId(id)) return NoSuch("workspace_id", "workspace", id);
+  TASKSEQ_ASSIGN_OR_RETURN(const v1::CreateWorkspaceRequest spec, ReadSpec(id));
+  return OpenWorkspace(spec);
+}
+
+absl::StatusOr<v1::CreateWorkspaceRequest> ModelCache::ReadSpec(const std::string& id) const {
   auto bytes = ReadCacheFile(SpecPath(id), options_.memory_budget_bytes);
   if (!bytes.ok()) {
-    if (bytes.status().code() != absl::StatusCode::kNotFound) {
-      spdlog::warn("{}; ignoring it", std::string(bytes.status().message()));
+    if (bytes.status().code() == absl::StatusCode::kNotFound) {
+      return NoSuch("workspace_id", "workspace", id);
     }
-    return UnknownId("workspace", id);
+    spdlog::warn("{}", std::string(bytes.status().message()));
+    return Damaged("workspace_id", "workspace", id, std::string(bytes.status().message()),
+                   "create it again");
   }
   v1::CreateWorkspaceRequest spec;
   if (!spec.ParseFromString(*bytes) || MessageHash(spec) != id) {
-    spdlog::warn("cache: workspace file for '{}' does not match its id; ignoring it", id);
-    return UnknownId("workspace", id);
+    spdlog::warn("cache: workspace file for '{}' does not match its id", id);
+    return Damaged("workspace_id", "workspace", id, "its content does not match its id",
+                   "create it again");
   }
-  return OpenWorkspace(spec);
+  return spec;
+}
+
+bool ModelCache::LoadStoredRoadmapLocked(Workspace& ws) {
+  if (ws.ready_.load()) return true;
+  if (options_.dir.empty()) return false;
+  auto bytes = ReadCacheFile(RoadmapPath(ws.id_), options_.memory_budget_bytes);
+  if (!bytes.ok()) {
+    if (bytes.status().code() != absl::StatusCode::kNotFound) {
+      spdlog::warn("{}; rebuilding it", std::string(bytes.status().message()));
+    }
+    return false;
+  }
+  auto map = roadmap::Roadmap::Deserialize(*bytes, ws.cell_->joint_space());
+  if (!map.ok()) {
+    spdlog::warn("cache: roadmap of workspace {}: {}; rebuilding it", ws.id_,
+                 std::string(map.status().message()));
+    return false;
+  }
+  ws.roadmap_ = std::make_unique<roadmap::Roadmap>(*std::move(map));
+  ws.from_disk_ = true;
+  ws.persisted_ = true;
+  ws.persisted_verdicts_ =
+      ws.roadmap_->num_edges() - ws.roadmap_->CountEdges(roadmap::EdgeState::kUnknown);
+  ws.ready_ = true;
+  const std::lock_guard<std::mutex> lock(mutex_);
+  ++counts_.disk_loads;
+  return true;
+}
+
+void ModelCache::LoadStoredRoadmap(Workspace& ws) {
+  const std::lock_guard<std::mutex> build_lock(ws.build_mutex_);
+  LoadStoredRoadmapLocked(ws);
 }
 
 absl::Status ModelCache::EnsureRoadmap(Workspace& ws, const common::Termination& stop,
@@ -251,29 +325,11 @@ absl::Status ModelCache::EnsureRoadmap(Workspace& ws, const common::Termination&
   const std::lock_guard<std::mutex> build_lock(ws.build_mutex_);
   if (from_cache != nullptr) *from_cache = ws.ready_.load();
   if (ws.ready_.load()) return absl::OkStatus();
-  const kinematics::JointSpace& space = ws.cell_->joint_space();
-  if (!options_.dir.empty()) {
-    auto bytes = ReadCacheFile(RoadmapPath(ws.id_), options_.memory_budget_bytes);
-    if (bytes.ok()) {
-      auto map = roadmap::Roadmap::Deserialize(*bytes, space);
-      if (map.ok()) {
-        ws.roadmap_ = std::make_unique<roadmap::Roadmap>(*std::move(map));
-        ws.from_disk_ = true;
-        ws.persisted_ = true;
-        ws.persisted_verdicts_ =
-            ws.roadmap_->num_edges() - ws.roadmap_->CountEdges(roadmap::EdgeState::kUnknown);
-        ws.ready_ = true;
-        const std::lock_guard<std::mutex> lock(mutex_);
-        ++counts_.disk_loads;
-        if (from_cache != nullptr) *from_cache = true;
-        return absl::OkStatus();
-      }
-      spdlog::warn("cache: roadmap of workspace {}: {}; rebuilding it", ws.id_,
-                   std::string(map.status().message()));
-    } else if (bytes.status().code() != absl::StatusCode::kNotFound) {
-      spdlog::warn("{}; rebuilding it", std::string(bytes.status().message()));
-    }
+  if (LoadStoredRoadmapLocked(ws)) {
+    if (from_cache != nullptr) *from_cache = true;
+    return absl::OkStatus();
   }
+  const kinematics::JointSpace& space = ws.cell_->joint_space();
   common::MemoryBudget memory(options_.max_build_bytes);
   const auto start = std::chrono::steady_clock::now();
   auto built = roadmap::Roadmap::Build(space, ws.cell_->checker(), ws.roadmap_options_, stop,
@@ -319,7 +375,7 @@ absl::Status ModelCache::DeleteWorkspace(const std::string& id) {
     known = std::filesystem::remove(SpecPath(id), ec) || known;
     std::filesystem::remove(RoadmapPath(id), ec);
   }
-  return known ? absl::OkStatus() : UnknownId("workspace", id);
+  return known ? absl::OkStatus() : NoSuch("workspace_id", "workspace", id);
 }
 
 std::vector<v1::Workspace> ModelCache::ListWorkspaces() {
@@ -340,11 +396,15 @@ std::vector<v1::Workspace> ModelCache::ListWorkspaces() {
   for (const auto& entry : std::filesystem::directory_iterator(options_.dir / "workspaces", ec)) {
     if (entry.path().extension() != ".workspace") continue;
     const std::string id = entry.path().stem().string();
-    if (listed.count(id) > 0) continue;
-    v1::Workspace w;
-    w.set_workspace_id(id);
+    if (listed.count(id) > 0 || !ValidId(id)) continue;
+    // Listed only when it can be served: its spec reads back and matches its id.
+    const absl::StatusOr<v1::CreateWorkspaceRequest> spec = ReadSpec(id);
+    if (!spec.ok()) continue;
+    v1::Workspace w = DescribeSpec(id, *spec);
     w.set_from_disk(true);
-    out.push_back(w);
+    std::error_code exists_ec;
+    w.set_roadmap_built(std::filesystem::is_regular_file(RoadmapPath(id), exists_ec));
+    out.push_back(std::move(w));
   }
   return out;
 }

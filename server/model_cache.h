@@ -43,8 +43,8 @@ class Workspace {
   sequencing::LegCache& legs() const { return legs_; }
   /// Memory held [bytes] (roadmap and legs; the robot's meshes count with the robot).
   size_t memory_bytes() const;
-  /// Its description in the API.
-  v1::Workspace Describe() const;
+  /// Its description in the API; its obstacles and scene only `with_obstacles`.
+  v1::Workspace Describe(bool with_obstacles = false) const;
 
  private:
   friend class ModelCache;
@@ -90,15 +90,22 @@ class ModelCache {
   /// Checks and stores a robot; returns its id (the content hash of the upload).
   absl::StatusOr<std::string> PutRobot(const v1::RobotUpload& upload);
 
-  /// A stored robot (from memory or the cache directory); NotFound for an unknown id.
+  /// A stored robot (from memory or the cache directory): InvalidArgument for what is no id,
+  /// NotFound for an unknown one, FailedPrecondition when its stored file is damaged.
   absl::StatusOr<std::shared_ptr<const LoadedRobot>> GetRobot(const std::string& id);
 
   /// The workspace of `spec` (robot as planar, upload or robot_id), made if new. Its
   /// roadmap is not built yet.
   absl::StatusOr<std::shared_ptr<Workspace>> OpenWorkspace(const v1::CreateWorkspaceRequest& spec);
 
-  /// A workspace by id, from memory or the cache directory; NotFound for an unknown id.
+  /// A workspace by id, from memory or the cache directory: InvalidArgument for what is no
+  /// id, NotFound for an unknown one, FailedPrecondition for one whose stored spec is
+  /// damaged (or whose robot's is: it must be created, or uploaded, again).
   absl::StatusOr<std::shared_ptr<Workspace>> FindWorkspace(const std::string& id);
+
+  /// Reads the workspace's roadmap from the cache directory if it is stored there and not
+  /// yet in memory; never builds one.
+  void LoadStoredRoadmap(Workspace& workspace);
 
   /// Builds the workspace's roadmap, or reads it from the cache directory, once; concurrent
   /// callers wait for the first. `from_cache` tells whether it existed before this call.
@@ -109,7 +116,7 @@ class ModelCache {
   /// Forgets a workspace, in memory and on disk. NotFound for an unknown id.
   absl::Status DeleteWorkspace(const std::string& id);
 
-  /// Workspaces in memory, then those only on disk (by id).
+  /// Workspaces in memory, then those only on disk (by id) whose spec reads back.
   std::vector<v1::Workspace> ListWorkspaces();
 
   /// Writes roadmaps whose edge verdicts grew since they were last written.
@@ -139,6 +146,10 @@ class ModelCache {
   absl::StatusOr<std::shared_ptr<Workspace>> MakeWorkspace(const std::string& id,
                                                            v1::CreateWorkspaceRequest spec);
   void PersistRoadmap(Workspace& workspace);
+  // A stored workspace spec, checked against its id.
+  absl::StatusOr<v1::CreateWorkspaceRequest> ReadSpec(const std::string& id) const;
+  // Reads a stored roadmap (workspace.build_mutex_ held); true when the roadmap is ready.
+  bool LoadStoredRoadmapLocked(Workspace& workspace);
   void Touch(const std::string& key);
 
   const Options options_;

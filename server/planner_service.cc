@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <random>
 #include <thread>
 #include <utility>
 
@@ -76,6 +77,13 @@ std::string ClientAddress(const std::string& peer) {
   return colon > 4 ? peer.substr(0, colon) : peer;
 }
 
+// 32 random bits as 8 hex digits: request and job ids are unique across restarts and
+// replicas (a counter alone restarts at 1), and the log's lines of one run share them.
+std::string RandomInstanceId() {
+  std::random_device random;
+  return absl::StrFormat("%08x", random());
+}
+
 ModelCache::Options CacheOptions(const ServiceOptions& options) {
   ModelCache::Options cache = options.cache;
   cache.max_build_bytes = options.max_job_memory_bytes;
@@ -86,6 +94,7 @@ ModelCache::Options CacheOptions(const ServiceOptions& options) {
 
 PlannerService::PlannerService(ServiceOptions options)
     : options_(std::move(options)),
+      instance_id_(RandomInstanceId()),
       cache_(CacheOptions(options_)),
       admission_(options_.max_concurrent, options_.max_queue) {}
 
@@ -98,7 +107,7 @@ PlannerService::~PlannerService() {
 }
 
 std::string PlannerService::NextRequestId() {
-  return absl::StrFormat("req-%06d", next_id_.fetch_add(1));
+  return absl::StrFormat("%s-%06d", instance_id_, next_id_.fetch_add(1));
 }
 
 absl::Status PlannerService::Authorize(const grpc::ServerContextBase& context) const {
@@ -233,10 +242,10 @@ grpc::Status PlannerService::GetWorkspace(grpc::ServerContext* context,
   if (auto auth = Authorize(*context); !auth.ok()) return log.Done(auth);
   auto workspace = cache_.FindWorkspace(request->workspace_id());
   if (!workspace.ok()) return log.Done(workspace.status());
-  // A workspace back from disk may not have its roadmap read yet: read it now.
-  const absl::Status loaded = cache_.EnsureRoadmap(**workspace, {}, {});
-  if (!loaded.ok()) return log.Done(loaded);
-  *response = (*workspace)->Describe();
+  // A workspace back from disk may not have its roadmap read yet: read a stored one, but
+  // never build one in a unary call (roadmap_built tells; a solve or CreateWorkspace builds).
+  cache_.LoadStoredRoadmap(**workspace);
+  *response = (*workspace)->Describe(/*with_obstacles=*/true);
   return log.Done(absl::OkStatus());
 }
 

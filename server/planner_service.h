@@ -103,7 +103,8 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
   /// server may send (gRPC would drop it, and the client would see only a transport error).
   absl::Status CheckResultSize(size_t bytes) const;
 
-  /// A fresh id for a request's log line and a solve's job id.
+  /// A fresh id for a request's log line and a solve's job id: this service's random
+  /// instance id and a counter ("3f9a0c1e-000042"), so ids do not repeat across restarts.
   std::string NextRequestId();
 
   /// Cancels every running and queued solve (shutdown).
@@ -150,6 +151,7 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
 
  private:
   const ServiceOptions options_;
+  const std::string instance_id_;
   ModelCache cache_;
   Admission admission_;
   std::atomic<long> next_id_{1};

@@ -27,7 +27,7 @@ message=$("$taskseq" workspace delete 0123456789abcdef0123456789abcdef --server 
 code=$?
 set -e
 test "$code" -eq 2
-echo "$message" | grep -q "workspace: no workspace '0123456789abcdef0123456789abcdef'"
+echo "$message" | grep -q "workspace_id: no workspace '0123456789abcdef0123456789abcdef'"
 kill -TERM "$pid"
 wait "$pid"
 grep -q "stopped" "$tmp/log"

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <set>
 #include <thread>
 #include <vector>
 
@@ -338,6 +339,16 @@ TEST(PlannerServiceTest, AResultLargerThanTheServerMaySendIsRefusedNamingTheLimi
   EXPECT_EQ(server.Client()->GetServerInfo()->solves_completed(), 0);
 }
 
+TEST(PlannerServiceTest, JobIdsDoNotRepeatAcrossRestarts) {
+  std::set<std::string> ids;
+  for (int restart = 0; restart < 8; ++restart) {
+    PlannerService service({});
+    const std::string first = service.NextRequestId();
+    EXPECT_THAT(first, ::testing::MatchesRegex("[0-9a-f]{8}-000001"));
+    EXPECT_TRUE(ids.insert(first).second) << first;
+  }
+}
+
 TEST(PlannerServiceTest, ASolveToldToStopThatRunsOnCountsAsStuckUntilItEnds) {
   PlannerService service({});
   const int session = 0;
@@ -430,11 +441,96 @@ TEST(PlannerServiceTest, ARestartKeepsTheCacheAndACorruptFileIsRebuilt) {
     TestServer server(options);
     auto workspace = server.Client()->GetWorkspace(id);
     ASSERT_TRUE(workspace.ok()) << workspace.status();
+    EXPECT_FALSE(workspace->roadmap_built());  // GetWorkspace never builds one
+    ASSERT_TRUE(server.Client()->Solve(PlanarJob(), {}).ok());
+    workspace = server.Client()->GetWorkspace(id);
+    ASSERT_TRUE(workspace.ok()) << workspace.status();
+    EXPECT_TRUE(workspace->roadmap_built());
     EXPECT_FALSE(workspace->from_disk());
     EXPECT_EQ(workspace->roadmap_nodes(), nodes);
     EXPECT_TRUE(server.Client()->DeleteWorkspace(id).ok());
     EXPECT_EQ(server.Client()->GetWorkspace(id).status().code(), absl::StatusCode::kNotFound);
   }
+  fs::remove_all(dir);
+}
+
+// After a restart the listing holds what can be served and says whether its roadmap is
+// stored; a damaged spec is not listed, and it and a damaged robot are named as what the
+// client must send again.
+TEST(PlannerServiceTest, TheCacheListsWhatItCanServeAndNamesWhatMustBeSentAgain) {
+  const fs::path dir = TempDir("truth");
+  ServiceOptions options;
+  options.cache.dir = dir;
+  std::vector<std::string> ids;
+  std::string robot_id;
+  auto kr5 = ReadJobFile((kExamples / "kr5_panel.json").string());
+  ASSERT_TRUE(kr5.ok());
+  ASSERT_TRUE(InlineJobFiles(*kr5, kExamples).ok());
+  const v1::CreateWorkspaceRequest planar = WorkspaceSpecOf(PlanarJob());
+  {
+    TestServer server(options);
+    for (const uint64_t seed : {1, 2, 3}) {
+      v1::CreateWorkspaceRequest spec = planar;
+      spec.set_seed(seed);
+      auto workspace = server.Client()->CreateWorkspace(spec);
+      ASSERT_TRUE(workspace.ok()) << workspace.status();
+      ids.push_back(workspace->workspace_id());
+    }
+    auto uploaded = server.Client()->UploadRobot(kr5->robot().upload());
+    ASSERT_TRUE(uploaded.ok()) << uploaded.status();
+    robot_id = uploaded->robot_id();
+  }
+  const fs::path workspaces = dir / "workspaces";
+  fs::remove(workspaces / (ids[1] + ".roadmap"));  // as if the build had been cut off
+  fs::resize_file(workspaces / (ids[2] + ".workspace"), 10);
+  const fs::path robot_file = dir / "robots" / (robot_id + ".robot");
+  {
+    std::fstream f(robot_file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(fs::file_size(robot_file) / 2));
+    f.put('\x5a');
+  }
+  TestServer server(options);
+  auto client = server.Client();
+  auto listed = client->ListWorkspaces();
+  ASSERT_TRUE(listed.ok()) << listed.status();
+  ASSERT_EQ(listed->size(), 2u);  // the damaged spec is not listed
+  for (const v1::Workspace& w : *listed) {
+    EXPECT_TRUE(w.from_disk());
+    EXPECT_EQ(w.roadmap_built(), w.workspace_id() == ids[0]) << w.workspace_id();
+    EXPECT_EQ(w.obstacle_count(), planar.obstacles_size());
+    EXPECT_EQ(w.obstacles_size(), 0);  // listings leave them out
+    EXPECT_EQ(w.seed(), w.workspace_id() == ids[0] ? 1u : 2u);
+  }
+  auto unbuilt = client->GetWorkspace(ids[1]);
+  ASSERT_TRUE(unbuilt.ok()) << unbuilt.status();
+  EXPECT_FALSE(unbuilt->roadmap_built());
+  EXPECT_EQ(unbuilt->roadmap_nodes(), 0);
+  auto built = client->GetWorkspace(ids[0]);
+  ASSERT_TRUE(built.ok()) << built.status();
+  EXPECT_TRUE(built->roadmap_built());
+  EXPECT_GT(built->roadmap_nodes(), 0);
+  EXPECT_EQ(built->obstacles_size(), planar.obstacles_size());
+  EXPECT_EQ(built->joint_limits_size(), planar.joint_limits_size());
+
+  const absl::Status damaged = client->GetWorkspace(ids[2]).status();
+  EXPECT_EQ(damaged.code(), absl::StatusCode::kFailedPrecondition) << damaged;
+  EXPECT_THAT(std::string(damaged.message()), HasSubstr("workspace_id: the stored workspace"));
+  EXPECT_THAT(std::string(damaged.message()), HasSubstr("create it again"));
+  const absl::Status empty = client->GetWorkspace("").status();
+  EXPECT_EQ(empty.code(), absl::StatusCode::kInvalidArgument) << empty;
+  EXPECT_THAT(std::string(empty.message()), HasSubstr("workspace_id: required"));
+
+  v1::SolveJob job = *kr5;
+  job.mutable_robot()->set_robot_id(robot_id);
+  while (job.tasks_size() > 2) job.mutable_tasks()->RemoveLast();
+  const absl::Status robot = client->Solve(job, {}).status();
+  EXPECT_EQ(robot.code(), absl::StatusCode::kFailedPrecondition) << robot;
+  EXPECT_THAT(std::string(robot.message()),
+              HasSubstr("robot.robot_id: the stored robot '" + robot_id));
+  EXPECT_THAT(std::string(robot.message()), HasSubstr("upload it again"));
+  ASSERT_TRUE(client->UploadRobot(kr5->robot().upload()).ok());
+  const absl::Status again = client->Solve(job, {}).status();
+  EXPECT_TRUE(again.ok()) << again;
   fs::remove_all(dir);
 }
 
@@ -564,9 +660,21 @@ TEST(PlannerServiceTest, BadRequestsGetTheirStatusAndNameTheField) {
          j.clear_joint_limits();
          j.set_workspace_id("0123456789abcdef0123456789abcdef");
        }),
-       absl::StatusCode::kNotFound, "workspace: no workspace '0123456789abcdef"},
-      {"unknown robot", with([](v1::SolveJob& j) { j.mutable_robot()->set_robot_id("nope"); }),
-       absl::StatusCode::kNotFound, "robot: no robot 'nope'"},
+       absl::StatusCode::kNotFound, "workspace_id: no workspace '0123456789abcdef"},
+      {"unknown robot", with([](v1::SolveJob& j) {
+         j.mutable_robot()->set_robot_id("fedcba9876543210fedcba9876543210");
+       }),
+       absl::StatusCode::kNotFound, "robot.robot_id: no robot 'fedcba98"},
+      {"no robot id", with([](v1::SolveJob& j) { j.mutable_robot()->set_robot_id("nope"); }),
+       absl::StatusCode::kInvalidArgument,
+       "robot.robot_id: 'nope' is not a robot id (32 hex digits)"},
+      {"no workspace id", with([](v1::SolveJob& j) {
+         j.clear_robot();
+         j.clear_obstacles();
+         j.clear_joint_limits();
+         j.set_workspace_id("../x");
+       }),
+       absl::StatusCode::kInvalidArgument, "workspace_id: '../x' is not a workspace id"},
       {"no robot", with([](v1::SolveJob& j) { j.clear_robot(); }),
        absl::StatusCode::kInvalidArgument, "robot: no robot model"},
       {"malformed URDF",
