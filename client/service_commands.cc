@@ -49,7 +49,11 @@ int CreateWorkspace(const WorkspaceArgs& args) {
   auto service = Connect(args.connection);
   if (!service.ok()) return Fail("workspace create", service.status());
   auto workspace = service->client->CreateWorkspace(server::WorkspaceSpecOf(job));
-  if (!workspace.ok()) return Fail("workspace create", workspace.status());
+  if (!workspace.ok()) {
+    return Fail("workspace create", proto->robot().has_urdf()
+                                        ? server::AsUrdfRobotError(workspace.status())
+                                        : workspace.status());
+  }
   PrintWorkspace(*workspace);
   return 0;
 }

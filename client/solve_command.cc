@@ -140,8 +140,10 @@ int RunSolve(const SolveArgs& args) {
   auto result = service->client->Solve(job, on_event, args.timeout_s);
   bar.Finish();
   if (!result.ok()) {
-    return Fail(ExitCodeOf(result.status()),
-                absl::StrCat(args.job, ": ", result.status().message()));
+    // The job file's robot.urdf went as robot.upload: name the fields as the file does.
+    const absl::Status status =
+        proto->robot().has_urdf() ? server::AsUrdfRobotError(result.status()) : result.status();
+    return Fail(ExitCodeOf(status), absl::StrCat(args.job, ": ", status.message()));
   }
 
   if (!args.out.empty()) {

@@ -110,7 +110,8 @@ void ModelCache::Touch(const std::string& key) {
   lru_.push_front(key);
 }
 
-absl::StatusOr<std::string> ModelCache::PutRobot(const v1::RobotUpload& upload) {
+absl::StatusOr<std::string> ModelCache::PutRobot(const v1::RobotUpload& upload,
+                                                 const std::string& robot_field) {
   const std::string id = MessageHash(upload);
   std::shared_ptr<RobotSlot> slot;
   {
@@ -126,7 +127,7 @@ absl::StatusOr<std::string> ModelCache::PutRobot(const v1::RobotUpload& upload) 
     Touch("r:" + id);
     return id;
   }
-  auto robot = LoadRobot(upload, options_.read_collada);
+  auto robot = LoadRobot(upload, options_.read_collada, robot_field);
   if (!robot.ok()) {
     const std::lock_guard<std::mutex> lock(mutex_);
     robots_.erase(id);
@@ -180,7 +181,7 @@ absl::StatusOr<std::shared_ptr<const LoadedRobot>> ModelCache::GetRobot(const st
     return Damaged("robot.robot_id", "robot", id, "its content does not match its id",
                    "upload it again");
   }
-  TASKSEQ_RETURN_IF_ERROR(PutRobot(upload).status());
+  TASKSEQ_RETURN_IF_ERROR(PutRobot(upload, "robot.robot_id").status());
   {
     const std::lock_guard<std::mutex> lock(mutex_);
     ++counts_.disk_loads;
@@ -208,10 +209,11 @@ absl::StatusOr<std::shared_ptr<Workspace>> ModelCache::MakeWorkspace(
 }
 
 absl::StatusOr<std::shared_ptr<Workspace>> ModelCache::OpenWorkspace(
-    const v1::CreateWorkspaceRequest& given) {
+    const v1::CreateWorkspaceRequest& given, const std::string& robot_field) {
   v1::CreateWorkspaceRequest spec = given;
   if (spec.robot().has_upload()) {
-    TASKSEQ_ASSIGN_OR_RETURN(const std::string robot_id, PutRobot(spec.robot().upload()));
+    TASKSEQ_ASSIGN_OR_RETURN(const std::string robot_id,
+                             PutRobot(spec.robot().upload(), robot_field));
     spec.mutable_robot()->set_robot_id(robot_id);
   } else if (spec.robot().has_urdf()) {
     return absl::InvalidArgumentError("robot.urdf: must be read into robot.upload first");

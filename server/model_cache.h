@@ -87,8 +87,10 @@ class ModelCache {
   explicit ModelCache(Options options);
   ~ModelCache();
 
-  /// Checks and stores a robot; returns its id (the content hash of the upload).
-  absl::StatusOr<std::string> PutRobot(const v1::RobotUpload& upload);
+  /// Checks and stores a robot; returns its id (the content hash of the upload). Errors
+  /// name the upload's fields as sent in `robot_field` (server::RobotUploadField).
+  absl::StatusOr<std::string> PutRobot(const v1::RobotUpload& upload,
+                                       const std::string& robot_field = "");
 
   /// A stored robot (from memory or the cache directory): InvalidArgument for what is no id,
   /// NotFound for an unknown one, FailedPrecondition when its stored file is damaged.
@@ -96,7 +98,9 @@ class ModelCache {
 
   /// The workspace of `spec` (robot as planar, upload or robot_id), made if new. Its
   /// roadmap is not built yet.
-  absl::StatusOr<std::shared_ptr<Workspace>> OpenWorkspace(const v1::CreateWorkspaceRequest& spec);
+  /// An inline robot's errors name its fields as sent in `robot_field`.
+  absl::StatusOr<std::shared_ptr<Workspace>> OpenWorkspace(
+      const v1::CreateWorkspaceRequest& spec, const std::string& robot_field = "robot.upload");
 
   /// A workspace by id, from memory or the cache directory: InvalidArgument for what is no
   /// id, NotFound for an unknown one, FailedPrecondition for one whose stored spec is

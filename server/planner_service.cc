@@ -145,6 +145,7 @@ absl::Status PlannerService::CheckModelRoot(const std::string& field) const {
 absl::StatusOr<PreparedJob> PlannerService::PrepareJob(v1::SolveJob job) {
   PreparedJob out;
   const bool names_robot = job.robot().model_case() != v1::Robot::MODEL_NOT_SET;
+  const std::string robot_field = job.robot().has_urdf() ? "robot.urdf" : "robot.upload";
   if (job.robot().has_urdf() || !job.scene_path().empty()) {
     TASKSEQ_RETURN_IF_ERROR(
         CheckModelRoot(job.robot().has_urdf() ? "robot.urdf.path" : "scene_path"));
@@ -158,7 +159,8 @@ absl::StatusOr<PreparedJob> PlannerService::PrepareJob(v1::SolveJob job) {
     }
     TASKSEQ_ASSIGN_OR_RETURN(out.workspace, cache_.FindWorkspace(job.workspace_id()));
   } else {
-    TASKSEQ_ASSIGN_OR_RETURN(out.workspace, cache_.OpenWorkspace(WorkspaceSpecOf(job)));
+    TASKSEQ_ASSIGN_OR_RETURN(out.workspace,
+                             cache_.OpenWorkspace(WorkspaceSpecOf(job), robot_field));
   }
   TASKSEQ_ASSIGN_OR_RETURN(out.options, ToOptions(job.options()));
   out.options.memory_limit_bytes = options_.max_job_memory_bytes;
@@ -195,6 +197,7 @@ grpc::Status PlannerService::CreateWorkspace(grpc::ServerContext* context,
   const RequestLog log(NextRequestId(), "CreateWorkspace");
   if (auto auth = Authorize(*context); !auth.ok()) return log.Done(auth);
   v1::CreateWorkspaceRequest spec = *request;
+  const std::string robot_field = spec.robot().has_urdf() ? "robot.urdf" : "robot.upload";
   if (spec.robot().has_urdf()) {
     if (auto root = CheckModelRoot("robot.urdf.path"); !root.ok()) return log.Done(root);
     auto upload = ReadRobotFiles(spec.robot().urdf(), options_.model_root, /*confine=*/true);
@@ -210,7 +213,7 @@ grpc::Status PlannerService::CreateWorkspace(grpc::ServerContext* context,
   const AdmissionSlot slot(admission_);
   const common::Termination stop = WithJobTimeLimit({});
   const CancelWatcher watcher(context, stop);
-  auto workspace = cache_.OpenWorkspace(spec);
+  auto workspace = cache_.OpenWorkspace(spec, robot_field);
   if (!workspace.ok()) return log.Done(workspace.status());
   std::mutex write_mutex;
   auto last = std::chrono::steady_clock::now() - std::chrono::seconds(1);

@@ -40,6 +40,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     (*upload.mutable_meshes())["meshes/arm." + ext] = rest;
   }
   // As a server started with --read-collada reads it, so that COLLADA is fuzzed too.
-  (void)taskseq::server::LoadRobot(upload, /*read_collada=*/true);
+  (void)taskseq::server::LoadRobot(upload, /*read_collada=*/true, "robot.upload");
   return 0;
 }

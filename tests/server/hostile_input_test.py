@@ -158,7 +158,7 @@ def main():
              "robot.urdf"),
             ("mesh path with ..",
              robot_job(urdf(["base", "l1", "tool0"], chain, mesh="../outside.stl")),
-             "robot.urdf: mesh '../outside.stl': the path escapes the model root"),
+             "robot.urdf.path: mesh '../outside.stl': the path escapes the model root"),
             ("absolute mesh path",
              robot_job(urdf(["base", "l1", "tool0"], chain, mesh="/etc/passwd")),
              "mesh '/etc/passwd'"),

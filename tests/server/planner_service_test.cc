@@ -584,6 +584,27 @@ TEST(PlannerServiceTest, UploadedRobotsAreIdempotentAndSolve) {
   ASSERT_TRUE(info.ok());
   EXPECT_EQ(info->cache().robots(), 1);
   EXPECT_GE(info->cache().hits(), 1);
+
+  // Errors name the request's own fields; a mesh the upload lacks is a wrong request.
+  v1::RobotUpload malformed = upload;
+  malformed.set_urdf_xml("<robot");
+  const absl::Status bad_xml = client->UploadRobot(malformed).status();
+  EXPECT_EQ(bad_xml.code(), absl::StatusCode::kInvalidArgument) << bad_xml;
+  EXPECT_THAT(std::string(bad_xml.message()), ::testing::StartsWith("urdf_xml: urdf: malformed"));
+  v1::RobotUpload meshless = upload;
+  meshless.clear_meshes();
+  const absl::Status no_mesh = client->UploadRobot(meshless).status();
+  EXPECT_EQ(no_mesh.code(), absl::StatusCode::kInvalidArgument) << no_mesh;
+  // The URDF's element that names the mesh is where the request is wrong.
+  EXPECT_THAT(std::string(no_mesh.message()),
+              ::testing::StartsWith("urdf_xml: link 'base_link': collision[0]: mesh '"));
+  EXPECT_THAT(std::string(no_mesh.message()), HasSubstr("not among the uploaded files"));
+  v1::SolveJob inline_job = *job;
+  *inline_job.mutable_robot()->mutable_upload() = meshless;
+  const absl::Status in_job = client->Solve(inline_job, {}).status();
+  EXPECT_EQ(in_job.code(), absl::StatusCode::kInvalidArgument) << in_job;
+  EXPECT_THAT(std::string(in_job.message()),
+              ::testing::StartsWith("robot.upload.urdf_xml: link 'base_link'"));
 }
 
 TEST(PlannerServiceTest, HealthIsServing) {
@@ -679,7 +700,7 @@ TEST(PlannerServiceTest, BadRequestsGetTheirStatusAndNameTheField) {
        absl::StatusCode::kInvalidArgument, "robot: no robot model"},
       {"malformed URDF",
        with([](v1::SolveJob& j) { j.mutable_robot()->mutable_upload()->set_urdf_xml("<robot"); }),
-       absl::StatusCode::kInvalidArgument, "robot.urdf: urdf: malformed"},
+       absl::StatusCode::kInvalidArgument, "robot.upload.urdf_xml: urdf: malformed"},
       {"URDF path with ..",
        kr5([](v1::SolveJob& j) { j.mutable_robot()->mutable_urdf()->set_path("../kr5.urdf"); }),
        absl::StatusCode::kInvalidArgument,
