@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/stop_status.h"
 
 namespace taskseq::gtsp {
 
@@ -56,7 +57,8 @@ absl::Status GtspInstance::ValidateClusters(const std::vector<std::vector<int>>&
 }
 
 absl::StatusOr<GtspInstance> GtspInstance::FromMatrix(std::vector<std::vector<int>> clusters,
-                                                      CostMatrix costs) {
+                                                      CostMatrix costs,
+                                                      const common::Termination& stop) {
   const auto n = static_cast<int>(std::llround(std::sqrt(static_cast<double>(costs.size()))));
   if (static_cast<size_t>(n) * n != costs.size()) {
     return absl::InvalidArgumentError(
@@ -66,6 +68,7 @@ absl::StatusOr<GtspInstance> GtspInstance::FromMatrix(std::vector<std::vector<in
   if (absl::Status s = ValidateClusters(clusters, n, inst.cluster_of_); !s.ok()) return s;
   bool symmetric = true;
   for (int u = 0; u < n; ++u) {
+    if (stop.ShouldStop()) return common::StopStatus(stop, "gtsp");
     costs[static_cast<size_t>(u) * n + u] = 0.0;
     for (int v = 0; v < n; ++v) {
       const double c = costs[static_cast<size_t>(u) * n + v];

@@ -15,6 +15,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/common/huge_pages.h"
+#include "core/common/termination.h"
 
 namespace taskseq::gtsp {
 
@@ -39,9 +40,11 @@ enum class CostStorage { kDense, kSparse, kCallback };
 class GtspInstance {
  public:
   /// Dense: `costs` is row-major n x n, costs[u * n + v] = cost of u -> v (+inf allowed,
-  /// NaN and negative values are not). `clusters` must partition 0..n-1.
-  static absl::StatusOr<GtspInstance> FromMatrix(std::vector<std::vector<int>> clusters,
-                                                 CostMatrix costs);
+  /// NaN and negative values are not). `clusters` must partition 0..n-1. Its check of every
+  /// entry stops when `stop` trips (Cancelled or DeadlineExceeded).
+  static absl::StatusOr<GtspInstance> FromMatrix(
+      std::vector<std::vector<int>> clusters, CostMatrix costs,
+      const common::Termination& stop = common::Termination());
 
   /// Sparse: every edge not listed costs +inf. With `symmetric`, each edge also gives its
   /// reverse. Duplicate edges keep the cheapest.

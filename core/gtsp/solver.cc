@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/common/parallel_for.h"
 #include "core/common/random.h"
+#include "core/common/stop_status.h"
 #include "core/gtsp/exact_solver.h"
 
 namespace taskseq::gtsp {
@@ -53,24 +54,30 @@ Effort EffortOf(GtspMode mode) {
 // prune insertion positions.
 class CostView {
  public:
-  explicit CostView(const GtspInstance& instance) : instance_(instance) {
+  // Built whole unless `stop` trips first (a few thousand vertices take a few hundred ms,
+  // polled once per row): then complete() is false and the view must not be used.
+  CostView(const GtspInstance& instance, const Termination& stop) : instance_(instance) {
     const size_t n = instance.num_vertices();
     penalty_ = PenaltyOf(instance);
     if (instance.storage() == CostStorage::kDense) {
-      dense_.resize(n * n);
+      // Filled row by row, not resized first: touching 100 MiB of fresh pages at once
+      // would hold up a stop for tens of ms.
+      dense_.reserve(n * n);
       for (size_t u = 0; u < n; ++u) {
+        if (stop.ShouldStop()) return;
         for (size_t v = 0; v < n; ++v) {
-          dense_[u * n + v] = WithPenalty(instance.Cost(static_cast<int>(u), static_cast<int>(v)));
+          dense_.push_back(WithPenalty(instance.Cost(static_cast<int>(u), static_cast<int>(v))));
         }
       }
       // A symmetric matrix is its own transpose.
       if (!instance.symmetric()) {
-        dense_t_.resize(n * n);
-        for (size_t u = 0; u < n; ++u) {
-          for (size_t v = 0; v < n; ++v) dense_t_[v * n + u] = dense_[u * n + v];
+        dense_t_.reserve(n * n);
+        for (size_t v = 0; v < n; ++v) {
+          if (stop.ShouldStop()) return;
+          for (size_t u = 0; u < n; ++u) dense_t_.push_back(dense_[u * n + v]);
         }
       }
-      BuildSetBounds();
+      if (!BuildSetBounds(stop)) return;
     }
     if (instance.storage() == CostStorage::kSparse && !instance.symmetric()) {
       in_.resize(n);
@@ -79,8 +86,12 @@ class CostView {
         for (const int* it = b; it != e; ++it) in_[*it].push_back(u);
       }
     }
-    BuildNeighbourLists();
+    if (!BuildNeighbourLists(stop)) return;
+    complete_ = true;
   }
+
+  // Whether the constructor built it whole (its stop did not trip).
+  bool complete() const { return complete_; }
 
   // Whether costs set in place in the instance since this view was built can be mended into
   // it: not when they moved the largest finite cost, which scales the penalty.
@@ -160,13 +171,15 @@ class CostView {
   size_t Offset(int row) const { return static_cast<size_t>(row) * instance_.num_vertices(); }
 
   // Dense only: for every cluster, the cheapest cost from and to each vertex.
-  void BuildSetBounds() {
+  // False when `stop` tripped first.
+  bool BuildSetBounds(const Termination& stop) {
     const size_t n = instance_.num_vertices();
     const size_t m = instance_.num_clusters();
     to_set_.assign(m * n, kInf);
     from_set_.assign(m * n, kInf);
     for (size_t s = 0; s < m; ++s) {
       for (int w : instance_.cluster(static_cast<int>(s))) {
+        if (stop.ShouldStop()) return false;
         const double* row = Row(w);
         const double* col = Col(w);  // Row-wise reads either way.
         for (size_t u = 0; u < n; ++u) {
@@ -175,6 +188,7 @@ class CostView {
         }
       }
     }
+    return true;
   }
 
   // Cluster s's bounds for vertex u, read again.
@@ -189,11 +203,16 @@ class CostView {
     from_set_[Offset(s) + u] = from;
   }
 
-  void BuildNeighbourLists() {
+  // False when `stop` tripped first.
+  bool BuildNeighbourLists(const Termination& stop) {
     const int n = instance_.num_vertices();
     neighbours_.assign(n, {});
     std::vector<std::pair<double, int>> scratch;
-    for (int u = 0; u < n; ++u) FindNeighbours(u, scratch);
+    for (int u = 0; u < n; ++u) {
+      if (stop.ShouldStop()) return false;
+      FindNeighbours(u, scratch);
+    }
+    return true;
   }
 
   // Vertex u's neighbour list; `scratch` is reused between calls.
@@ -255,6 +274,7 @@ class CostView {
   std::vector<double> from_set_;
   std::vector<std::vector<int>> in_;
   std::vector<std::vector<int>> neighbours_;
+  bool complete_ = false;
 };
 
 // A candidate insertion: `vertex` right after the tour vertex `after` (-1: empty tour).
@@ -1180,20 +1200,31 @@ absl::StatusOr<GtspTour> SolveOnView(const GtspInstance& instance, const CostVie
 absl::StatusOr<GtspTour> SolveGtsp(const GtspInstance& instance, const GtspOptions& options,
                                    const Termination& stop, const common::ProgressSink& progress) {
   if (absl::Status valid = ValidateOptions(instance, options); !valid.ok()) return valid;
-  const CostView cost(instance);
+  const CostView cost(instance, stop);
+  if (!cost.complete()) return common::StopStatus(stop, "gtsp");
   return SolveOnView(instance, cost, options, stop, progress);
 }
 
 // The instance and the search's view of it, together at a fixed address: the view reads the
 // instance.
 struct GtspSolver::Parts {
-  explicit Parts(GtspInstance i) : instance(std::move(i)) { cost.emplace(instance); }
+  Parts(GtspInstance i, const Termination& stop) : instance(std::move(i)) {
+    cost.emplace(instance, stop);
+  }
   GtspInstance instance;
   std::optional<CostView> cost;  // Rebuilt in place when it cannot be mended.
 };
 
 GtspSolver::GtspSolver(GtspInstance instance)
-    : parts_(std::make_unique<Parts>(std::move(instance))) {}
+    : parts_(std::make_unique<Parts>(std::move(instance), Termination())) {}
+
+GtspSolver::GtspSolver(std::unique_ptr<Parts> parts) : parts_(std::move(parts)) {}
+
+absl::StatusOr<GtspSolver> GtspSolver::Create(GtspInstance instance, const Termination& stop) {
+  auto parts = std::make_unique<Parts>(std::move(instance), stop);
+  if (!parts->cost->complete()) return common::StopStatus(stop, "gtsp");
+  return GtspSolver(std::move(parts));
+}
 GtspSolver::GtspSolver(GtspSolver&&) noexcept = default;
 GtspSolver& GtspSolver::operator=(GtspSolver&&) noexcept = default;
 GtspSolver::~GtspSolver() = default;
@@ -1205,7 +1236,7 @@ absl::Status GtspSolver::SetSymmetricCosts(const std::vector<GtspEdge>& edges) {
   if (parts_->cost->CanMend()) {
     parts_->cost->Mend(edges);
   } else {
-    parts_->cost.emplace(parts_->instance);
+    parts_->cost.emplace(parts_->instance, Termination());
   }
   return absl::OkStatus();
 }

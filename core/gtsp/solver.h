@@ -68,6 +68,10 @@ class GtspSolver {
  public:
   /// A solver of `instance`; the search's view of it is built here.
   explicit GtspSolver(GtspInstance instance);
+
+  /// The same, stopping when `stop` trips while the view is built (a dense view of a few
+  /// thousand vertices takes a few hundred ms): then Cancelled or DeadlineExceeded.
+  static absl::StatusOr<GtspSolver> Create(GtspInstance instance, const common::Termination& stop);
   GtspSolver(GtspSolver&&) noexcept;
   GtspSolver& operator=(GtspSolver&&) noexcept;
   GtspSolver(const GtspSolver&) = delete;
@@ -91,6 +95,7 @@ class GtspSolver {
 
  private:
   struct Parts;
+  explicit GtspSolver(std::unique_ptr<Parts> parts);
   std::unique_ptr<Parts> parts_;
 };
 

@@ -2,6 +2,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/common/status_macros.h"
+#include "core/common/stop_status.h"
 
 namespace taskseq::gtsp {
 
@@ -14,7 +15,8 @@ constexpr int kDenseUpTo = 4096;
 absl::StatusOr<ChargedInstance> BuildSymmetricInstance(std::vector<std::vector<int>> clusters,
                                                        int num_vertices,
                                                        const std::vector<GtspEdge>& edges,
-                                                       common::MemoryBudget& memory) {
+                                                       common::MemoryBudget& memory,
+                                                       const common::Termination& stop) {
   const size_t n = static_cast<size_t>(num_vertices);
   const bool dense = num_vertices <= kDenseUpTo;
   // The instance (a matrix, or adjacency lists both ways) and the solver's copy of it.
@@ -31,14 +33,24 @@ absl::StatusOr<ChargedInstance> BuildSymmetricInstance(std::vector<std::vector<i
                              GtspInstance::FromEdges(std::move(clusters), edges, true));
     return ChargedInstance{std::move(instance), std::move(charge)};
   }
-  CostMatrix matrix(n * n, kNoEdge);
-  for (size_t v = 0; v < n; ++v) matrix[v * n + v] = 0.0;
-  for (const GtspEdge& e : edges) {
+  // 4096 vertices make a 128 MiB matrix, a few hundred ms to fill and check: the stop is
+  // polled every row, and every kEdgesPerPoll edges.
+  constexpr size_t kEdgesPerPoll = 1 << 16;
+  CostMatrix matrix;
+  matrix.reserve(n * n);
+  for (size_t u = 0; u < n; ++u) {
+    if (stop.ShouldStop()) return common::StopStatus(stop, "gtsp");
+    matrix.insert(matrix.end(), n, kNoEdge);
+    matrix[u * n + u] = 0.0;
+  }
+  for (size_t i = 0; i < edges.size(); ++i) {
+    if (i % kEdgesPerPoll == 0 && stop.ShouldStop()) return common::StopStatus(stop, "gtsp");
+    const GtspEdge& e = edges[i];
     matrix[static_cast<size_t>(e.from) * n + e.to] = e.cost;
     matrix[static_cast<size_t>(e.to) * n + e.from] = e.cost;
   }
   TASKSEQ_ASSIGN_OR_RETURN(GtspInstance instance,
-                           GtspInstance::FromMatrix(std::move(clusters), std::move(matrix)));
+                           GtspInstance::FromMatrix(std::move(clusters), std::move(matrix), stop));
   return ChargedInstance{std::move(instance), std::move(charge)};
 }
 

@@ -71,11 +71,13 @@ absl::StatusOr<gtsp::GtspTour> SolveWhole(SolveState& state, const gtsp::GtspOpt
     TASKSEQ_ASSIGN_OR_RETURN(
         gtsp::ChargedInstance charged,
         gtsp::BuildSymmetricInstance(state.clusters, static_cast<int>(state.configs.qs.size()),
-                                     state.gtsp_edges, state.memory));
+                                     state.gtsp_edges, state.memory, state.stop));
     if (charged.instance.storage() != gtsp::CostStorage::kDense) {
       return RunGtsp(state, charged.instance, options);
     }
-    state.gtsp_solver.emplace(std::move(charged.instance));
+    TASKSEQ_ASSIGN_OR_RETURN(gtsp::GtspSolver solver,
+                             gtsp::GtspSolver::Create(std::move(charged.instance), state.stop));
+    state.gtsp_solver.emplace(std::move(solver));
     state.gtsp_solver_charge = std::move(charged.charge);
   }
   TASKSEQ_ASSIGN_OR_RETURN(gtsp::GtspTour tour,

@@ -8,6 +8,7 @@
 
 #include "core/common/random.h"
 #include "core/gtsp/exact_solver.h"
+#include "core/gtsp/symmetric_instance.h"
 
 namespace taskseq::gtsp {
 namespace {
@@ -166,6 +167,68 @@ TEST(SolverTest, CancellationIsHonouredPromptly) {
   EXPECT_TRUE(inst.ValidateTour(tour->vertices).ok());
   // Generous on a shared machine; the latency itself is measured by the benchmark.
   EXPECT_LT(elapsed, 3.0);
+}
+
+// A robot instance's size: 3,000 configurations in 300 clusters, each joined to a few dozen
+// others, a dense matrix of 72 MiB.
+absl::StatusOr<ChargedInstance> RobotSizedInstance(common::MemoryBudget& memory) {
+  constexpr int kClusters = 300;
+  constexpr int kSize = 10;
+  std::vector<std::vector<int>> clusters(kClusters);
+  for (int v = 0; v < kClusters * kSize; ++v) clusters[v / kSize].push_back(v);
+  common::Rng rng(5);
+  std::vector<GtspEdge> edges;
+  for (int u = 0; u < kClusters * kSize; ++u) {
+    for (int k = 0; k < 40; ++k) {
+      const int v = static_cast<int>(rng.Below(kClusters * kSize));
+      if (v / kSize != u / kSize) edges.push_back({u, v, rng.Uniform(1, 10)});
+    }
+  }
+  return BuildSymmetricInstance(clusters, kClusters * kSize, edges, memory);
+}
+
+// Building the instance and the search's view of it takes hundreds of ms at this size: both
+// poll the stop, so a cancel there is not held up.
+TEST(SolverTest, BuildingALargeInstanceAndItsSolverStopsWhenTold) {
+  common::MemoryBudget memory(0.0);
+  const common::Termination cancelled;
+  cancelled.Cancel();
+  std::vector<std::vector<int>> clusters = {{0}, {1}};
+  EXPECT_EQ(BuildSymmetricInstance(clusters, 2, {{0, 1, 1.0}}, memory, cancelled).status().code(),
+            absl::StatusCode::kCancelled);
+  const common::Termination passed = common::Termination::After(0.0);
+  EXPECT_EQ(BuildSymmetricInstance(clusters, 2, {{0, 1, 1.0}}, memory, passed).status().code(),
+            absl::StatusCode::kDeadlineExceeded);
+
+  const auto instance = [&memory] {
+    auto built = RobotSizedInstance(memory);
+    EXPECT_TRUE(built.ok()) << built.status();
+    EXPECT_EQ(built->instance.storage(), CostStorage::kDense);
+    return std::move(built->instance);
+  };
+  const auto whole_start = std::chrono::steady_clock::now();
+  auto whole = GtspSolver::Create(instance(), common::Termination());
+  const double whole_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - whole_start).count();
+  ASSERT_TRUE(whole.ok()) << whole.status();
+  EXPECT_EQ(GtspSolver::Create(instance(), cancelled).status().code(),
+            absl::StatusCode::kCancelled);
+
+  // Cancelled a few ms in, it returns long before a whole build would have ended.
+  GtspInstance last = instance();
+  const common::Termination stop;
+  std::thread canceller([stop] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    stop.Cancel();
+  });
+  const auto start = std::chrono::steady_clock::now();
+  const auto stopped = GtspSolver::Create(std::move(last), stop);
+  const double stopped_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  canceller.join();
+  EXPECT_EQ(stopped.status().code(), absl::StatusCode::kCancelled);
+  EXPECT_LT(stopped_s, whole_s) << "stopped after " << stopped_s << " s of a " << whole_s
+                                << " s build";
 }
 
 TEST(SolverTest, ProgressReportsNonIncreasingBestCost) {
