@@ -221,6 +221,7 @@ absl::Status SolveSession::RunSolves() {
   const Seconds queue_clock;
   TASKSEQ_RETURN_IF_ERROR(Admit(1));
   PreparedJob prepared;
+  v1::SolveEvent result;
   {
     const AdmissionSlot slot(service_.admission());
     const double queued_s = queue_clock.Elapsed();
@@ -255,22 +256,36 @@ absl::Status SolveSession::RunSolves() {
                                                              progress, &cold.roadmap_cached),
                               stop_));
     cold.roadmap_s = roadmap_clock.Elapsed();
-    TASKSEQ_RETURN_IF_ERROR(SolveRevision(1, prepared, job_stop, progress, cold));
+    TASKSEQ_ASSIGN_OR_RETURN(result, SolveRevision(1, prepared, job_stop, progress, cold));
   }
-  // Idle, the session's stop is its call's: a job time limit passing now is no stuck solve.
-  service_.WatchStop(this, stop_);
+  SendResult(std::move(result));
   // Between results the session holds no slot: an open stream costs other clients nothing.
   for (int revision = 2;; ++revision) {
     TASKSEQ_ASSIGN_OR_RETURN(const bool updated, WaitForUpdates());
     if (!updated) return absl::OkStatus();
     TASKSEQ_RETURN_IF_ERROR(Admit(revision));
-    const AdmissionSlot slot(service_.admission());
-    const common::Termination job_stop = service_.WithJobTimeLimit(stop_);
-    service_.WatchStop(this, job_stop);
-    TASKSEQ_RETURN_IF_ERROR(
-        SolveRevision(revision, prepared, job_stop, Progress(revision), std::nullopt));
-    service_.WatchStop(this, stop_);
+    {
+      const AdmissionSlot slot(service_.admission());
+      const common::Termination job_stop = service_.WithJobTimeLimit(stop_);
+      service_.WatchStop(this, job_stop);
+      TASKSEQ_ASSIGN_OR_RETURN(
+          result, SolveRevision(revision, prepared, job_stop, Progress(revision), std::nullopt));
+    }
+    SendResult(std::move(result));
   }
+}
+
+void SolveSession::SendResult(v1::SolveEvent result) {
+  // Idle, the session's stop is its call's: a job time limit passing now is no stuck solve.
+  service_.WatchStop(this, stop_);
+  {
+    // The idle time starts once the solve is done, on a loaded machine too.
+    const std::lock_guard<std::mutex> lock(mutex_);
+    last_activity_ = std::chrono::steady_clock::now();
+  }
+  // Sent once its slot is free: a client that has the result may count on the slot.
+  Send(std::move(result), false);
+  service_.cache().Trim();
 }
 
 common::ProgressSink SolveSession::Progress(int revision) {
@@ -361,10 +376,11 @@ absl::Status SolveSession::Admit(int revision) {
   return absl::OkStatus();
 }
 
-absl::Status SolveSession::SolveRevision(int revision, const PreparedJob& prepared,
-                                         const common::Termination& job_stop,
-                                         const common::ProgressSink& progress,
-                                         const std::optional<ColdStart>& cold) {
+absl::StatusOr<v1::SolveEvent> SolveSession::SolveRevision(int revision,
+                                                           const PreparedJob& prepared,
+                                                           const common::Termination& job_stop,
+                                                           const common::ProgressSink& progress,
+                                                           const std::optional<ColdStart>& cold) {
   v1::SolveJob current;
   std::vector<std::string> warm_order;
   {
@@ -400,12 +416,7 @@ absl::Status SolveSession::SolveRevision(int revision, const PreparedJob& prepar
   v1::SolveEvent event;
   *event.mutable_result() = std::move(out);
   TASKSEQ_RETURN_IF_ERROR(service_.CheckResultSize(event.ByteSizeLong()));
-  Send(std::move(event), false);
-  service_.cache().Trim();
-  // The solve stops here on a loaded machine too: the idle time starts once it is done.
-  const std::lock_guard<std::mutex> lock(mutex_);
-  last_activity_ = std::chrono::steady_clock::now();
-  return absl::OkStatus();
+  return event;
 }
 
 int SolveSession::ApplyUpdates(std::vector<NumberedUpdate> updates) {

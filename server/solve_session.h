@@ -71,11 +71,13 @@ class SolveSession final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::
   // Takes a slot for the solve of `revision`, telling the client at once where it stands:
   // the first solve's `accepted` event, or an update's "queued" progress when it must wait.
   absl::Status Admit(int revision);
-  // Solves the current job as `revision` and streams its result.
-  absl::Status SolveRevision(int revision, const PreparedJob& prepared,
-                             const common::Termination& job_stop,
-                             const common::ProgressSink& progress,
-                             const std::optional<ColdStart>& cold);
+  // Solves the current job as `revision`: its result event, to send once the slot is free.
+  absl::StatusOr<v1::SolveEvent> SolveRevision(int revision, const PreparedJob& prepared,
+                                               const common::Termination& job_stop,
+                                               const common::ProgressSink& progress,
+                                               const std::optional<ColdStart>& cold);
+  // Sends a solve's result, the session idle from now on.
+  void SendResult(v1::SolveEvent result);
   // Applies each update to the job, or rejects it (an event naming the field) leaving the
   // job as it was; returns how many were applied.
   int ApplyUpdates(std::vector<NumberedUpdate> updates);
