@@ -894,7 +894,9 @@ TEST(PlannerServiceTest, ABadUpdateIsRejectedAndTheStreamGoesOn) {
 // result; a solve running is not idle.
 TEST(PlannerServiceTest, AnIdleStreamIsEndedNamingTheLimit) {
   ServiceOptions options;
-  options.idle_stream_seconds = 0.3;
+  // Long enough that the job and its start, written one after the other, always come within
+  // it, under ThreadSanitizer on a loaded machine too (at 0.3 s they once did not).
+  options.idle_stream_seconds = 2.0;
   TestServer server(options);
   auto client = server.Client();
   {
