@@ -382,17 +382,16 @@ absl::StatusOr<v1::SolveEvent> SolveSession::SolveRevision(int revision,
                                                            const common::ProgressSink& progress,
                                                            const std::optional<ColdStart>& cold) {
   v1::SolveJob current;
-  std::vector<std::string> warm_order;
   {
     const std::lock_guard<std::mutex> lock(mutex_);
     current = job_;
-    warm_order = warm_order_;
   }
   const Workspace& workspace = *prepared.workspace;
   TASKSEQ_ASSIGN_OR_RETURN(sequencing::Problem problem, ToProblem(current, workspace.cell()));
   problem.roadmap = workspace.roadmap();
+  // An update is solved as a fresh solve of its tasks would be: its tour is that one (never
+  // worse for the history behind it), and the workspace's roadmap and legs make it quick.
   problem.leg_cache = &workspace.legs();
-  problem.warm_start_order = std::move(warm_order);
   auto result = sequencing::Solve(problem, prepared.options, job_stop, progress);
   if (!result.ok()) return service_.ExplainLimit(result.status(), stop_);
   if (cold) {
@@ -407,11 +406,6 @@ absl::StatusOr<v1::SolveEvent> SolveSession::SolveRevision(int revision,
     v1::SolveEvent warning;
     *warning.mutable_unreachable()->mutable_tasks() = out.unreachable();
     Send(std::move(warning), false);
-  }
-  {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    warm_order_.clear();
-    for (const auto& s : out.stops()) warm_order_.push_back(s.task_id());
   }
   v1::SolveEvent event;
   *event.mutable_result() = std::move(out);

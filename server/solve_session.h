@@ -4,8 +4,8 @@
 /// One Solve call: a gRPC callback reactor that reads the job and its task batches, and a
 /// worker thread that waits for the start, takes a slot from the service for each solve,
 /// streams progress and results, and between results waits (holding no slot) for updates,
-/// which re-solve warm from the last tour. A cancel message, a cancelled call or a stream
-/// idle for the service's idle limit ends it.
+/// each solved as a fresh solve of the updated tasks would be (the workspace keeps it quick). A
+/// cancel message, a cancelled call or a stream idle for the service's idle limit ends it.
 
 #include <chrono>
 #include <condition_variable>
@@ -108,7 +108,6 @@ class SolveSession final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::
   v1::SolveJob job_;
   std::vector<NumberedUpdate> early_;    // updates sent before the start
   std::vector<NumberedUpdate> pending_;  // updates to re-solve with after a result
-  std::vector<std::string> warm_order_;  // the last result's tour, by task id
   std::deque<v1::SolveEvent> outbox_;
   v1::SolveEvent writing_;
   bool write_in_flight_ = false;

@@ -123,8 +123,9 @@ struct Problem {
   /// null: none. It changes no result, only how fast it comes.
   LegCache* leg_cache = nullptr;
   /// Task ids ("home" for home) in the order of an earlier tour: they seed the GTSP in place
-  /// of the task-space tour (a re-solve after tasks were added or removed). Unknown ids are
-  /// skipped; tasks missing from it are inserted where they lengthen it least.
+  /// of the task-space tour (the torus pass is seeded so with the window's tour). Unknown ids
+  /// are skipped; tasks missing from it are inserted where they lengthen it least. A tour
+  /// seeded so stays near the earlier one, and may cost more than the fresh solve's.
   std::vector<std::string> warm_start_order;
 };
 

@@ -814,6 +814,32 @@ TEST(PlannerServiceTest, AStreamIdleBetweenUpdatesHoldsNoSlot) {
   EXPECT_TRUE(closed.ok()) << closed.error_message();
 }
 
+// An update's tour is the one a fresh solve of the updated job gives (never worse for the
+// history behind it): here after removing a task, and after adding it back (at the end).
+TEST(PlannerServiceTest, AnUpdateGivesTheTourAFreshSolveOfItsJobGives) {
+  TestServer server({});
+  auto client = server.Client();
+  UpdatableStream open(*client, PlanarJob());
+  ASSERT_TRUE(open.ReadUntil(IsResult));
+  v1::SolveJob job = PlanarJob();
+  const v1::Task removed = job.tasks(0);
+  job.mutable_tasks()->erase(job.mutable_tasks()->begin());
+  v1::SolveRequest add_back;
+  *add_back.mutable_update()->add_add() = removed;
+  for (const v1::SolveRequest& update : {RemoveTask(removed.id()), add_back}) {
+    if (update.update().add_size() > 0) *job.add_tasks() = removed;
+    ASSERT_TRUE(open.Write(update));
+    ASSERT_TRUE(open.ReadUntil(IsResult));
+    const v1::SolveResult& updated = open.events().back().result();
+    auto fresh = client->Solve(job, {});
+    ASSERT_TRUE(fresh.ok()) << fresh.status();
+    EXPECT_DOUBLE_EQ(updated.cost(), fresh->cost()) << "revision " << updated.revision();
+    EXPECT_EQ(StopIds(updated), StopIds(*fresh)) << "revision " << updated.revision();
+  }
+  const grpc::Status closed = open.Close();
+  EXPECT_TRUE(closed.ok()) << closed.error_message();
+}
+
 // A solve that must wait is told so at once, with its place in the queue; `started` (with
 // the workspace) follows when it gets a slot.
 TEST(PlannerServiceTest, AQueuedSolveIsAcceptedAtOnceWithItsPlace) {
