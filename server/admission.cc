@@ -14,6 +14,7 @@ Admission::Admission(int max_running, int max_queued)
 absl::Status Admission::Acquire(const std::function<bool()>& cancelled,
                                 const std::function<void(int position)>& on_queued) {
   std::unique_lock<std::mutex> lock(mutex_);
+  if (closed_) return absl::UnavailableError("server: shutting down; send the request again");
   if (running_ < max_running_ && waiting_.empty()) {
     ++running_;
     return absl::OkStatus();
@@ -55,6 +56,21 @@ void Admission::Release() {
   }
   // Every waiter looks; only the first in line takes the slot.
   freed_.notify_all();
+}
+
+void Admission::Close() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  closed_ = true;
+}
+
+bool Admission::WaitUntilIdle(std::chrono::steady_clock::time_point deadline) {
+  std::unique_lock<std::mutex> lock(mutex_);
+  // Release and a waiter leaving notify; polled as Acquire's waiters are, for safety.
+  while (running_ > 0 || !waiting_.empty()) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    freed_.wait_for(lock, std::chrono::milliseconds(5));
+  }
+  return true;
 }
 
 int Admission::running() const {

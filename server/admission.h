@@ -5,6 +5,7 @@
 /// first come first served; beyond that a request is refused (RESOURCE_EXHAUSTED), so the
 /// queue bounds memory.
 
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -28,6 +29,12 @@ class Admission {
   absl::Status Acquire(const std::function<bool()>& cancelled,
                        const std::function<void(int position)>& on_queued = {});
 
+  /// Refuses every later Acquire (Unavailable: the server is shutting down); solves running
+  /// or already queued go on.
+  void Close();
+  /// Waits until no solve runs or waits, or `deadline`; false on timeout.
+  bool WaitUntilIdle(std::chrono::steady_clock::time_point deadline);
+
   /// Frees a slot Acquire gave.
   void Release();
 
@@ -46,6 +53,7 @@ class Admission {
   int running_ = 0;
   std::deque<uint64_t> waiting_;  // tickets, in arrival order
   uint64_t next_ticket_ = 0;
+  bool closed_ = false;
 };
 
 /// Holds a slot Acquire gave, and frees it when it goes out of scope.

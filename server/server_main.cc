@@ -60,6 +60,8 @@ bool ReadFile(const std::string& path, std::string& out) {
 
 // How long shutdown waits for cancelled solves' workers once every call has ended.
 constexpr auto kWorkerStopWait = std::chrono::seconds(2);
+// After the grace, how long gRPC may still take to send what is written.
+constexpr auto kResultMargin = std::chrono::milliseconds(300);
 
 // Waits for SIGTERM or SIGINT and returns it; meanwhile, once a second, health says
 // NOT_SERVING while some solve has not stopped `stuck_s` seconds after it was told to, so
@@ -181,11 +183,16 @@ int Serve(const Flags& flags) {
   const int signal = WatchUntilSignal(signals, service, *health, flags.stuck_s);
   spdlog::info("signal {}: shutting down, {} s grace for solves in flight", signal, flags.grace_s);
   health->Shutdown();
-  // In-flight calls may finish within the grace period; then gRPC cancels them, which
-  // stops their solves.
-  const auto deadline = std::chrono::system_clock::now() +
-                        std::chrono::milliseconds(static_cast<long>(flags.grace_s * 1000.0));
-  server->Shutdown(deadline);
+  // Solves and workspace builds in flight may finish within the grace period; new ones are
+  // refused. The grace is given here, not as gRPC's Shutdown deadline: that one also waits
+  // on idle client connections (an idle Python channel held an idle server 5 s). Then gRPC
+  // cancels what is left (streams open for updates), which stops their solves; the margin
+  // lets a result just made reach its client.
+  service.admission().Close();
+  service.admission().WaitUntilIdle(
+      std::chrono::steady_clock::now() +
+      std::chrono::milliseconds(static_cast<long>(flags.grace_s * 1000.0)));
+  server->Shutdown(std::chrono::system_clock::now() + kResultMargin);
   service.CancelAll();
   server->Wait();
   // Every call has ended; their workers were cancelled and stop within milliseconds, unless

@@ -1,6 +1,7 @@
 #include "server/admission.h"
 
 #include <atomic>
+#include <chrono>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -105,6 +106,29 @@ TEST(AdmissionTest, ANewcomerQueuesBehindAWaiterEvenWhenASlotIsFree) {
   newcomer.join();
   EXPECT_GE(newcomer_position, 1);  // it queued: 2 if the waiter had not woken yet
   EXPECT_EQ(admission.running(), 0);
+}
+
+// Shutting down: once closed, newcomers are refused at once, while what runs or waits goes
+// on; WaitUntilIdle returns when the last of it is done, or at its deadline.
+TEST(AdmissionTest, ClosedItRefusesNewcomersAndWaitsForWhatItHolds) {
+  Admission admission(1, 4);
+  const auto never = [] { return false; };
+  ASSERT_TRUE(admission.Acquire(never).ok());
+  std::thread waiter([&] {
+    ASSERT_TRUE(admission.Acquire(never).ok());
+    admission.Release();
+  });
+  while (admission.queued() == 0) std::this_thread::yield();
+  admission.Close();
+  const absl::Status refused = admission.Acquire(never);
+  EXPECT_EQ(refused.code(), absl::StatusCode::kUnavailable) << refused;
+  EXPECT_FALSE(
+      admission.WaitUntilIdle(std::chrono::steady_clock::now() + std::chrono::milliseconds(20)));
+  admission.Release();  // the waiter runs and leaves
+  EXPECT_TRUE(admission.WaitUntilIdle(std::chrono::steady_clock::now() + std::chrono::seconds(30)));
+  waiter.join();
+  EXPECT_EQ(admission.running(), 0);
+  EXPECT_EQ(admission.queued(), 0);
 }
 
 }  // namespace

@@ -259,9 +259,18 @@ def main():
             again = solve(stub, pb, job)
             check(again.stats.roadmap_cached, "the roadmap came from the cache directory")
             check(abs(again.cost - result.cost) < 1e-9, "the same tour after the restart")
+            # Idle, with this client's channel still open: SIGTERM stops it at once (it used
+            # to wait out the whole grace, --grace-s 2 here, for the idle connection).
+            start = time.monotonic()
+            stop_server(server)
+            stopped = time.monotonic() - start
+            check(stopped < 1.5, f"an idle server took {stopped:.2f} s to stop on SIGTERM")
+            print(f"python client: an idle server with an open channel stopped {stopped:.2f} s "
+                  f"after SIGTERM")
             channel.close()
         finally:
-            stop_server(server)
+            if server.poll() is None:
+                stop_server(server)
 
         check_streams(args, jobs, pb, rpc, job)
 
