@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "server/job.h"
+#include "server/job_files.h"
 
 namespace {
 

@@ -26,6 +26,7 @@
 #include "core/model/urdf_model.h"
 #include "core/sequencing/chain_cell.h"
 #include "server/job.h"
+#include "server/job_files.h"
 
 namespace {
 

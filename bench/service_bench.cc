@@ -18,6 +18,7 @@
 
 #include "client/loopback_server.h"
 #include "server/job.h"
+#include "server/job_files.h"
 
 namespace {
 

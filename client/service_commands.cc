@@ -7,7 +7,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "client/connection_flags.h"
-#include "server/job.h"
+#include "server/cell_assembly.h"
+#include "server/job_files.h"
+#include "server/robot_loading.h"
 
 namespace taskseq::client {
 

@@ -16,6 +16,8 @@
 #include "client/progress_bar.h"
 #include "client/svg_plot.h"
 #include "server/job.h"
+#include "server/job_files.h"
+#include "server/robot_loading.h"
 
 namespace taskseq::client {
 

@@ -13,8 +13,10 @@
 #include "core/common/random.h"
 #include "core/common/status_macros.h"
 #include "core/common/stop_status.h"
+#include "server/cell_assembly.h"
 #include "server/content_hash.h"
 #include "server/disk_cache.h"
+#include "server/job.h"
 
 namespace taskseq::server {
 

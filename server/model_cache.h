@@ -24,7 +24,8 @@
 #include "core/common/termination.h"
 #include "core/roadmap/roadmap.h"
 #include "core/sequencing/leg_cache.h"
-#include "server/job.h"
+#include "core/sequencing/problem.h"
+#include "server/robot_loading.h"
 #include "taskseq/v1/planner_service.pb.h"
 
 namespace taskseq::server {

@@ -18,6 +18,7 @@
 #include <grpcpp/grpcpp.h>
 #include "absl/status/statusor.h"
 
+#include "core/sequencing/problem.h"
 #include "server/admission.h"
 #include "server/model_cache.h"
 #include "taskseq/v1/planner_service.grpc.pb.h"

@@ -4,7 +4,9 @@
 #include <cstdint>
 #include <string>
 
+#include "server/cell_assembly.h"
 #include "server/job.h"
+#include "server/job_files.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string json(reinterpret_cast<const char*>(data), size);

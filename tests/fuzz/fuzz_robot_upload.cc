@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <string>
 
-#include "server/job.h"
+#include "server/robot_loading.h"
 
 namespace {
 

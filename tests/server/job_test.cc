@@ -1,6 +1,7 @@
 #include "server/job.h"
 
 #include <gtest/gtest.h>
+#include "server/job_files.h"
 
 namespace taskseq::server {
 namespace {

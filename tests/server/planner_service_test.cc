@@ -15,7 +15,9 @@
 #include <gtest/gtest.h>
 
 #include "client/loopback_server.h"
+#include "server/cell_assembly.h"
 #include "server/job.h"
+#include "server/job_files.h"
 
 namespace taskseq::server {
 namespace {

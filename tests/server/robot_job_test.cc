@@ -11,6 +11,7 @@
 #include "core/collision/motion_checker.h"
 #include "core/sequencing/chain_cell.h"
 #include "server/job.h"
+#include "server/job_files.h"
 
 namespace taskseq::server {
 namespace {
