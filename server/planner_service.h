@@ -3,7 +3,8 @@
 /// @file
 /// The Planner gRPC service: a thin transport over the core. Jobs are translated by job.h,
 /// models and roadmaps live in the ModelCache, solves are admitted by Admission and run by
-/// SolveSession; errors become statuses in status_mapping only.
+/// SolveSession (which sees the service as a SolveHost); errors become statuses in
+/// status_mapping only.
 
 #include <atomic>
 #include <chrono>
@@ -21,6 +22,7 @@
 #include "core/sequencing/problem.h"
 #include "server/admission.h"
 #include "server/model_cache.h"
+#include "server/solve_host.h"
 #include "taskseq/v1/planner_service.grpc.pb.h"
 
 namespace taskseq::server {
@@ -52,17 +54,10 @@ struct ServiceOptions {
   std::string version;
 };
 
-/// A solve's job, resolved: its workspace, options and what was loaded.
-struct PreparedJob {
-  std::shared_ptr<Workspace> workspace;
-  v1::SolveJob job;  ///< Files read in; robot and obstacles now live in the workspace.
-  sequencing::SequencingOptions options;
-  std::vector<std::string> notes;
-};
-
 /// The service. Solve uses gRPC's callback API (its stream stays readable while the solve
 /// runs, for updates and cancellation); the other methods are synchronous.
-class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Planner::Service> {
+class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Planner::Service>,
+                             public SolveHost {
  public:
   /// A service; it opens its cache directory, if any, lazily.
   explicit PlannerService(ServiceOptions options);
@@ -86,27 +81,9 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
   grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveEvent>* Solve(
       grpc::CallbackServerContext* context) override;
 
-  /// InvalidArgument naming `field` when the service has no model root to read files in.
-  absl::Status CheckModelRoot(const std::string& field) const;
-
-  /// Unauthenticated unless the token is set and the call carries it.
-  absl::Status Authorize(const grpc::ServerContextBase& context) const;
-
-  /// Resolves a job's robot, obstacles and workspace (reading files only inside the model
-  /// root) and checks its tasks and options.
-  absl::StatusOr<PreparedJob> PrepareJob(v1::SolveJob job);
-
-  /// ResourceExhausted naming --max-job-memory-mb when a job of `bytes` (as sent) would
-  /// not fit its memory: the service holds a few copies of it before the core sees it.
-  absl::Status CheckRequestSize(size_t bytes) const;
-
-  /// ResourceExhausted naming --max-message-mb when a result of `bytes` is larger than the
-  /// server may send (gRPC would drop it, and the client would see only a transport error).
-  absl::Status CheckResultSize(size_t bytes) const;
-
   /// A fresh id for a request's log line and a solve's job id: this service's random
   /// instance id and a counter ("3f9a0c1e-000042"), so ids do not repeat across restarts.
-  std::string NextRequestId();
+  std::string NextRequestId() override;
 
   /// Cancels every running and queued solve (shutdown).
   void CancelAll();
@@ -122,35 +99,30 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
   /// Writes what the caches learned since (roadmap edge verdicts) to the cache directory.
   void Persist() { cache_.Persist(); }
 
-  /// The caches and the admission gate solve sessions use.
-  ModelCache& cache() { return cache_; }
-  Admission& admission() { return admission_; }
-  /// Called by a session as it runs a solve (`stop`: its job's, time limit included) and
-  /// between solves (its call's): the stop StuckSolves watches.
-  void WatchStop(const void* session, const common::Termination& stop);
-  /// Called by a session when its call ends (gRPC is done with it); its worker may run on.
-  void CallEnded(const void* session);
-  /// Called by a session when it ends: its call and its worker are done.
-  void SolveEnded(const void* session);
-  /// Called by a session just before it ends with OK.
-  void CountCompleted() { ++solves_completed_; }
-  /// Called by a session when it starts, with its call's stop and gRPC's peer string. It is
-  /// registered in any case; ResourceExhausted when it is one stream too many, for the
-  /// server or for its client's address.
-  absl::Status SolveStarted(const void* session, const common::Termination& stop,
-                            const std::string& peer);
-  /// How long a Solve stream may be idle [s].
-  double idle_stream_seconds() const { return options_.idle_stream_seconds; }
-
-  /// `stop`, plus the per-job time limit from now on (if any).
-  common::Termination WithJobTimeLimit(const common::Termination& stop) const;
-
-  /// `status`, its message extended by which server limit it hit when it is a
-  /// DeadlineExceeded that `client_stop` (the client's deadline) did not cause.
-  absl::Status ExplainLimit(const absl::Status& status,
-                            const common::Termination& client_stop) const;
+  /// The admission gate (shutdown closes it).
+  Admission& admission() override { return admission_; }
 
  private:
+  // SolveHost, for the sessions (their docs there).
+  absl::Status Authorize(const grpc::ServerContextBase& context) const override;
+  absl::StatusOr<PreparedJob> PrepareJob(v1::SolveJob job) override;
+  absl::Status CheckRequestSize(size_t bytes) const override;
+  absl::Status CheckResultSize(size_t bytes) const override;
+  ModelCache& cache() override { return cache_; }
+  absl::Status SolveStarted(const void* session, const common::Termination& stop,
+                            const std::string& peer) override;
+  void WatchStop(const void* session, const common::Termination& stop) override;
+  void CallEnded(const void* session) override;
+  void SolveEnded(const void* session) override;
+  void CountCompleted() override { ++solves_completed_; }
+  double idle_stream_seconds() const override { return options_.idle_stream_seconds; }
+  common::Termination WithJobTimeLimit(const common::Termination& stop) const override;
+  absl::Status ExplainLimit(const absl::Status& status,
+                            const common::Termination& client_stop) const override;
+
+  /// InvalidArgument naming `field` when the service has no model root to read files in.
+  absl::Status CheckModelRoot(const std::string& field) const;
+
   const ServiceOptions options_;
   const std::string instance_id_;
   ModelCache cache_;

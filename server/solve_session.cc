@@ -90,7 +90,7 @@ absl::Status ApplyUpdate(const v1::TaskUpdate& update, v1::SolveJob& job) {
 
 }  // namespace
 
-SolveSession::SolveSession(PlannerService& service, grpc::CallbackServerContext* context)
+SolveSession::SolveSession(SolveHost& service, grpc::CallbackServerContext* context)
     : service_(service),
       context_(context),
       request_id_(service.NextRequestId()),

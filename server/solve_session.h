@@ -22,7 +22,7 @@
 
 #include "core/common/progress.h"
 #include "core/common/termination.h"
-#include "server/planner_service.h"
+#include "server/solve_host.h"
 
 namespace taskseq::server {
 
@@ -30,7 +30,7 @@ namespace taskseq::server {
 /// threads never wait for the worker: a worker slow to stop holds only itself.
 class SolveSession final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::SolveEvent> {
  public:
-  SolveSession(PlannerService& service, grpc::CallbackServerContext* context);
+  SolveSession(SolveHost& service, grpc::CallbackServerContext* context);
 
   void OnReadDone(bool ok) override;
   void OnWriteDone(bool ok) override;
@@ -90,7 +90,7 @@ class SolveSession final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::
   // Finishes the call with end_status_ (mutex_ held).
   void FinishLocked();
 
-  PlannerService& service_;
+  SolveHost& service_;
   grpc::CallbackServerContext* const context_;
   const std::string request_id_;
   const std::chrono::steady_clock::time_point start_;

@@ -353,9 +353,10 @@ TEST(PlannerServiceTest, JobIdsDoNotRepeatAcrossRestarts) {
 
 TEST(PlannerServiceTest, ASolveToldToStopThatRunsOnCountsAsStuckUntilItEnds) {
   PlannerService service({});
+  SolveHost& host = service;  // as a session sees it
   const int session = 0;
   const common::Termination stop;
-  ASSERT_TRUE(service.SolveStarted(&session, stop, "ipv4:127.0.0.1:1").ok());
+  ASSERT_TRUE(host.SolveStarted(&session, stop, "ipv4:127.0.0.1:1").ok());
   EXPECT_EQ(service.StuckSolves(0.0), 0);
   stop.Cancel();
   EXPECT_EQ(service.StuckSolves(0.05), 0);  // noted as stopping from now
@@ -363,7 +364,7 @@ TEST(PlannerServiceTest, ASolveToldToStopThatRunsOnCountsAsStuckUntilItEnds) {
   EXPECT_EQ(service.StuckSolves(0.05), 1);
   EXPECT_EQ(service.StuckSolves(10.0), 0);
   EXPECT_FALSE(service.WaitForSessions(std::chrono::steady_clock::now()));
-  service.SolveEnded(&session);
+  host.SolveEnded(&session);
   EXPECT_EQ(service.StuckSolves(0.0), 0);
   EXPECT_TRUE(service.WaitForSessions(std::chrono::steady_clock::now()));
 }
