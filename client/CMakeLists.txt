@@ -6,7 +6,7 @@ add_library(taskseq_client STATIC svg_plot.cc progress_bar.cc planner_client.cc 
             connection_flags.cc)
 target_include_directories(taskseq_client PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(taskseq_client PUBLIC taskseq_service CLI11::CLI11
-                      PRIVATE nlohmann_json::nlohmann_json absl::str_format)
+                      PRIVATE absl::str_format)
 
 add_executable(taskseq main.cc gtsp_command.cc model_command.cc solve_command.cc
                service_commands.cc)

@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include <nlohmann/json.hpp>
+#include <google/protobuf/util/json_util.h>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -42,51 +42,16 @@ Eigen::VectorXd ToVector(const v1::JointVector& v) {
   return Eigen::Map<const Eigen::VectorXd>(v.values().data(), v.values_size());
 }
 
-std::vector<double> ToList(const v1::JointVector& v) {
-  return {v.values().begin(), v.values().end()};
-}
-
-// RESULT.json: numeric "cost", "stops", "legs" (each "path" a list of joint vectors),
-// "unreachable", "timings" and "stats".
+// RESULT.json: the result message in the protobuf JSON mapping, as job files are, every
+// field printed (a client reads one schema, planner.proto's, over gRPC or from the file).
 std::string ResultJson(const v1::SolveResult& r) {
-  using nlohmann::json;
-  json j;
-  j["name"] = r.name();
-  j["method"] = r.method() == v1::METHOD_ROBOTSP ? "robotsp" : "taskseq";
-  j["cost"] = r.cost();
-  j["revision"] = r.revision();
-  j["stops"] = json::array();
-  for (const auto& s : r.stops())
-    j["stops"].push_back({{"task_id", s.task_id()}, {"q", ToList(s.q())}});
-  j["legs"] = json::array();
-  for (const auto& leg : r.legs()) {
-    json path = json::array();
-    for (const auto& q : leg.path()) path.push_back(ToList(q));
-    j["legs"].push_back({{"from", leg.from()},
-                         {"to", leg.to()},
-                         {"cost", leg.cost()},
-                         {"estimated_cost", leg.estimated_cost()},
-                         {"path", path}});
-  }
-  j["unreachable"] = json::array();
-  for (const auto& u : r.unreachable()) {
-    j["unreachable"].push_back({{"task_id", u.task_id()}, {"reason", u.reason()}});
-  }
-  j["timings"] = json::object();
-  for (const auto& t : r.timings()) j["timings"][t.stage()] = t.seconds();
-  const auto& s = r.stats();
-  j["stats"] = {{"tasks", s.tasks()},
-                {"reachable_tasks", s.reachable_tasks()},
-                {"configurations", s.configurations()},
-                {"correlated_task_pairs", s.correlated_task_pairs()},
-                {"configuration_pairs", s.configuration_pairs()},
-                {"roadmap_nodes", s.roadmap_nodes()},
-                {"roadmap_cached", s.roadmap_cached()},
-                {"collision_checks", s.collision_checks()},
-                {"estimated_peak_memory_mb", s.estimated_peak_memory_mb()},
-                {"confirmation_rounds", s.confirmation_rounds()},
-                {"estimated_tour_cost", s.estimated_tour_cost()}};
-  return j.dump(1);
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.always_print_primitive_fields = true;
+  std::string json;
+  // Printing a message it built itself cannot fail.
+  (void)google::protobuf::util::MessageToJsonString(r, &json, options);
+  return json;
 }
 
 // The parts of a result a plot draws.

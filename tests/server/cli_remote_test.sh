@@ -18,7 +18,19 @@ test -n "$address"
 test "$("$taskseq" health --server "$address")" = SERVING
 "$taskseq" solve "$examples/planar_rr.json" --server "$address" --out "$tmp/result.json" |
   grep "21 of 30 tasks reached, 9 unreachable"
-grep -q '"cost"' "$tmp/result.json"
+# result.json is the result message in the protobuf JSON mapping: it parses back as one.
+/usr/bin/python3 - "$tmp/result.json" "$examples/.." "$tmp/stubs" <<'PY'
+import os, sys
+result_path, source, stubs = sys.argv[1:]
+sys.path.insert(0, os.path.join(source, "tests", "server"))
+import taskseq_stubs
+os.makedirs(stubs)
+m = taskseq_stubs.load(os.path.join(source, "proto"), stubs)
+with open(result_path) as f:
+    r = m.json_format.Parse(f.read(), m.jobs.SolveResult())
+assert len(r.stops) == 21 and len(r.legs) == 21 and r.cost > 18, (len(r.stops), r.cost)
+assert r.timings[0].stage == "model" and r.stats.tasks == 30, (r.timings[0], r.stats)
+PY
 "$taskseq" workspace list --server "$address" | grep -q " 2 joints "
 "$taskseq" info --server "$address" | grep -q "1 completed"
 # An unknown workspace: exit 2 and a one-line message naming it.
