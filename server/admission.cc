@@ -65,12 +65,8 @@ void Admission::Close() {
 
 bool Admission::WaitUntilIdle(std::chrono::steady_clock::time_point deadline) {
   std::unique_lock<std::mutex> lock(mutex_);
-  // Release and a waiter leaving notify; polled as Acquire's waiters are, for safety.
-  while (running_ > 0 || !waiting_.empty()) {
-    if (std::chrono::steady_clock::now() >= deadline) return false;
-    freed_.wait_for(lock, std::chrono::milliseconds(5));
-  }
-  return true;
+  // Release and a waiter leaving both notify freed_.
+  return freed_.wait_until(lock, deadline, [&] { return running_ == 0 && waiting_.empty(); });
 }
 
 int Admission::running() const {

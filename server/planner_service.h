@@ -19,7 +19,6 @@
 #include <grpcpp/grpcpp.h>
 #include "absl/status/statusor.h"
 
-#include "core/sequencing/problem.h"
 #include "server/admission.h"
 #include "server/model_cache.h"
 #include "server/solve_host.h"
