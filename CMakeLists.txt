@@ -43,6 +43,7 @@ include(cmake/taskseq_module.cmake)
 
 add_subdirectory(core)
 add_subdirectory(proto)
+add_subdirectory(api)
 add_subdirectory(server)
 add_subdirectory(client)
 

@@ -22,12 +22,12 @@ target_compile_definitions(roadmap_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_S
 taskseq_add_bench(collision_bench taskseq_model nlohmann_json::nlohmann_json)
 target_compile_definitions(collision_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-taskseq_add_bench(planar_bench taskseq_client)
+taskseq_add_bench(planar_bench taskseq_service)
 target_compile_definitions(planar_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-taskseq_add_bench(robot_bench taskseq_client)
+taskseq_add_bench(robot_bench taskseq_service)
 target_compile_definitions(robot_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 find_package(spdlog REQUIRED)
-taskseq_add_bench(service_bench taskseq_client spdlog::spdlog)
+taskseq_add_bench(service_bench taskseq_local taskseq_service spdlog::spdlog)
 target_compile_definitions(service_bench PRIVATE TASKSEQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

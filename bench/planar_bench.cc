@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "api/job_files.h"
 #include "server/job.h"
-#include "server/job_files.h"
 
 namespace {
 
@@ -31,7 +31,7 @@ double Median(std::vector<double> v) {
 
 Row Run(const std::string& file, v1::Method method, int seeds) {
   Row row;
-  auto proto = server::ReadJobFile(std::string(TASKSEQ_SOURCE_DIR) + "/examples/" + file);
+  auto proto = api::ReadJobFile(std::string(TASKSEQ_SOURCE_DIR) + "/examples/" + file);
   if (!proto.ok()) {
     std::fprintf(stderr, "%s\n", std::string(proto.status().message()).c_str());
     std::exit(1);

@@ -19,6 +19,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_split.h"
+#include "api/job_files.h"
 #include "core/collision/fcl_world.h"
 #include "core/collision/motion_checker.h"
 #include "core/common/random.h"
@@ -26,7 +27,6 @@
 #include "core/model/urdf_model.h"
 #include "core/sequencing/chain_cell.h"
 #include "server/job.h"
-#include "server/job_files.h"
 
 namespace {
 
@@ -73,7 +73,7 @@ std::vector<Eigen::VectorXd> RandomConfigs(const kinematics::JointSpace& space, 
 // The UR5 table cell's obstacles, with the robot from `urdf`.
 std::unique_ptr<collision::FclWorld> Ur5World(const std::string& urdf,
                                               model::RobotModel& model_out) {
-  auto job = OrDie(server::ReadJobFile((kSource / "examples/ur5_table.json").string()), "job");
+  auto job = OrDie(api::ReadJobFile((kSource / "examples/ur5_table.json").string()), "job");
   auto loaded = OrDie(server::LoadJob(job, kSource / "examples"), "job");
   std::ifstream srdf(kSource / "examples/robots/ur5/ur5.srdf");
   std::stringstream srdf_text;
@@ -203,7 +203,7 @@ struct JobRun {
 // solve's memory; `seed` > 0 replaces the job's.
 JobRun SolveJob(const fs::path& file, v1::Method method, bool validate, double limit,
                 double memory_mib = 0.0, uint64_t seed = 0) {
-  auto proto = OrDie(server::ReadJobFile(file.string()), "job");
+  auto proto = OrDie(api::ReadJobFile(file.string()), "job");
   proto.mutable_options()->set_method(method);
   if (seed > 0) proto.mutable_options()->set_seed(seed);
   if (limit > 0.0) {

@@ -16,9 +16,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include "api/job_files.h"
 #include "client/loopback_server.h"
 #include "server/job.h"
-#include "server/job_files.h"
 
 namespace {
 
@@ -41,7 +41,7 @@ double Quantile(std::vector<double> v, double q) {
 double Median(const std::vector<double>& v) { return Quantile(v, 0.5); }
 
 v1::SolveJob PlanarJob() {
-  auto job = server::ReadJobFile(std::string(TASKSEQ_SOURCE_DIR) + "/examples/planar_rr.json");
+  auto job = api::ReadJobFile(std::string(TASKSEQ_SOURCE_DIR) + "/examples/planar_rr.json");
   if (!job.ok()) {
     std::fprintf(stderr, "%s\n", std::string(job.status().message()).c_str());
     std::exit(1);

@@ -6,7 +6,6 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
-#include "core/taskseq_core.h"
 
 namespace taskseq::client {
 
@@ -28,17 +27,13 @@ void AddConnectionFlags(CLI::App& cmd, ConnectionFlags& flags) {
 absl::StatusOr<ServiceHandle> Connect(const ConnectionFlags& flags) {
   ServiceHandle handle;
   if (flags.server.empty()) {
-    server::ServiceOptions options;
-    options.version = std::string(Version());
-    options.cache.dir = flags.cache_dir == "none" ? std::filesystem::path()
+    LocalOptions options;
+    options.cache_dir = flags.cache_dir == "none" ? std::filesystem::path()
                         : flags.cache_dir.empty() ? DefaultCacheDir()
                                                   : std::filesystem::path(flags.cache_dir);
-    options.cache.memory_budget_bytes = size_t{2} << 30;
-    options.cache.read_collada = true;  // In process, the files are the user's own.
-    options.max_concurrent = 1;
     options.max_job_memory_bytes = flags.max_job_memory_mb * 1048576.0;
     options.max_job_seconds = flags.max_job_s;
-    handle.local = std::make_unique<LocalPlanner>(std::move(options));
+    handle.local = std::make_unique<LocalPlanner>(options);
     handle.client = std::make_unique<PlannerClient>(handle.local->channel());
     return handle;
   }

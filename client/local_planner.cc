@@ -4,6 +4,9 @@
 
 #include <grpcpp/health_check_service_interface.h>
 
+#include "core/taskseq_core.h"
+#include "server/planner_service.h"
+
 namespace taskseq::client {
 
 std::filesystem::path DefaultCacheDir() {
@@ -16,8 +19,24 @@ std::filesystem::path DefaultCacheDir() {
   return {};
 }
 
-LocalPlanner::LocalPlanner(server::ServiceOptions options)
-    : service_(std::make_unique<server::PlannerService>(std::move(options))) {
+namespace {
+
+server::ServiceOptions InProcessOptions(const LocalOptions& local) {
+  server::ServiceOptions options;
+  options.version = std::string(Version());
+  options.cache.dir = local.cache_dir;
+  options.cache.memory_budget_bytes = size_t{2} << 30;
+  options.cache.read_collada = true;  // In process, the files are the user's own.
+  options.max_concurrent = 1;
+  options.max_job_memory_bytes = local.max_job_memory_bytes;
+  options.max_job_seconds = local.max_job_seconds;
+  return options;
+}
+
+}  // namespace
+
+LocalPlanner::LocalPlanner(const LocalOptions& options)
+    : service_(std::make_unique<server::PlannerService>(InProcessOptions(options))) {
   grpc::EnableDefaultHealthCheckService(true);
   grpc::ServerBuilder builder;
   builder.RegisterService(service_.get());

@@ -11,13 +11,11 @@
 #include <grpcpp/generic/generic_stub.h>
 
 #include "absl/strings/str_cat.h"
-#include "server/status_mapping.h"
+#include "api/status_mapping.h"
 
 namespace taskseq::client {
 
 namespace {
-
-using server::FromGrpcStatus;
 
 // grpc.health.v1 messages by hand (Debian ships no generated health stubs): field 1 is the
 // service name in the request and the status enum in the response.
@@ -94,7 +92,7 @@ absl::StatusOr<v1::SolveResult> PlannerClient::Solve(
     if (event.has_result()) result = event.result();
   }
   const grpc::Status status = stream->Finish();
-  if (!status.ok()) return FromGrpcStatus(status);
+  if (!status.ok()) return api::FromGrpcStatus(status);
   if (!result) return absl::InternalError("solve: the server ended the stream without a result");
   return *std::move(result);
 }
@@ -103,7 +101,7 @@ absl::StatusOr<v1::UploadRobotResponse> PlannerClient::UploadRobot(const v1::Rob
   auto context = NewContext();
   v1::UploadRobotResponse response;
   const grpc::Status status = stub_->UploadRobot(context.get(), upload, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
+  if (!status.ok()) return api::FromGrpcStatus(status);
   return response;
 }
 
@@ -119,7 +117,7 @@ absl::StatusOr<v1::Workspace> PlannerClient::CreateWorkspace(
     if (event.has_workspace()) workspace = event.workspace();
   }
   const grpc::Status status = reader->Finish();
-  if (!status.ok()) return FromGrpcStatus(status);
+  if (!status.ok()) return api::FromGrpcStatus(status);
   if (!workspace) return absl::InternalError("workspace: the server sent none");
   return *std::move(workspace);
 }
@@ -130,7 +128,7 @@ absl::StatusOr<v1::Workspace> PlannerClient::GetWorkspace(const std::string& id)
   request.set_workspace_id(id);
   v1::Workspace response;
   const grpc::Status status = stub_->GetWorkspace(context.get(), request, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
+  if (!status.ok()) return api::FromGrpcStatus(status);
   return response;
 }
 
@@ -138,7 +136,7 @@ absl::StatusOr<std::vector<v1::Workspace>> PlannerClient::ListWorkspaces() {
   auto context = NewContext();
   v1::ListWorkspacesResponse response;
   const grpc::Status status = stub_->ListWorkspaces(context.get(), {}, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
+  if (!status.ok()) return api::FromGrpcStatus(status);
   return std::vector<v1::Workspace>(response.workspaces().begin(), response.workspaces().end());
 }
 
@@ -147,14 +145,14 @@ absl::Status PlannerClient::DeleteWorkspace(const std::string& id) {
   v1::DeleteWorkspaceRequest request;
   request.set_workspace_id(id);
   v1::DeleteWorkspaceResponse response;
-  return FromGrpcStatus(stub_->DeleteWorkspace(context.get(), request, &response));
+  return api::FromGrpcStatus(stub_->DeleteWorkspace(context.get(), request, &response));
 }
 
 absl::StatusOr<v1::ServerInfo> PlannerClient::GetServerInfo() {
   auto context = NewContext();
   v1::ServerInfo response;
   const grpc::Status status = stub_->GetServerInfo(context.get(), {}, &response);
-  if (!status.ok()) return FromGrpcStatus(status);
+  if (!status.ok()) return api::FromGrpcStatus(status);
   return response;
 }
 
@@ -181,7 +179,7 @@ absl::StatusOr<std::string> PlannerClient::Health(const std::string& service) {
                     });
   std::unique_lock<std::mutex> lock(mutex);
   done_cv.wait(lock, [&] { return done; });
-  if (!status.ok()) return FromGrpcStatus(status);
+  if (!status.ok()) return api::FromGrpcStatus(status);
   std::vector<grpc::Slice> slices;
   response.Dump(&slices);
   std::string bytes;

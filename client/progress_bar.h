@@ -25,11 +25,6 @@ class ProgressBar {
   /// Ends the bar's line.
   void Finish();
 
-  /// A sink that forwards to this bar.
-  common::ProgressSink Sink() {
-    return [this](const common::ProgressEvent& e) { Update(e); };
-  }
-
  private:
   bool tty_;
   std::mutex mutex_;

@@ -6,10 +6,10 @@
 #include <string>
 
 #include "absl/strings/str_cat.h"
+#include "api/field_paths.h"
+#include "api/job_files.h"
+#include "api/workspace_spec.h"
 #include "client/connection_flags.h"
-#include "server/cell_assembly.h"
-#include "server/job_files.h"
-#include "server/robot_loading.h"
 
 namespace taskseq::client {
 
@@ -41,19 +41,19 @@ struct WorkspaceArgs {
 };
 
 int CreateWorkspace(const WorkspaceArgs& args) {
-  auto proto = server::ReadJobFile(args.job);
+  auto proto = api::ReadJobFile(args.job);
   if (!proto.ok()) return Fail("workspace create", proto.status());
   v1::SolveJob job = *proto;
-  if (auto read = server::InlineJobFiles(job, std::filesystem::path(args.job).parent_path());
+  if (auto read = api::InlineJobFiles(job, std::filesystem::path(args.job).parent_path());
       !read.ok()) {
     return Fail("workspace create", read);
   }
   auto service = Connect(args.connection);
   if (!service.ok()) return Fail("workspace create", service.status());
-  auto workspace = service->client->CreateWorkspace(server::WorkspaceSpecOf(job));
+  auto workspace = service->client->CreateWorkspace(api::WorkspaceSpecOf(job));
   if (!workspace.ok()) {
     return Fail("workspace create", proto->robot().has_urdf()
-                                        ? server::AsUrdfRobotError(workspace.status())
+                                        ? api::AsUrdfRobotError(workspace.status())
                                         : workspace.status());
   }
   PrintWorkspace(*workspace);

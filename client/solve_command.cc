@@ -12,12 +12,11 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "api/field_paths.h"
+#include "api/job_files.h"
 #include "client/connection_flags.h"
 #include "client/progress_bar.h"
 #include "client/svg_plot.h"
-#include "server/job.h"
-#include "server/job_files.h"
-#include "server/robot_loading.h"
 
 namespace taskseq::client {
 
@@ -38,10 +37,6 @@ int Fail(int code, const std::string& message) {
   return code;
 }
 
-Eigen::VectorXd ToVector(const v1::JointVector& v) {
-  return Eigen::Map<const Eigen::VectorXd>(v.values().data(), v.values_size());
-}
-
 // RESULT.json: the result message in the protobuf JSON mapping, as job files are, every
 // field printed (a client reads one schema, planner.proto's, over gRPC or from the file).
 std::string ResultJson(const v1::SolveResult& r) {
@@ -54,33 +49,20 @@ std::string ResultJson(const v1::SolveResult& r) {
   return json;
 }
 
-// The parts of a result a plot draws.
-sequencing::SequencingResult FromProto(const v1::SolveResult& r) {
-  sequencing::SequencingResult out;
-  out.cost = r.cost();
-  for (const auto& s : r.stops()) out.stops.push_back({s.task_id(), -1, ToVector(s.q())});
-  for (const auto& leg : r.legs()) {
-    sequencing::Leg l;
-    l.from = leg.from();
-    l.to = leg.to();
-    l.cost = leg.cost();
-    for (const auto& q : leg.path()) l.path.push_back(ToVector(q));
-    out.legs.push_back(std::move(l));
-  }
-  for (const auto& u : r.unreachable()) out.unreachable.push_back({u.task_id(), u.reason()});
-  return out;
-}
-
 int RunSolve(const SolveArgs& args) {
-  auto proto = server::ReadJobFile(args.job);
+  auto proto = api::ReadJobFile(args.job);
   if (!proto.ok()) return Fail(2, std::string(proto.status().message()));
   if (args.method == "robotsp") proto->mutable_options()->set_method(v1::METHOD_ROBOTSP);
   if (args.method == "taskseq") proto->mutable_options()->set_method(v1::METHOD_TASKSEQ);
   if (args.seed != 0) proto->mutable_options()->set_seed(args.seed);
+  if (!args.svg.empty() && !proto->robot().has_planar()) {
+    return Fail(2, absl::StrCat("--svg ", args.svg, ": plots draw planar robots only, and ",
+                                args.job, "'s robot is not planar"));
+  }
   const std::filesystem::path job_dir = std::filesystem::path(args.job).parent_path();
   v1::SolveJob job = *proto;
   // The job's files are read here, so any server (in-process or remote) gets them inline.
-  if (auto read = server::InlineJobFiles(job, job_dir); !read.ok()) {
+  if (auto read = api::InlineJobFiles(job, job_dir); !read.ok()) {
     return Fail(ExitCodeOf(read), absl::StrCat(args.job, ": ", read.message()));
   }
   auto service = Connect(args.connection);
@@ -109,7 +91,7 @@ int RunSolve(const SolveArgs& args) {
   if (!result.ok()) {
     // The job file's robot.urdf went as robot.upload: name the fields as the file does.
     const absl::Status status =
-        proto->robot().has_urdf() ? server::AsUrdfRobotError(result.status()) : result.status();
+        proto->robot().has_urdf() ? api::AsUrdfRobotError(result.status()) : result.status();
     return Fail(ExitCodeOf(status), absl::StrCat(args.job, ": ", status.message()));
   }
 
@@ -119,11 +101,10 @@ int RunSolve(const SolveArgs& args) {
     if (!out) return Fail(2, "--out " + args.out + ": cannot write the file");
   }
   if (!args.svg.empty()) {
-    // Plots need the cell: the job is loaded here too (cheap for the planar arms they draw).
-    auto loaded = server::LoadJob(*proto, job_dir);
-    if (!loaded.ok()) return Fail(2, std::string(loaded.status().message()));
+    auto plot = PlotSvg(*proto, job_dir, *result);
+    if (!plot.ok()) return Fail(2, absl::StrCat("--svg ", args.svg, ": ", plot.status().message()));
     std::ofstream svg(args.svg);
-    svg << PlotSvg(*loaded, FromProto(*result));
+    svg << *plot;
     if (!svg) return Fail(2, "--svg " + args.svg + ": cannot write the file");
   }
   const bool home = job.home_size() > 0;

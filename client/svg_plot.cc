@@ -5,7 +5,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/common/status_macros.h"
 #include "core/kinematics/torus_copies.h"
+#include "server/job.h"
 
 namespace taskseq::client {
 
@@ -23,6 +25,27 @@ std::string Line(const Panel& p, const Eigen::Vector2d& a, const Eigen::Vector2d
                  const char* style) {
   return absl::StrFormat("<line x1='%.2f' y1='%.2f' x2='%.2f' y2='%.2f' %s/>\n", p.X(a.x()),
                          p.Y(a.y()), p.X(b.x()), p.Y(b.y()), style);
+}
+
+Eigen::VectorXd ToVector(const v1::JointVector& v) {
+  return Eigen::Map<const Eigen::VectorXd>(v.values().data(), v.values_size());
+}
+
+// The parts of a result a plot draws.
+sequencing::SequencingResult FromProto(const v1::SolveResult& r) {
+  sequencing::SequencingResult out;
+  out.cost = r.cost();
+  for (const auto& s : r.stops()) out.stops.push_back({s.task_id(), -1, ToVector(s.q())});
+  for (const auto& leg : r.legs()) {
+    sequencing::Leg l;
+    l.from = leg.from();
+    l.to = leg.to();
+    l.cost = leg.cost();
+    for (const auto& q : leg.path()) l.path.push_back(ToVector(q));
+    out.legs.push_back(std::move(l));
+  }
+  for (const auto& u : r.unreachable()) out.unreachable.push_back({u.task_id(), u.reason()});
+  return out;
 }
 
 std::string Dot(const Panel& p, const Eigen::Vector2d& c, double r, const char* style) {
@@ -125,8 +148,11 @@ std::string PlanarSvg(const server::LoadedJob& job, const sequencing::Sequencing
 
 }  // namespace
 
-std::string PlotSvg(const server::LoadedJob& job, const sequencing::SequencingResult& result) {
-  return PlanarSvg(job, result);
+absl::StatusOr<std::string> PlotSvg(const v1::SolveJob& job, const std::filesystem::path& job_dir,
+                                    const v1::SolveResult& result) {
+  TASKSEQ_ASSIGN_OR_RETURN(const server::LoadedJob loaded, server::LoadJob(job, job_dir));
+  if (loaded.planar == nullptr) return absl::InvalidArgumentError("plots draw planar robots only");
+  return PlanarSvg(loaded, FromProto(result));
 }
 
 }  // namespace taskseq::client

@@ -5,13 +5,17 @@
 /// (obstacles, reached and unreachable tasks, the arm at each stop, the tour) beside joint
 /// space (C-space obstacles, every 2pi copy of every configuration, the tour).
 
+#include <filesystem>
 #include <string>
 
-#include "server/job.h"
+#include "absl/status/statusor.h"
+#include "taskseq/v1/planner_service.pb.h"
 
 namespace taskseq::client {
 
-/// The SVG document.
-std::string PlotSvg(const server::LoadedJob& job, const sequencing::SequencingResult& result);
+/// The SVG document of `result`, solved from `job` (its files relative to `job_dir`). The
+/// plot rebuilds the job's cell in this process (cheap for the planar arms it draws).
+absl::StatusOr<std::string> PlotSvg(const v1::SolveJob& job, const std::filesystem::path& job_dir,
+                                    const v1::SolveResult& result);
 
 }  // namespace taskseq::client

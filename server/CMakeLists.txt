@@ -4,12 +4,12 @@ find_package(OpenSSL REQUIRED)
 
 # The service: jobs (proto <-> core), caches, the Planner implementation. The server binary
 # and the CLI's in-process mode both run it.
-add_library(taskseq_service STATIC job.cc job_files.cc robot_loading.cc cell_assembly.cc
-            field_conversion.cc status_mapping.cc content_hash.cc disk_cache.cc
+add_library(taskseq_service STATIC job.cc robot_loading.cc cell_assembly.cc
+            field_conversion.cc content_hash.cc disk_cache.cc
             admission.cc bearer_token.cc model_cache.cc solve_progress.cc solve_session.cc
             planner_service.cc)
 target_include_directories(taskseq_service PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(taskseq_service PUBLIC taskseq_core taskseq_proto gRPC::grpc++
+target_link_libraries(taskseq_service PUBLIC taskseq_core taskseq_api taskseq_proto gRPC::grpc++
                       PRIVATE absl::str_format spdlog::spdlog OpenSSL::Crypto)
 
 find_package(CLI11 CONFIG REQUIRED)

@@ -6,6 +6,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "api/field_paths.h"
 #include "core/common/status_macros.h"
 #include "core/model/moveit_scene.h"
 #include "core/sequencing/chain_cell.h"
@@ -112,7 +113,7 @@ absl::StatusOr<std::unique_ptr<sequencing::RobotCell>> BuildChainCell(
   }
   if (!spec.scene_yaml().empty()) {
     auto scene = model::ParseMoveItScene(spec.scene_yaml());
-    if (!scene.ok()) return Prefixed(scene.status(), "scene_path: ");
+    if (!scene.ok()) return api::Prefixed(scene.status(), "scene_path: ");
     for (collision::Obstacle& o : *scene) {
       o.X_WG = robot.X_WR * o.X_WG;  // Scenes are in the URDF's root frame.
       obstacles.push_back(std::move(o));
@@ -121,7 +122,7 @@ absl::StatusOr<std::unique_ptr<sequencing::RobotCell>> BuildChainCell(
   TASKSEQ_RETURN_IF_ERROR(CheckObstacleCount(obstacles.size()));
   const model::RobotModel& m = robot.model;
   auto ik = kinematics::MakeIkSolver(m.chain, robot.ik);
-  if (!ik.ok()) return Prefixed(ik.status(), "robot.");
+  if (!ik.ok()) return api::Prefixed(ik.status(), "robot.");
   TASKSEQ_ASSIGN_OR_RETURN(kinematics::JointSpace space,
                            ToJointSpace(spec.joint_limits(), m.chain.joint_space()));
   const Eigen::Isometry3d X_WB = robot.X_WR * m.X_WB;
@@ -145,17 +146,6 @@ absl::StatusOr<std::unique_ptr<sequencing::RobotCell>> BuildCell(
     return absl::InvalidArgumentError("robot: no robot model (robot.planar or robot.urdf)");
   }
   return BuildChainCell(spec, *robot);
-}
-
-v1::CreateWorkspaceRequest WorkspaceSpecOf(const v1::SolveJob& job) {
-  v1::CreateWorkspaceRequest spec;
-  *spec.mutable_robot() = job.robot();
-  *spec.mutable_obstacles() = job.obstacles();
-  *spec.mutable_joint_limits() = job.joint_limits();
-  *spec.mutable_roadmap() = job.options().roadmap();
-  spec.set_seed(job.options().seed());
-  spec.set_scene_yaml(job.scene_yaml());
-  return spec;
 }
 
 }  // namespace taskseq::server

@@ -21,8 +21,4 @@ inline constexpr size_t kMaxObstacles = 10000;
 absl::StatusOr<std::unique_ptr<sequencing::RobotCell>> BuildCell(
     const v1::CreateWorkspaceRequest& spec, const LoadedRobot* robot);
 
-/// The workspace part of a job (robot, obstacles, limits, roadmap, seed, scene), with the
-/// robot as given. A job's scene_path must have been read into scene_yaml.
-v1::CreateWorkspaceRequest WorkspaceSpecOf(const v1::SolveJob& job);
-
 }  // namespace taskseq::server

@@ -13,8 +13,4 @@ absl::StatusOr<geometry::Pose> ToPose(const v1::Pose& pose, const std::string& f
   return geometry::Pose::FromQuaternion(p.x(), p.y(), p.z(), q.x(), q.y(), q.z(), q.w(), field);
 }
 
-absl::Status Prefixed(const absl::Status& s, absl::string_view prefix) {
-  return absl::Status(s.code(), absl::StrCat(prefix, s.message()));
-}
-
 }  // namespace taskseq::server

@@ -3,10 +3,11 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "api/job_files.h"
+#include "api/workspace_spec.h"
 #include "core/common/status_macros.h"
 #include "server/cell_assembly.h"
 #include "server/field_conversion.h"
-#include "server/job_files.h"
 #include "server/robot_loading.h"
 
 namespace taskseq::server {
@@ -197,7 +198,7 @@ absl::StatusOr<LoadedJob> LoadJob(const v1::SolveJob& given, const std::filesyst
         "robot: robot_id and workspace_id name models on a server; give the robot here");
   }
   v1::SolveJob job = given;
-  TASKSEQ_RETURN_IF_ERROR(InlineJobFiles(job, job_dir));
+  TASKSEQ_RETURN_IF_ERROR(api::InlineJobFiles(job, job_dir));
   LoadedJob out;
   out.name = job.name().empty() ? "job" : job.name();
   std::shared_ptr<const LoadedRobot> robot;
@@ -209,7 +210,7 @@ absl::StatusOr<LoadedJob> LoadJob(const v1::SolveJob& given, const std::filesyst
     out.notes = robot->model.warnings;
     out.notes.push_back(robot->description);
   }
-  TASKSEQ_ASSIGN_OR_RETURN(out.cell, BuildCell(WorkspaceSpecOf(job), robot.get()));
+  TASKSEQ_ASSIGN_OR_RETURN(out.cell, BuildCell(api::WorkspaceSpecOf(job), robot.get()));
   out.planar = dynamic_cast<const sequencing::PlanarCell*>(out.cell.get());
   TASKSEQ_ASSIGN_OR_RETURN(out.problem, ToProblem(job, *out.cell));
   TASKSEQ_ASSIGN_OR_RETURN(out.options, ToOptions(job.options()));

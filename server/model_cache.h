@@ -89,7 +89,7 @@ class ModelCache {
   ~ModelCache();
 
   /// Checks and stores a robot; returns its id (the content hash of the upload). Errors
-  /// name the upload's fields as sent in `robot_field` (server::RobotUploadField).
+  /// name the upload's fields as sent in `robot_field` (api::RobotUploadField).
   absl::StatusOr<std::string> PutRobot(const v1::RobotUpload& upload,
                                        const std::string& robot_field = "");
 

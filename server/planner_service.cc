@@ -12,14 +12,15 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "api/job_files.h"
+#include "api/status_mapping.h"
+#include "api/workspace_spec.h"
 #include "core/common/status_macros.h"
 #include "server/bearer_token.h"
 #include "server/cell_assembly.h"
 #include "server/job.h"
-#include "server/job_files.h"
 #include "server/solve_progress.h"
 #include "server/solve_session.h"
-#include "server/status_mapping.h"
 
 namespace taskseq::server {
 
@@ -37,7 +38,7 @@ class RequestLog {
             .count();
     spdlog::info("{} {} {} {:.1f} ms{}{}", id_, method_, absl::StatusCodeToString(status.code()),
                  ms, status.ok() ? "" : ": ", std::string(status.message()));
-    return ToGrpcStatus(status);
+    return api::ToGrpcStatus(status);
   }
 
  private:
@@ -117,14 +118,18 @@ absl::Status PlannerService::Authorize(const grpc::ServerContextBase& context) c
 }
 
 absl::Status PlannerService::CheckRequestSize(size_t bytes) const {
-  // The job as read, the session's copy, the prepared job and the revision being solved.
-  constexpr double kCopies = 4.0;
+  // Memory per byte sent, measured: a 100,000-task planar job, 3.1 MiB as sent, grows the
+  // server's peak by 48 MiB before the core's first stage (gRPC's buffers, the message as
+  // parsed, and its tasks converted for the core).
+  constexpr double kMemoryPerByteSent = 16.0;
   const double limit = options_.max_job_memory_bytes;
-  if (!(limit > 0.0) || kCopies * static_cast<double>(bytes) <= limit) return absl::OkStatus();
+  if (!(limit > 0.0) || kMemoryPerByteSent * static_cast<double>(bytes) <= limit) {
+    return absl::OkStatus();
+  }
   return absl::ResourceExhaustedError(absl::StrFormat(
-      "request: the job is %.1f MiB as sent; the server holds %g copies of it, over this job's "
-      "limit of %.0f MiB (--max-job-memory-mb)",
-      static_cast<double>(bytes) / 1048576.0, kCopies, limit / 1048576.0));
+      "request: the job is %.1f MiB as sent; the server needs about %g times that to read and "
+      "convert it, over this job's limit of %.0f MiB (--max-job-memory-mb)",
+      static_cast<double>(bytes) / 1048576.0, kMemoryPerByteSent, limit / 1048576.0));
 }
 
 absl::Status PlannerService::CheckResultSize(size_t bytes) const {
@@ -151,7 +156,7 @@ absl::StatusOr<PreparedJob> PlannerService::PrepareJob(v1::SolveJob job) {
   if (job.robot().has_urdf() || !job.scene_path().empty()) {
     TASKSEQ_RETURN_IF_ERROR(
         CheckModelRoot(job.robot().has_urdf() ? "robot.urdf.path" : "scene_path"));
-    TASKSEQ_RETURN_IF_ERROR(InlineJobFiles(job, options_.model_root, /*confine=*/true));
+    TASKSEQ_RETURN_IF_ERROR(api::InlineJobFiles(job, options_.model_root, /*confine=*/true));
   }
   if (!job.workspace_id().empty()) {
     if (names_robot || job.obstacles_size() > 0 || job.joint_limits_size() > 0) {
@@ -162,19 +167,18 @@ absl::StatusOr<PreparedJob> PlannerService::PrepareJob(v1::SolveJob job) {
     TASKSEQ_ASSIGN_OR_RETURN(out.workspace, cache_.FindWorkspace(job.workspace_id()));
   } else {
     TASKSEQ_ASSIGN_OR_RETURN(out.workspace,
-                             cache_.OpenWorkspace(WorkspaceSpecOf(job), robot_field));
+                             cache_.OpenWorkspace(api::WorkspaceSpecOf(job), robot_field));
   }
   TASKSEQ_ASSIGN_OR_RETURN(out.options, ToOptions(job.options()));
   out.options.memory_limit_bytes = options_.max_job_memory_bytes;
-  // Checks tasks and home now, so that a bad job is refused before it queues.
-  TASKSEQ_RETURN_IF_ERROR(ToProblem(job, out.workspace->cell()).status());
+  TASKSEQ_ASSIGN_OR_RETURN(out.problem, ToProblem(job, out.workspace->cell()));
+  out.name = job.name().empty() ? "job" : job.name();
   const std::string& robot_id = out.workspace->spec().robot().robot_id();
   if (!robot_id.empty()) {
     TASKSEQ_ASSIGN_OR_RETURN(auto robot, cache_.GetRobot(robot_id));
     out.notes = robot->model.warnings;
     out.notes.push_back(robot->description);
   }
-  out.job = std::move(job);
   return out;
 }
 
@@ -202,7 +206,7 @@ grpc::Status PlannerService::CreateWorkspace(grpc::ServerContext* context,
   const std::string robot_field = spec.robot().has_urdf() ? "robot.urdf" : "robot.upload";
   if (spec.robot().has_urdf()) {
     if (auto root = CheckModelRoot("robot.urdf.path"); !root.ok()) return log.Done(root);
-    auto upload = ReadRobotFiles(spec.robot().urdf(), options_.model_root, /*confine=*/true);
+    auto upload = api::ReadRobotFiles(spec.robot().urdf(), options_.model_root, /*confine=*/true);
     if (!upload.ok()) return log.Done(upload.status());
     *spec.mutable_robot()->mutable_upload() = *std::move(upload);
   }
@@ -274,7 +278,7 @@ grpc::Status PlannerService::DeleteWorkspace(grpc::ServerContext* context,
 grpc::Status PlannerService::GetServerInfo(grpc::ServerContext* context,
                                            const v1::GetServerInfoRequest* /*request*/,
                                            v1::ServerInfo* response) {
-  if (auto auth = Authorize(*context); !auth.ok()) return ToGrpcStatus(auth);
+  if (auto auth = Authorize(*context); !auth.ok()) return api::ToGrpcStatus(auth);
   response->set_version(options_.version);
   *response->mutable_cache() = cache_.Info();
   response->set_running_solves(admission_.running());

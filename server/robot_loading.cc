@@ -6,6 +6,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "api/field_paths.h"
 #include "core/common/status_macros.h"
 #include "core/model/mesh_source.h"
 #include "server/field_conversion.h"
@@ -81,31 +82,12 @@ absl::StatusOr<kinematics::IkChoice> ToIkChoice(const v1::IkOptions& ik, const s
 
 }  // namespace
 
-std::string RobotUploadField(const std::string& robot_field, absl::string_view name) {
-  if (robot_field == "robot.urdf") {
-    // Read from the UrdfRobot's files: name them as it does.
-    if (name == "urdf_xml" || name == "meshes") return "robot.urdf.path";
-    if (name == "srdf_xml") return "robot.urdf.srdf_path";
-  }
-  if (robot_field.empty()) return std::string(name);
-  return absl::StrCat(robot_field, ".", name);
-}
-
-absl::Status AsUrdfRobotError(const absl::Status& status) {
-  constexpr absl::string_view kUpload = "robot.upload.";
-  const absl::string_view message = status.message();
-  if (!absl::StartsWith(message, kUpload)) return status;
-  const size_t end = message.find_first_of(".:[", kUpload.size());
-  const absl::string_view name = message.substr(kUpload.size(), end - kUpload.size());
-  return absl::Status(status.code(),
-                      absl::StrCat(RobotUploadField("robot.urdf", name),
-                                   end == absl::string_view::npos ? "" : message.substr(end)));
-}
-
 absl::StatusOr<std::shared_ptr<const LoadedRobot>> LoadRobot(const v1::RobotUpload& upload,
                                                              bool read_collada,
                                                              const std::string& robot_field) {
-  const auto field = [&](absl::string_view name) { return RobotUploadField(robot_field, name); };
+  const auto field = [&](absl::string_view name) {
+    return api::RobotUploadField(robot_field, name);
+  };
   if (upload.urdf_xml().empty()) {
     return absl::InvalidArgumentError(absl::StrCat(field("urdf_xml"), ": required"));
   }
@@ -137,13 +119,13 @@ absl::StatusOr<std::shared_ptr<const LoadedRobot>> LoadRobot(const v1::RobotUplo
     TASKSEQ_ASSIGN_OR_RETURN(geometry::Pose tcp, ToPose(upload.tcp(), field("tcp")));
     auto chain =
         kinematics::SerialChain::Create(m.chain.joints(), m.chain.X_LT() * tcp.ToIsometry());
-    if (!chain.ok()) return Prefixed(chain.status(), field("tcp") + ": ");
+    if (!chain.ok()) return api::Prefixed(chain.status(), field("tcp") + ": ");
     m.chain = *std::move(chain);
   }
   TASKSEQ_ASSIGN_OR_RETURN(robot->ik, ToIkChoice(upload.ik(), field("ik")));
   auto ik = kinematics::MakeIkSolver(m.chain, robot->ik);
   // The solver's message starts "ik: ...".
-  if (!ik.ok()) return Prefixed(ik.status(), robot_field.empty() ? "" : robot_field + ".");
+  if (!ik.ok()) return api::Prefixed(ik.status(), robot_field.empty() ? "" : robot_field + ".");
   robot->description = absl::StrCat("robot '", m.name, "': ", m.chain.dof(),
                                     " joints, IK: ", (*ik)->description(), ", ", m.geometry.size(),
                                     " link geometries (", m.num_triangles, " mesh triangles)");

@@ -24,16 +24,6 @@ struct LoadedRobot {
   std::string description;  ///< Joints, IK family, geometry.
 };
 
-/// The path of a RobotUpload's field `name` when the upload came as `robot_field`: "" for
-/// UploadRobot's request ("urdf_xml"), "robot.upload" in a job ("robot.upload.urdf_xml"),
-/// or "robot.urdf" when it was read from a UrdfRobot's files, whose fields name them
-/// ("robot.urdf.path", "robot.urdf.srdf_path", "robot.urdf.tcp").
-std::string RobotUploadField(const std::string& robot_field, absl::string_view name);
-
-/// `status` with a leading "robot.upload.<field>" named as RobotUploadField("robot.urdf")
-/// does: for a client that read its job's robot.urdf into robot.upload before sending it.
-absl::Status AsUrdfRobotError(const absl::Status& status);
-
 /// Parses and checks an uploaded robot (URDF, SRDF, meshes by model-relative path, IK);
 /// errors name its fields as sent in `robot_field` (see RobotUploadField). COLLADA
 /// collision meshes are read only with `read_collada` (see model::UrdfOptions).

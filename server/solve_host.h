@@ -21,10 +21,12 @@
 
 namespace taskseq::server {
 
-/// A solve's job, resolved: its workspace, options and what was loaded.
+/// A solve's job, resolved and converted once: its workspace (robot, obstacles, roadmap),
+/// its problem in the workspace's cell, its options and what was loaded.
 struct PreparedJob {
   std::shared_ptr<Workspace> workspace;
-  v1::SolveJob job;  ///< Files read in; robot and obstacles now live in the workspace.
+  std::string name;             ///< The job's name, "job" when it has none.
+  sequencing::Problem problem;  ///< Tasks and home, checked; its cell is the workspace's.
   sequencing::SequencingOptions options;
   std::vector<std::string> notes;
 };
@@ -38,11 +40,11 @@ class SolveHost {
   virtual absl::Status Authorize(const grpc::ServerContextBase& context) const = 0;
 
   /// Resolves a job's robot, obstacles and workspace (reading files only inside the model
-  /// root) and checks its tasks and options.
+  /// root) and converts its tasks, home and options: the one conversion a job goes through.
   virtual absl::StatusOr<PreparedJob> PrepareJob(v1::SolveJob job) = 0;
 
   /// ResourceExhausted naming --max-job-memory-mb when a job of `bytes` (as sent) would
-  /// not fit its memory: the service holds a few copies of it before the core sees it.
+  /// not fit its memory: reading and converting a job takes many times its size.
   virtual absl::Status CheckRequestSize(size_t bytes) const = 0;
 
   /// ResourceExhausted naming --max-message-mb when a result of `bytes` is larger than the

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <iterator>
 #include <memory>
 #include <new>
 #include <set>
@@ -12,11 +13,11 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "api/status_mapping.h"
 #include "core/common/status_macros.h"
 #include "core/common/stop_status.h"
 #include "server/job.h"
 #include "server/solve_progress.h"
-#include "server/status_mapping.h"
 
 namespace taskseq::server {
 
@@ -45,11 +46,11 @@ common::Termination TerminationOf(const grpc::CallbackServerContext& context) {
       std::chrono::duration_cast<std::chrono::steady_clock::duration>(left));
 }
 
-// Applies one update to `job`: removes, then adds. A bad update leaves `job` part-changed;
-// the caller applies it to a copy.
-absl::Status ApplyUpdate(const v1::TaskUpdate& update, v1::SolveJob& job) {
+// Applies one update to `tasks`: removes, then adds. It is checked whole before it changes
+// anything, so a bad update leaves `tasks` as they were.
+absl::Status ApplyUpdate(const v1::TaskUpdate& update, std::vector<sequencing::Task>& tasks) {
   std::set<std::string> known;
-  for (const v1::Task& t : job.tasks()) known.insert(t.id());
+  for (const sequencing::Task& t : tasks) known.insert(t.id);
   for (int i = 0; i < update.remove_size(); ++i) {
     if (known.count(update.remove(i)) == 0) {
       return absl::InvalidArgumentError(
@@ -57,15 +58,14 @@ absl::Status ApplyUpdate(const v1::TaskUpdate& update, v1::SolveJob& job) {
     }
   }
   const std::set<std::string> remove(update.remove().begin(), update.remove().end());
-  auto* tasks = job.mutable_tasks();
-  tasks->erase(std::remove_if(tasks->begin(), tasks->end(),
-                              [&](const v1::Task& t) { return remove.count(t.id()) > 0; }),
-               tasks->end());
-  TASKSEQ_RETURN_IF_ERROR(ToTasks(update.add(), "update.add").status());
+  TASKSEQ_ASSIGN_OR_RETURN(std::vector<sequencing::Task> added,
+                           ToTasks(update.add(), "update.add"));
   std::set<std::string> ids;
-  for (const v1::Task& t : *tasks) ids.insert(t.id());
-  for (int i = 0; i < update.add_size(); ++i) {
-    const std::string& id = update.add(i).id();
+  for (const sequencing::Task& t : tasks) {
+    if (remove.count(t.id) == 0) ids.insert(t.id);
+  }
+  for (size_t i = 0; i < added.size(); ++i) {
+    const std::string& id = added[i].id;
     if (id == "home") {
       return absl::InvalidArgumentError(absl::StrCat("update.add[", i, "].id: 'home' is reserved"));
     }
@@ -74,17 +74,19 @@ absl::Status ApplyUpdate(const v1::TaskUpdate& update, v1::SolveJob& job) {
           absl::StrCat("update.add[", i, "].id: duplicate id '", id,
                        "' (to replace a task, remove its id in the same update)"));
     }
-    *tasks->Add() = update.add(i);
   }
-  if (tasks->empty()) {
+  if (ids.empty()) {
     return absl::InvalidArgumentError(
         "update.remove: it would remove every task; a job needs at least one (cancel the solve "
         "instead)");
   }
-  if (tasks->size() > kMaxTasks) {
+  if (ids.size() > kMaxTasks) {
     return absl::ResourceExhaustedError(absl::StrCat("update.add: more than ", kMaxTasks,
                                                      " tasks, at most ", kMaxTasks, " per job"));
   }
+  std::erase_if(tasks, [&](const sequencing::Task& t) { return remove.count(t.id) > 0; });
+  tasks.insert(tasks.end(), std::make_move_iterator(added.begin()),
+               std::make_move_iterator(added.end()));
   return absl::OkStatus();
 }
 
@@ -187,6 +189,7 @@ void SolveSession::Work() {
     status = absl::InternalError(
         absl::StrCat("solve: internal error in stage '", CurrentStage(), "': ", e.what()));
   }
+  prepared_ = {};  // The workspace is not held past the solves.
   End(status);
   Release();
 }
@@ -207,11 +210,12 @@ void SolveSession::Release() {
 
 absl::Status SolveSession::RunSolves() {
   TASKSEQ_RETURN_IF_ERROR(WaitForStart());
+  // From the start on, the job is the worker's alone: the reader adds no tasks to it.
   v1::SolveJob job;
   std::vector<NumberedUpdate> early;
   {
     const std::lock_guard<std::mutex> lock(mutex_);
-    job = job_;
+    job = std::move(job_);
     early.swap(early_);
   }
   // Options are checked before the job queues (a bad one is refused at once); the model is
@@ -219,8 +223,7 @@ absl::Status SolveSession::RunSolves() {
   // all count against the server's per-job limit, and hold one slot.
   TASKSEQ_RETURN_IF_ERROR(ToOptions(job.options()).status());
   const Seconds queue_clock;
-  TASKSEQ_RETURN_IF_ERROR(Admit(1));
-  PreparedJob prepared;
+  TASKSEQ_RETURN_IF_ERROR(Admit(1, job.tasks_size()));
   v1::SolveEvent result;
   {
     const AdmissionSlot slot(service_.admission());
@@ -232,18 +235,14 @@ absl::Status SolveSession::RunSolves() {
     // result's timings: they are what a cold job spends before the method's stages.
     ColdStart cold;
     const Seconds model_clock;
-    TASKSEQ_ASSIGN_OR_RETURN(prepared, service_.PrepareJob(std::move(job)));
+    TASKSEQ_ASSIGN_OR_RETURN(prepared_, service_.PrepareJob(std::move(job)));
     cold.model_s = model_clock.Elapsed();
-    {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      job_ = prepared.job;
-    }
     TASKSEQ_RETURN_IF_ERROR(service_.ExplainLimit(common::StopStatus(job_stop, "model"), stop_));
     {
       v1::SolveEvent event;
       v1::SolveStarted* started = event.mutable_started();
-      started->set_workspace_id(prepared.workspace->id());
-      for (const std::string& note : prepared.notes) started->add_notes(note);
+      started->set_workspace_id(prepared_.workspace->id());
+      for (const std::string& note : prepared_.notes) started->add_notes(note);
       started->set_queued_seconds(queued_s);
       Send(std::move(event), false);
     }
@@ -252,24 +251,24 @@ absl::Status SolveSession::RunSolves() {
     const common::ProgressSink progress = Progress(1);
     const Seconds roadmap_clock;
     TASKSEQ_RETURN_IF_ERROR(
-        service_.ExplainLimit(service_.cache().EnsureRoadmap(*prepared.workspace, job_stop,
+        service_.ExplainLimit(service_.cache().EnsureRoadmap(*prepared_.workspace, job_stop,
                                                              progress, &cold.roadmap_cached),
                               stop_));
     cold.roadmap_s = roadmap_clock.Elapsed();
-    TASKSEQ_ASSIGN_OR_RETURN(result, SolveRevision(1, prepared, job_stop, progress, cold));
+    TASKSEQ_ASSIGN_OR_RETURN(result, SolveRevision(1, job_stop, progress, cold));
   }
   SendResult(std::move(result));
   // Between results the session holds no slot: an open stream costs other clients nothing.
   for (int revision = 2;; ++revision) {
     TASKSEQ_ASSIGN_OR_RETURN(const bool updated, WaitForUpdates());
     if (!updated) return absl::OkStatus();
-    TASKSEQ_RETURN_IF_ERROR(Admit(revision));
+    TASKSEQ_RETURN_IF_ERROR(Admit(revision, static_cast<int>(prepared_.problem.tasks.size())));
     {
       const AdmissionSlot slot(service_.admission());
       const common::Termination job_stop = service_.WithJobTimeLimit(stop_);
       service_.WatchStop(this, job_stop);
-      TASKSEQ_ASSIGN_OR_RETURN(
-          result, SolveRevision(revision, prepared, job_stop, Progress(revision), std::nullopt));
+      TASKSEQ_ASSIGN_OR_RETURN(result,
+                               SolveRevision(revision, job_stop, Progress(revision), std::nullopt));
     }
     SendResult(std::move(result));
   }
@@ -342,7 +341,7 @@ absl::StatusOr<bool> SolveSession::WaitForUpdates() {
   }
 }
 
-absl::Status SolveSession::Admit(int revision) {
+absl::Status SolveSession::Admit(int revision, int tasks) {
   const bool first = revision == 1;
   const auto queued = [&](int position) {
     v1::SolveEvent event;
@@ -350,8 +349,7 @@ absl::Status SolveSession::Admit(int revision) {
       v1::SolveAccepted* accepted = event.mutable_accepted();
       accepted->set_job_id(request_id_);
       accepted->set_queue_position(position);
-      const std::lock_guard<std::mutex> lock(mutex_);
-      accepted->set_tasks(job_.tasks_size());
+      accepted->set_tasks(tasks);
     } else {
       v1::Progress* progress = event.mutable_progress();
       progress->set_stage("queued");
@@ -377,29 +375,22 @@ absl::Status SolveSession::Admit(int revision) {
 }
 
 absl::StatusOr<v1::SolveEvent> SolveSession::SolveRevision(int revision,
-                                                           const PreparedJob& prepared,
                                                            const common::Termination& job_stop,
                                                            const common::ProgressSink& progress,
                                                            const std::optional<ColdStart>& cold) {
-  v1::SolveJob current;
-  {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    current = job_;
-  }
-  const Workspace& workspace = *prepared.workspace;
-  TASKSEQ_ASSIGN_OR_RETURN(sequencing::Problem problem, ToProblem(current, workspace.cell()));
+  const Workspace& workspace = *prepared_.workspace;
+  sequencing::Problem& problem = prepared_.problem;
   problem.roadmap = workspace.roadmap();
   // An update is solved as a fresh solve of its tasks would be: its tour is that one (never
   // worse for the history behind it), and the workspace's roadmap and legs make it quick.
   problem.leg_cache = &workspace.legs();
-  auto result = sequencing::Solve(problem, prepared.options, job_stop, progress);
+  auto result = sequencing::Solve(problem, prepared_.options, job_stop, progress);
   if (!result.ok()) return service_.ExplainLimit(result.status(), stop_);
   if (cold) {
     result->timings.insert(result->timings.begin(), {"model", cold->model_s});
     sequencing::AddStageTime(result->timings, "roadmap", cold->roadmap_s);
   }
-  v1::SolveResult out = ToProtoResult(current.name().empty() ? "job" : current.name(),
-                                      prepared.options.method, *result);
+  v1::SolveResult out = ToProtoResult(prepared_.name, prepared_.options.method, *result);
   out.set_revision(revision);
   out.mutable_stats()->set_roadmap_cached(!cold || cold->roadmap_cached);
   if (!out.unreachable().empty()) {
@@ -416,22 +407,15 @@ absl::StatusOr<v1::SolveEvent> SolveSession::SolveRevision(int revision,
 int SolveSession::ApplyUpdates(std::vector<NumberedUpdate> updates) {
   int applied = 0;
   for (NumberedUpdate& numbered : updates) {
-    v1::SolveJob job;
-    {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      job = job_;
-    }
-    const absl::Status status = ApplyUpdate(numbered.update, job);
+    const absl::Status status = ApplyUpdate(numbered.update, prepared_.problem.tasks);
     if (status.ok()) {
-      const std::lock_guard<std::mutex> lock(mutex_);
-      job_ = std::move(job);
       ++applied;
       continue;
     }
     v1::SolveEvent event;
     v1::UpdateRejected* rejected = event.mutable_update_rejected();
     rejected->set_update(numbered.number);
-    rejected->set_message(CapStatusMessage(std::string(status.message())));
+    rejected->set_message(api::CapStatusMessage(std::string(status.message())));
     spdlog::info("{} Solve update {} rejected: {}", request_id_, numbered.number,
                  rejected->message());
     Send(std::move(event), false);
@@ -526,7 +510,7 @@ void SolveSession::FinishLocked() {
   finished_ = true;
   // Counted before the client can see the status, so that it then sees the count.
   if (end_status_.ok()) service_.CountCompleted();
-  Finish(ToGrpcStatus(end_status_));
+  Finish(api::ToGrpcStatus(end_status_));
 }
 
 void SolveSession::OnDone() {

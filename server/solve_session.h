@@ -69,11 +69,11 @@ class SolveSession final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::
   // Streams the core progress of the solve of `revision` as (droppable) progress events.
   common::ProgressSink Progress(int revision);
   // Takes a slot for the solve of `revision`, telling the client at once where it stands:
-  // the first solve's `accepted` event, or an update's "queued" progress when it must wait.
-  absl::Status Admit(int revision);
+  // the first solve's `accepted` event (with its job's `tasks`), or an update's "queued"
+  // progress when it must wait.
+  absl::Status Admit(int revision, int tasks);
   // Solves the current job as `revision`: its result event, to send once the slot is free.
-  absl::StatusOr<v1::SolveEvent> SolveRevision(int revision, const PreparedJob& prepared,
-                                               const common::Termination& job_stop,
+  absl::StatusOr<v1::SolveEvent> SolveRevision(int revision, const common::Termination& job_stop,
                                                const common::ProgressSink& progress,
                                                const std::optional<ColdStart>& cold);
   // Sends a solve's result, the session idle from now on.
@@ -105,7 +105,7 @@ class SolveSession final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::
   int updates_read_ = 0;
   // A message read, or a result sent: the stream's idle time counts from the later.
   std::chrono::steady_clock::time_point last_activity_;
-  v1::SolveJob job_;
+  v1::SolveJob job_;                     // as read, until the solve starts
   std::vector<NumberedUpdate> early_;    // updates sent before the start
   std::vector<NumberedUpdate> pending_;  // updates to re-solve with after a result
   std::deque<v1::SolveEvent> outbox_;
@@ -118,6 +118,9 @@ class SolveSession final : public grpc::ServerBidiReactor<v1::SolveRequest, v1::
   std::chrono::steady_clock::time_point last_progress_;
   std::string last_stage_;
   int holders_ = 1;  // gRPC's call, and the worker while it runs
+
+  // The worker's alone: the job once prepared, its updates applied.
+  PreparedJob prepared_;
 };
 
 }  // namespace taskseq::server

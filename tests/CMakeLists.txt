@@ -37,14 +37,17 @@ taskseq_add_test(roadmap_test
 
 taskseq_add_test(server_test
   SOURCES server/job_test.cc server/robot_job_test.cc server/admission_test.cc
-          server/disk_cache_test.cc server/status_mapping_test.cc server/bearer_token_test.cc
-          server/solve_progress_test.cc
+          server/disk_cache_test.cc server/bearer_token_test.cc server/solve_progress_test.cc
   DEPS taskseq_service GTest::gmock)
+
+taskseq_add_test(api_test
+  SOURCES api/status_mapping_test.cc
+  DEPS taskseq_api)
 
 # The service on a real loopback server, through our client.
 taskseq_add_test(service_test
   SOURCES server/planner_service_test.cc
-  DEPS taskseq_client GTest::gmock)
+  DEPS taskseq_local taskseq_service GTest::gmock)
 
 # The CLI itself: exit codes and one-line messages.
 add_test(NAME cli.solve_reports_a_bad_job
@@ -62,6 +65,15 @@ add_test(NAME cli.gtsp_json COMMAND taskseq gtsp ${PROJECT_SOURCE_DIR}/examples/
 set_tests_properties(cli.gtsp_json PROPERTIES PASS_REGULAR_EXPRESSION "\"cost\":4040")
 add_test(NAME cli.solve_planar COMMAND taskseq solve ${PROJECT_SOURCE_DIR}/examples/planar_rr_pi.json)
 set_tests_properties(cli.solve_planar PROPERTIES PASS_REGULAR_EXPRESSION "21 of 30 tasks reached, 9 unreachable")
+add_test(NAME cli.solve_planar_svg
+         COMMAND sh -c "$<TARGET_FILE:taskseq> solve ${PROJECT_SOURCE_DIR}/examples/planar_rr_pi.json --svg ${CMAKE_BINARY_DIR}/planar_rr_pi.svg > /dev/null && cat ${CMAKE_BINARY_DIR}/planar_rr_pi.svg")
+set_tests_properties(cli.solve_planar_svg PROPERTIES
+                     PASS_REGULAR_EXPRESSION "cost [0-9.]+ rad, 21 tasks reached, 9 unreachable</text>")
+# Plots draw planar arms: a robot job's --svg is refused before it is solved, not a crash after.
+add_test(NAME cli.solve_svg_refuses_a_robot_job
+         COMMAND sh -c "$<TARGET_FILE:taskseq> solve ${PROJECT_SOURCE_DIR}/examples/kr5_panel.json --svg ${CMAKE_BINARY_DIR}/kr5_panel.svg 2>&1; test $? -eq 2")
+set_tests_properties(cli.solve_svg_refuses_a_robot_job PROPERTIES
+                     PASS_REGULAR_EXPRESSION "^taskseq solve: --svg [^ ]+kr5_panel.svg: plots draw planar robots only, and [^ ]+kr5_panel.json's robot is not planar\n$")
 
 taskseq_add_test(model_test
   SOURCES model/urdf_model_test.cc model/moveit_scene_test.cc model/motionbenchmaker_test.cc
@@ -92,8 +104,8 @@ add_test(NAME cli.against_a_server
 add_test(NAME cli.health_in_process COMMAND taskseq health --cache-dir none)
 set_tests_properties(cli.health_in_process PROPERTIES PASS_REGULAR_EXPRESSION "^SERVING")
 # The CLI's in-process cache lives in the build tree during tests, not in $HOME.
-set_tests_properties(cli.solve_planar cli.solve_kr5 cli.solve_reports_a_bad_job
-                     cli.solve_bad_job_message PROPERTIES
+set_tests_properties(cli.solve_planar cli.solve_planar_svg cli.solve_svg_refuses_a_robot_job
+                     cli.solve_kr5 cli.solve_reports_a_bad_job cli.solve_bad_job_message PROPERTIES
                      ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-cache")
 
 # Deployment, as far as it can be tested without a container engine.

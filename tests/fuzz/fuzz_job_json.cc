@@ -4,16 +4,16 @@
 #include <cstdint>
 #include <string>
 
-#include "server/cell_assembly.h"
+#include "api/job_files.h"
+#include "api/workspace_spec.h"
 #include "server/job.h"
-#include "server/job_files.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string json(reinterpret_cast<const char*>(data), size);
-  auto job = taskseq::server::ParseJobJson(json);
+  auto job = taskseq::api::ParseJobJson(json);
   if (!job.ok()) return 0;
   (void)taskseq::server::ToTasks(job->tasks(), "tasks");
   (void)taskseq::server::ToOptions(job->options());
-  (void)taskseq::server::WorkspaceSpecOf(*job);
+  (void)taskseq::api::WorkspaceSpecOf(*job);
   return 0;
 }

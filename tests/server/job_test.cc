@@ -1,7 +1,7 @@
 #include "server/job.h"
+#include "api/job_files.h"
 
 #include <gtest/gtest.h>
-#include "server/job_files.h"
 
 namespace taskseq::server {
 namespace {
@@ -16,7 +16,7 @@ const char* kJob = R"({
 })";
 
 std::string Error(const std::string& json) {
-  auto proto = ParseJobJson(json);
+  auto proto = api::ParseJobJson(json);
   if (!proto.ok()) return std::string(proto.status().message());
   auto job = LoadJob(*proto);
   return job.ok() ? "" : std::string(job.status().message());
@@ -29,7 +29,7 @@ std::string Replace(std::string s, const std::string& from, const std::string& t
 }
 
 TEST(JobTest, AGoodJobLoads) {
-  auto proto = ParseJobJson(kJob);
+  auto proto = api::ParseJobJson(kJob);
   ASSERT_TRUE(proto.ok()) << proto.status();
   auto job = LoadJob(*proto);
   ASSERT_TRUE(job.ok()) << job.status();
@@ -79,7 +79,8 @@ TEST(JobTest, BadJobsGetErrorsNamingTheField) {
 }
 
 TEST(JobTest, HomeOutsideTheLimitsIsRejectedBeforeTheSolve) {
-  auto proto = ParseJobJson(Replace(kJob, "\"jointLimits\"", "\"home\": [9, 0], \"jointLimits\""));
+  auto proto =
+      api::ParseJobJson(Replace(kJob, "\"jointLimits\"", "\"home\": [9, 0], \"jointLimits\""));
   ASSERT_TRUE(proto.ok());
   const auto job = LoadJob(*proto);
   ASSERT_FALSE(job.ok());

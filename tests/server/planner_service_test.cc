@@ -14,10 +14,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "api/job_files.h"
+#include "api/workspace_spec.h"
 #include "client/loopback_server.h"
-#include "server/cell_assembly.h"
 #include "server/job.h"
-#include "server/job_files.h"
 
 namespace taskseq::server {
 namespace {
@@ -32,7 +32,7 @@ const fs::path kExamples = fs::path(TASKSEQ_SOURCE_DIR) / "examples";
 // The planar benchmark at a coarser motion-check resolution: these tests are about the
 // service, and its tour is the same at 0.05 rad for a sixth of the collision checks.
 v1::SolveJob PlanarJob() {
-  auto job = ReadJobFile((kExamples / "planar_rr.json").string());
+  auto job = api::ReadJobFile((kExamples / "planar_rr.json").string());
   EXPECT_TRUE(job.ok()) << job.status();
   job->mutable_options()->set_resolution(0.05);
   return *job;
@@ -321,7 +321,7 @@ TEST(PlannerServiceTest, AJobTooLargeForItsMemoryAsSentIsRefusedBeforeItQueues) 
   options.max_job_memory_bytes = 8.0 * (1 << 20);
   TestServer server(options);
   // 30 tasks with 100,000-byte ids: each id is over the 256-byte bound, but the size of the
-  // job as sent is checked first, as it arrives (4 copies of 2.9 MiB pass 8 MiB).
+  // job as sent is checked first, as it arrives (16 times 2.9 MiB passes 8 MiB).
   v1::SolveJob job = PlanarJob();
   for (v1::Task& t : *job.mutable_tasks()) t.set_id(std::string(100000, 'x') + t.id());
   const absl::Status big = server.Client()->Solve(job, {}, 30).status();
@@ -401,7 +401,7 @@ TEST(PlannerServiceTest, ARestartKeepsTheCacheAndACorruptFileIsRebuilt) {
   const fs::path dir = TempDir("restart");
   ServiceOptions options;
   options.cache.dir = dir;
-  v1::CreateWorkspaceRequest spec = WorkspaceSpecOf(PlanarJob());
+  v1::CreateWorkspaceRequest spec = api::WorkspaceSpecOf(PlanarJob());
   std::string id;
   int nodes = 0;
   double cost = 0;
@@ -466,10 +466,10 @@ TEST(PlannerServiceTest, TheCacheListsWhatItCanServeAndNamesWhatMustBeSentAgain)
   options.cache.dir = dir;
   std::vector<std::string> ids;
   std::string robot_id;
-  auto kr5 = ReadJobFile((kExamples / "kr5_panel.json").string());
+  auto kr5 = api::ReadJobFile((kExamples / "kr5_panel.json").string());
   ASSERT_TRUE(kr5.ok());
-  ASSERT_TRUE(InlineJobFiles(*kr5, kExamples).ok());
-  const v1::CreateWorkspaceRequest planar = WorkspaceSpecOf(PlanarJob());
+  ASSERT_TRUE(api::InlineJobFiles(*kr5, kExamples).ok());
+  const v1::CreateWorkspaceRequest planar = api::WorkspaceSpecOf(PlanarJob());
   {
     TestServer server(options);
     for (const uint64_t seed : {1, 2, 3}) {
@@ -567,9 +567,9 @@ TEST(PlannerServiceTest, OverTheMemoryBudgetTheLeastRecentlyUsedIsEvicted) {
 TEST(PlannerServiceTest, UploadedRobotsAreIdempotentAndSolve) {
   TestServer server({});
   auto client = server.Client();
-  auto job = ReadJobFile((kExamples / "kr5_panel.json").string());
+  auto job = api::ReadJobFile((kExamples / "kr5_panel.json").string());
   ASSERT_TRUE(job.ok());
-  ASSERT_TRUE(InlineJobFiles(*job, kExamples).ok());
+  ASSERT_TRUE(api::InlineJobFiles(*job, kExamples).ok());
   const v1::RobotUpload upload = job->robot().upload();
   EXPECT_GT(upload.meshes_size(), 3);
   auto first = client->UploadRobot(upload);
@@ -645,7 +645,7 @@ TEST(PlannerServiceTest, BadRequestsGetTheirStatusAndNameTheField) {
   };
   const auto kr5 = [](const std::function<void(v1::SolveJob&)>& edit) {
     return [edit] {
-      auto job = ReadJobFile((kExamples / "kr5_panel.json").string());
+      auto job = api::ReadJobFile((kExamples / "kr5_panel.json").string());
       job->mutable_robot()->mutable_urdf()->set_path("kr5/kr5.urdf");
       while (job->tasks_size() > 4) job->mutable_tasks()->RemoveLast();
       edit(*job);

@@ -8,10 +8,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "api/job_files.h"
 #include "core/collision/motion_checker.h"
 #include "core/sequencing/chain_cell.h"
 #include "server/job.h"
-#include "server/job_files.h"
 
 namespace taskseq::server {
 namespace {
@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 const fs::path kExamples = fs::path(TASKSEQ_SOURCE_DIR) / "examples";
 
 v1::SolveJob ReadExample(const std::string& name, int max_tasks) {
-  auto job = ReadJobFile((kExamples / name).string());
+  auto job = api::ReadJobFile((kExamples / name).string());
   EXPECT_TRUE(job.ok()) << job.status();
   while (job->tasks_size() > max_tasks) job->mutable_tasks()->RemoveLast();
   return *job;

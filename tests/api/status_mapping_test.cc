@@ -1,10 +1,10 @@
-#include "server/status_mapping.h"
+#include "api/status_mapping.h"
 
 #include <string>
 
 #include <gtest/gtest.h>
 
-namespace taskseq::server {
+namespace taskseq::api {
 namespace {
 
 TEST(StatusMappingTest, CodeAndMessageAreKept) {
@@ -41,4 +41,4 @@ TEST(StatusMappingTest, AMessageEchoingAHugeNameIsCutInTheMiddle) {
 }
 
 }  // namespace
-}  // namespace taskseq::server
+}  // namespace taskseq::api

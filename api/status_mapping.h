@@ -12,7 +12,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/string_view.h"
 
-namespace taskseq::server {
+namespace taskseq::api {
 
 /// Longest status message sent, in bytes. gRPC carries it in a header (8 KiB by default,
 /// percent-encoded), and a message can echo what a client sent, such as a 1 MiB name.
@@ -28,4 +28,4 @@ grpc::Status ToGrpcStatus(const absl::Status& status);
 /// The core error of a gRPC status.
 absl::Status FromGrpcStatus(const grpc::Status& status);
 
-}  // namespace taskseq::server
+}  // namespace taskseq::api

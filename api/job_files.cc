@@ -1,17 +1,17 @@
-#include "server/job_files.h"
+#include "api/job_files.h"
 
 #include <algorithm>
 
 #include <google/protobuf/util/json_util.h>
 
 #include "absl/strings/str_cat.h"
+#include "api/field_paths.h"
 #include "core/common/read_file.h"
 #include "core/common/status_macros.h"
 #include "core/model/mesh_source.h"
 #include "core/model/urdf_model.h"
-#include "server/field_conversion.h"
 
-namespace taskseq::server {
+namespace taskseq::api {
 
 namespace {
 
@@ -137,4 +137,4 @@ absl::Status InlineJobFiles(v1::SolveJob& job, const std::filesystem::path& job_
   return absl::OkStatus();
 }
 
-}  // namespace taskseq::server
+}  // namespace taskseq::api

@@ -11,7 +11,7 @@
 
 #include "taskseq/v1/planner.pb.h"
 
-namespace taskseq::server {
+namespace taskseq::api {
 
 /// Largest URDF, SRDF or scene file a request may name [bytes].
 inline constexpr size_t kMaxModelFileBytes = size_t{64} << 20;
@@ -37,4 +37,4 @@ absl::StatusOr<v1::SolveJob> ReadJobFile(const std::string& path);
 absl::Status InlineJobFiles(v1::SolveJob& job, const std::filesystem::path& job_dir,
                             bool confine = false);
 
-}  // namespace taskseq::server
+}  // namespace taskseq::api

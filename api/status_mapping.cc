@@ -1,11 +1,11 @@
-#include "server/status_mapping.h"
+#include "api/status_mapping.h"
 
 #include <string>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 
-namespace taskseq::server {
+namespace taskseq::api {
 namespace {
 
 /// Moves `at` back to the start of a UTF-8 character, so a cut never splits one.
@@ -38,4 +38,4 @@ absl::Status FromGrpcStatus(const grpc::Status& status) {
   return {static_cast<absl::StatusCode>(status.error_code()), status.error_message()};
 }
 
-}  // namespace taskseq::server
+}  // namespace taskseq::api
