@@ -24,7 +24,10 @@ services:
     depends_on:
       server:
         condition: service_healthy
-    entrypoint: ["/usr/local/bin/taskseq", "solve", "/opt/taskseq/examples/planar_rr.json",
-                 "--server", "server:50051"]
+    # It waits for the server's health itself too: not every engine waits for the condition.
+    entrypoint: ["/bin/sh", "-c",
+                 "timeout 60 sh -c 'until taskseq health --server server:50051 > /dev/null 2>&1;
+                  do sleep 0.5; done' && exec taskseq solve /opt/taskseq/examples/planar_rr.json
+                  --server server:50051"]
 volumes:
   taskseq-cache:

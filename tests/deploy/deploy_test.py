@@ -1,7 +1,8 @@
 #!/usr/bin/python3
-"""What can be tested of the deployment without a container engine: the manifests parse and
-carry the ports, probes and volume the server expects, and the image's entrypoint starts the
-server the same way outside a container (health SERVING, graceful SIGTERM)."""
+"""What can be tested of the deployment without a container engine (deploy/test-image runs
+the image itself): the manifests parse and carry the ports, probes and volume the server
+expects, and the image's entrypoint starts the server the same way outside a container
+(health SERVING, graceful SIGTERM)."""
 
 import argparse
 import os
@@ -49,7 +50,8 @@ def check_compose(deploy):
     check("health" in server["healthcheck"]["test"], "compose health check uses gRPC health")
     rig = compose["services"]["rig"]
     check(rig["depends_on"]["server"]["condition"] == "service_healthy", "rig waits for health")
-    check("solve" in rig["entrypoint"] and "server:50051" in rig["entrypoint"],
+    command = " ".join(rig["entrypoint"])
+    check("taskseq solve" in command and "--server server:50051" in command,
           "the rig solves an example against the server")
 
 
