@@ -4,7 +4,6 @@
 /// The Planner service in this process, reached over an in-process channel: the CLI's
 /// default, so ad hoc jobs run the same code as the server with no server to start.
 
-#include <cstddef>
 #include <filesystem>
 #include <memory>
 

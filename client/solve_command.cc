@@ -55,7 +55,7 @@ int RunSolve(const SolveArgs& args) {
   if (args.method == "robotsp") proto->mutable_options()->set_method(v1::METHOD_ROBOTSP);
   if (args.method == "taskseq") proto->mutable_options()->set_method(v1::METHOD_TASKSEQ);
   if (args.seed != 0) proto->mutable_options()->set_seed(args.seed);
-  if (!args.svg.empty() && !proto->robot().has_planar()) {
+  if (!args.svg.empty() && !CanPlot(*proto)) {
     return Fail(2, absl::StrCat("--svg ", args.svg, ": plots draw planar robots only, and ",
                                 args.job, "'s robot is not planar"));
   }

@@ -148,10 +148,15 @@ std::string PlanarSvg(const server::LoadedJob& job, const sequencing::Sequencing
 
 }  // namespace
 
+bool CanPlot(const v1::SolveJob& job) { return job.robot().has_planar(); }
+
 absl::StatusOr<std::string> PlotSvg(const v1::SolveJob& job, const std::filesystem::path& job_dir,
                                     const v1::SolveResult& result) {
+  // Refused before the job is loaded: a robot's meshes are not read only to be dropped.
+  if (!CanPlot(job)) return absl::InvalidArgumentError("plots draw planar robots only");
   TASKSEQ_ASSIGN_OR_RETURN(const server::LoadedJob loaded, server::LoadJob(job, job_dir));
-  if (loaded.planar == nullptr) return absl::InvalidArgumentError("plots draw planar robots only");
+  if (loaded.planar == nullptr)
+    return absl::InternalError("plot: the planar job has no planar cell");
   return PlanarSvg(loaded, FromProto(result));
 }
 

@@ -13,6 +13,9 @@
 
 namespace taskseq::client {
 
+/// Whether PlotSvg draws `job`: its robot is planar.
+bool CanPlot(const v1::SolveJob& job);
+
 /// The SVG document of `result`, solved from `job` (its files relative to `job_dir`). The
 /// plot rebuilds the job's cell in this process (cheap for the planar arms it draws).
 absl::StatusOr<std::string> PlotSvg(const v1::SolveJob& job, const std::filesystem::path& job_dir,

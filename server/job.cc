@@ -60,6 +60,8 @@ absl::StatusOr<sequencing::Problem> ToProblem(const v1::SolveJob& job,
   return problem;
 }
 
+std::string JobName(const v1::SolveJob& job) { return job.name().empty() ? "job" : job.name(); }
+
 v1::SolveResult ToProtoResult(const std::string& name, sequencing::Method method,
                               const sequencing::SequencingResult& result) {
   v1::SolveResult out;
@@ -200,7 +202,7 @@ absl::StatusOr<LoadedJob> LoadJob(const v1::SolveJob& given, const std::filesyst
   v1::SolveJob job = given;
   TASKSEQ_RETURN_IF_ERROR(api::InlineJobFiles(job, job_dir));
   LoadedJob out;
-  out.name = job.name().empty() ? "job" : job.name();
+  out.name = JobName(job);
   std::shared_ptr<const LoadedRobot> robot;
   if (job.robot().has_upload()) {
     // A job file's robot is the user's own: trusted.

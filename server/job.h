@@ -41,6 +41,9 @@ absl::StatusOr<sequencing::SequencingOptions> ToOptions(const v1::SolveOptions& 
 absl::StatusOr<sequencing::Problem> ToProblem(const v1::SolveJob& job,
                                               const sequencing::RobotCell& cell);
 
+/// The job's name as results carry it: "job" when it has none.
+std::string JobName(const v1::SolveJob& job);
+
 /// The result as the API returns it.
 v1::SolveResult ToProtoResult(const std::string& name, sequencing::Method method,
                               const sequencing::SequencingResult& result);

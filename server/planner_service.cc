@@ -172,7 +172,7 @@ absl::StatusOr<PreparedJob> PlannerService::PrepareJob(v1::SolveJob job) {
   TASKSEQ_ASSIGN_OR_RETURN(out.options, ToOptions(job.options()));
   out.options.memory_limit_bytes = options_.max_job_memory_bytes;
   TASKSEQ_ASSIGN_OR_RETURN(out.problem, ToProblem(job, out.workspace->cell()));
-  out.name = job.name().empty() ? "job" : job.name();
+  out.name = JobName(job);
   const std::string& robot_id = out.workspace->spec().robot().robot_id();
   if (!robot_id.empty()) {
     TASKSEQ_ASSIGN_OR_RETURN(auto robot, cache_.GetRobot(robot_id));
