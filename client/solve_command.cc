@@ -17,6 +17,7 @@
 #include "client/connection_flags.h"
 #include "client/progress_bar.h"
 #include "client/svg_plot.h"
+#include "client/tour_html.h"
 
 namespace taskseq::client {
 
@@ -26,6 +27,7 @@ struct SolveArgs {
   std::string job;
   std::string out;
   std::string svg;
+  std::string html;
   std::string method;
   uint64_t seed = 0;
   double timeout_s = 0;
@@ -55,10 +57,6 @@ int RunSolve(const SolveArgs& args) {
   if (args.method == "robotsp") proto->mutable_options()->set_method(v1::METHOD_ROBOTSP);
   if (args.method == "taskseq") proto->mutable_options()->set_method(v1::METHOD_TASKSEQ);
   if (args.seed != 0) proto->mutable_options()->set_seed(args.seed);
-  if (!args.svg.empty() && !CanPlot(*proto)) {
-    return Fail(2, absl::StrCat("--svg ", args.svg, ": plots draw planar robots only, and ",
-                                args.job, "'s robot is not planar"));
-  }
   const std::filesystem::path job_dir = std::filesystem::path(args.job).parent_path();
   v1::SolveJob job = *proto;
   // The job's files are read here, so any server (in-process or remote) gets them inline.
@@ -107,6 +105,14 @@ int RunSolve(const SolveArgs& args) {
     svg << *plot;
     if (!svg) return Fail(2, "--svg " + args.svg + ": cannot write the file");
   }
+  if (!args.html.empty()) {
+    auto page = TourHtml(*proto, job_dir, *result);
+    if (!page.ok())
+      return Fail(2, absl::StrCat("--html ", args.html, ": ", page.status().message()));
+    std::ofstream html(args.html);
+    html << *page;
+    if (!html) return Fail(2, "--html " + args.html + ": cannot write the file");
+  }
   const bool home = job.home_size() > 0;
   const int reached = result->stops_size() - (home ? 1 : 0);
   std::printf("%s (%s): %d of %d tasks reached, %d unreachable; cost %.4f rad over %d legs\n",
@@ -134,7 +140,11 @@ void AddSolveCommand(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand("solve", "Solve a sequencing job (JSON)");
   cmd->add_option("job", args->job, "Job file: a taskseq.v1.SolveJob in JSON")->required();
   cmd->add_option("--out", args->out, "Write the result as JSON");
-  cmd->add_option("--svg", args->svg, "Write a plot as SVG");
+  cmd->add_option("--svg", args->svg,
+                  "Write a plot as SVG (planar: task and joint space; robots: tool path, top and "
+                  "side)");
+  cmd->add_option("--html", args->html,
+                  "Write the tour as a self-contained web page: the cell in 3-D, the arm animated");
   cmd->add_option("--method", args->method, "taskseq or robotsp (default: the job's)")
       ->check(CLI::IsMember({"taskseq", "robotsp"}));
   cmd->add_option("--seed", args->seed, "Random seed (default: the job's)");

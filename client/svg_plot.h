@@ -3,7 +3,8 @@
 /// @file
 /// SVG plots of a solved job. Planar jobs get the seed paper's Fig. 2: task space
 /// (obstacles, reached and unreachable tasks, the arm at each stop, the tour) beside joint
-/// space (C-space obstacles, every 2pi copy of every configuration, the tour).
+/// space (C-space obstacles, every 2pi copy of every configuration, the tour). Other robots
+/// get the tool path in a top view and a side view, with the obstacles' outlines.
 
 #include <filesystem>
 #include <string>
@@ -13,11 +14,8 @@
 
 namespace taskseq::client {
 
-/// Whether PlotSvg draws `job`: its robot is planar.
-bool CanPlot(const v1::SolveJob& job);
-
 /// The SVG document of `result`, solved from `job` (its files relative to `job_dir`). The
-/// plot rebuilds the job's cell in this process (cheap for the planar arms it draws).
+/// plot rebuilds the job's cell in this process (a robot's meshes are read again).
 absl::StatusOr<std::string> PlotSvg(const v1::SolveJob& job, const std::filesystem::path& job_dir,
                                     const v1::SolveResult& result);
 

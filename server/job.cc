@@ -214,6 +214,7 @@ absl::StatusOr<LoadedJob> LoadJob(const v1::SolveJob& given, const std::filesyst
   }
   TASKSEQ_ASSIGN_OR_RETURN(out.cell, BuildCell(api::WorkspaceSpecOf(job), robot.get()));
   out.planar = dynamic_cast<const sequencing::PlanarCell*>(out.cell.get());
+  out.world = dynamic_cast<const collision::FclWorld*>(&out.cell->checker());
   TASKSEQ_ASSIGN_OR_RETURN(out.problem, ToProblem(job, *out.cell));
   TASKSEQ_ASSIGN_OR_RETURN(out.options, ToOptions(job.options()));
   return out;

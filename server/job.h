@@ -11,6 +11,7 @@
 
 #include "absl/status/statusor.h"
 
+#include "core/collision/fcl_world.h"
 #include "core/sequencing/pipeline.h"
 #include "core/sequencing/planar_cell.h"
 #include "taskseq/v1/planner_service.pb.h"
@@ -53,6 +54,8 @@ struct LoadedJob {
   std::string name;
   std::unique_ptr<sequencing::RobotCell> cell;
   const sequencing::PlanarCell* planar = nullptr;  ///< Set for planar robots.
+  /// The cell's collision world: every cell LoadJob builds, planar or not, checks with one.
+  const collision::FclWorld* world = nullptr;
   sequencing::Problem problem;
   sequencing::SequencingOptions options;
   std::vector<std::string> notes;  ///< What was loaded, and warnings (held joints, ...).

@@ -49,6 +49,11 @@ taskseq_add_test(service_test
   SOURCES server/planner_service_test.cc
   DEPS taskseq_local taskseq_service GTest::gmock)
 
+# The plots and the tour page, built in this process.
+taskseq_add_test(client_test
+  SOURCES client/tour_html_test.cc
+  DEPS taskseq_local GTest::gmock nlohmann_json::nlohmann_json)
+
 # The CLI itself: exit codes and one-line messages.
 add_test(NAME cli.solve_reports_a_bad_job
          COMMAND taskseq solve ${PROJECT_SOURCE_DIR}/tests/client/data/bad_quaternion.json)
@@ -69,11 +74,21 @@ add_test(NAME cli.solve_planar_svg
          COMMAND sh -c "$<TARGET_FILE:taskseq> solve ${PROJECT_SOURCE_DIR}/examples/planar_rr_pi.json --svg ${CMAKE_BINARY_DIR}/planar_rr_pi.svg > /dev/null && cat ${CMAKE_BINARY_DIR}/planar_rr_pi.svg")
 set_tests_properties(cli.solve_planar_svg PROPERTIES
                      PASS_REGULAR_EXPRESSION "cost [0-9.]+ rad, 21 tasks reached, 9 unreachable</text>")
-# Plots draw planar arms: a robot job's --svg is refused before it is solved, not a crash after.
-add_test(NAME cli.solve_svg_refuses_a_robot_job
-         COMMAND sh -c "$<TARGET_FILE:taskseq> solve ${PROJECT_SOURCE_DIR}/examples/kr5_panel.json --svg ${CMAKE_BINARY_DIR}/kr5_panel.svg 2>&1; test $? -eq 2")
-set_tests_properties(cli.solve_svg_refuses_a_robot_job PROPERTIES
-                     PASS_REGULAR_EXPRESSION "^taskseq solve: --svg [^ ]+kr5_panel.svg: plots draw planar robots only, and [^ ]+kr5_panel.json's robot is not planar\n$")
+# A robot job's plot: the tool path in a top and a side view, each with both obstacles'
+# outlines (kr5_panel has a floor and a panel). It was a crash (exit 139) before it was refused.
+add_test(NAME cli.solve_robot_svg
+         COMMAND sh -c "$<TARGET_FILE:taskseq> solve ${PROJECT_SOURCE_DIR}/examples/kr5_panel.json --svg ${CMAKE_BINARY_DIR}/kr5_panel.svg > /dev/null 2>&1 && grep -c '<polygon' ${CMAKE_BINARY_DIR}/kr5_panel.svg && grep -o '[a-z]* view ([^<]*' ${CMAKE_BINARY_DIR}/kr5_panel.svg")
+set_tests_properties(cli.solve_robot_svg PROPERTIES
+                     PASS_REGULAR_EXPRESSION "^4\ntop view \\(x right, y up\\) \\[m\\]\nside view \\(x right, z up\\) \\[m\\]\n$")
+# The tour viewer in headless Chromium: the UR5 and planar pages read back, played, paused and
+# photographed (the screenshots stay in tour-viewer/ of the build folder).
+find_program(TASKSEQ_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+find_program(TASKSEQ_CHROMIUM chromium)
+add_test(NAME cli.tour_viewer_in_a_browser
+         COMMAND ${TASKSEQ_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/tests/client/tour_viewer_test.py
+                 --cli $<TARGET_FILE:taskseq> --chromium ${TASKSEQ_CHROMIUM}
+                 --examples ${PROJECT_SOURCE_DIR}/examples --out-dir ${CMAKE_BINARY_DIR}/tour-viewer)
+set_tests_properties(cli.tour_viewer_in_a_browser PROPERTIES TIMEOUT 300)
 
 taskseq_add_test(model_test
   SOURCES model/urdf_model_test.cc model/moveit_scene_test.cc model/motionbenchmaker_test.cc
@@ -91,7 +106,6 @@ set_tests_properties(cli.solve_kr5 PROPERTIES PASS_REGULAR_EXPRESSION "42 of 42 
 
 # An independent client: Python's grpcio (Debian's), stubs generated from our proto at test
 # time, against the real server binary.
-find_program(TASKSEQ_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME service.python_client
          COMMAND ${TASKSEQ_DEBIAN_PYTHON} ${PROJECT_SOURCE_DIR}/tests/server/python_client_test.py
                  --server $<TARGET_FILE:taskseq-server> --proto ${PROJECT_SOURCE_DIR}/proto
@@ -104,7 +118,7 @@ add_test(NAME cli.against_a_server
 add_test(NAME cli.health_in_process COMMAND taskseq health --cache-dir none)
 set_tests_properties(cli.health_in_process PROPERTIES PASS_REGULAR_EXPRESSION "^SERVING")
 # The CLI's in-process cache lives in the build tree during tests, not in $HOME.
-set_tests_properties(cli.solve_planar cli.solve_planar_svg cli.solve_svg_refuses_a_robot_job
+set_tests_properties(cli.solve_planar cli.solve_planar_svg cli.solve_robot_svg
                      cli.solve_kr5 cli.solve_reports_a_bad_job cli.solve_bad_job_message PROPERTIES
                      ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_BINARY_DIR}/test-cache")
 

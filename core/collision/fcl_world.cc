@@ -216,6 +216,8 @@ struct FclWorld::Impl {
   kinematics::SerialChain chain;
   Eigen::Isometry3d X_WB;
   FclWorldOptions options;
+  std::vector<LinkGeometry> given_links;  // as given, for drawing
+  std::vector<Obstacle> given_obstacles;
   std::vector<LinkShape> links;
   std::vector<Geometry> obstacle_geometry;
   std::vector<Geometry> obstacle_hulls;  // HullBound of each, with the sphere prefilter
@@ -606,6 +608,8 @@ absl::StatusOr<std::unique_ptr<FclWorld>> FclWorld::Create(const kinematics::Ser
       }
     }
     if (impl->options.sphere_prefilter) impl->BuildSpheres(links, obstacles);
+    impl->given_links = std::move(links);
+    impl->given_obstacles = std::move(obstacles);
     return std::unique_ptr<FclWorld>(new FclWorld(std::move(impl)));
   } catch (const std::exception& e) {
     return absl::InternalError(absl::StrCat("collision world: FCL failed: ", e.what()));
@@ -631,6 +635,9 @@ bool FclWorld::SpheresClear(const Eigen::VectorXd& q) const {
 }
 
 const kinematics::SerialChain& FclWorld::chain() const { return impl_->chain; }
+const Eigen::Isometry3d& FclWorld::X_WB() const { return impl_->X_WB; }
+const std::vector<LinkGeometry>& FclWorld::link_geometries() const { return impl_->given_links; }
+const std::vector<Obstacle>& FclWorld::obstacles() const { return impl_->given_obstacles; }
 int FclWorld::num_link_geometries() const { return static_cast<int>(impl_->links.size()); }
 int FclWorld::num_obstacles() const { return static_cast<int>(impl_->obstacle_geometry.size()); }
 int FclWorld::num_self_pairs() const { return static_cast<int>(impl_->self_pairs.size()); }

@@ -58,6 +58,13 @@ class FclWorld final : public ConfigurationChecker {
   /// The chain this world poses.
   const kinematics::SerialChain& chain() const;
 
+  /// The chain's base in the world.
+  const Eigen::Isometry3d& X_WB() const;
+
+  /// The robot's geometries and the obstacles, as given to Create (for drawing the cell).
+  const std::vector<LinkGeometry>& link_geometries() const;
+  const std::vector<Obstacle>& obstacles() const;
+
   /// Number of robot geometries, obstacles, and self-collision pairs checked.
   int num_link_geometries() const;
   int num_obstacles() const;

@@ -47,6 +47,31 @@ TEST(FclWorldTest, EveryPrimitiveAndAMeshCollides) {
   }
 }
 
+TEST(FclWorldTest, KeepsItsGeometryAsGivenForDrawing) {
+  auto mesh = std::make_shared<TriangleMesh>();
+  mesh->vertices = {{0, 0, 0}, {0.1, 0, 0}, {0, 0.1, 0}};
+  mesh->triangles = {{0, 1, 2}};
+  const auto chain = kinematics::SerialChain::Planar({1.0, 0.5}, -kPi, kPi);
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.translation() = Eigen::Vector3d(0.1, 0.2, 0.3);
+  LinkGeometry link{2, Shape::Mesh(mesh), Eigen::Isometry3d::Identity()};
+  link.X_LG.translation() = Eigen::Vector3d(0.25, 0, 0);
+  Obstacle o{"pillar", Shape::Cylinder(0.1, 2.0), Eigen::Isometry3d::Identity()};
+  o.X_WG.translation() = Eigen::Vector3d(3, 0, 0);
+  const auto world = FclWorld::Create(chain, X_WB, {link}, {o});
+  ASSERT_TRUE(world.ok()) << world.status();
+  EXPECT_TRUE((*world)->X_WB().isApprox(X_WB));
+  ASSERT_EQ((*world)->link_geometries().size(), 1u);
+  EXPECT_EQ((*world)->link_geometries()[0].link, 2);
+  EXPECT_EQ((*world)->link_geometries()[0].shape.mesh, mesh);  // shared, not copied
+  EXPECT_TRUE((*world)->link_geometries()[0].X_LG.isApprox(link.X_LG));
+  ASSERT_EQ((*world)->obstacles().size(), 1u);
+  EXPECT_EQ((*world)->obstacles()[0].name, "pillar");
+  EXPECT_EQ((*world)->obstacles()[0].shape.kind, ShapeKind::kCylinder);
+  EXPECT_DOUBLE_EQ((*world)->obstacles()[0].shape.length, 2.0);
+  EXPECT_TRUE((*world)->obstacles()[0].X_WG.isApprox(o.X_WG));
+}
+
 TEST(FclWorldTest, BroadphaseAndAllPairsAgree) {
   const std::vector<PlanarBox> boxes = {{Eigen::Vector2d(-0.7, 2.1), Eigen::Vector2d(1.5, 4.1)},
                                         {Eigen::Vector2d(2, -2), Eigen::Vector2d(6, -1)},
