@@ -56,10 +56,17 @@
     return g;
   });
 
-  // How large the cell is: tasks and the tool path.
+  // How large the cell is: the tasks, the tool path and the links' origins along it (the
+  // obstacles may reach far beyond: a floor).
   const bounds = new THREE.Box3();
   for (let f = 0; f < frameCount; ++f) {
     bounds.expandByPoint(new THREE.Vector3(frameTcp[3 * f], frameTcp[3 * f + 1], frameTcp[3 * f + 2]));
+  }
+  for (let f = 0; f < frameCount; f += Math.max(1, Math.floor(frameCount / 200))) {
+    for (let i = 0; i < data.links; ++i) {
+      const at = (f * data.links + i) * 12;
+      bounds.expandByPoint(new THREE.Vector3(frameLinks[at + 3], frameLinks[at + 7], frameLinks[at + 11]));
+    }
   }
   for (const t of data.tasks) bounds.expandByPoint(new THREE.Vector3(t.X[3], t.X[7], t.X[11]));
   bounds.expandByPoint(new THREE.Vector3(0, 0, 0));
@@ -207,7 +214,7 @@
   // Looking down on a planar cell, from the front and above on others; the cell fills the view.
   const eye = (data.planar ? new THREE.Vector3(0.05, -0.4, 1) : new THREE.Vector3(1.1, -1.3, 0.8))
       .normalize();
-  camera.position.copy(center).addScaledVector(eye, (data.planar ? 1.25 : 1.6) * size);
+  camera.position.copy(center).addScaledVector(eye, (data.planar ? 1.25 : 1.4) * size);
   const controls = new THREE.OrbitControls(camera, renderer.domElement);
   controls.target.copy(center);
   controls.update();
