@@ -7,6 +7,8 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <system_error>
+#include <utility>
 
 #include <google/protobuf/util/json_util.h>
 
@@ -51,7 +53,29 @@ std::string ResultJson(const v1::SolveResult& r) {
   return json;
 }
 
+// A file the CLI could not write is found before the solve rather than after it: "" when
+// `path` (given with `flag`) can be written, else why not.
+std::string WhyNotWritable(const std::string& flag, const std::string& path) {
+  if (path.empty()) return "";
+  std::error_code error;
+  const std::filesystem::path file(path);
+  if (std::filesystem::is_directory(file, error))
+    return absl::StrCat(flag, " ", path, ": is a folder");
+  const std::filesystem::path folder = file.has_parent_path() ? file.parent_path() : ".";
+  if (!std::filesystem::is_directory(folder, error)) {
+    return absl::StrCat(flag, " ", path, ": no folder ", folder.string());
+  }
+  if (access(folder.c_str(), W_OK) != 0) {
+    return absl::StrCat(flag, " ", path, ": cannot write in ", folder.string());
+  }
+  return "";
+}
+
 int RunSolve(const SolveArgs& args) {
+  for (const auto& [flag, path] : {std::pair{"--out", &args.out}, std::pair{"--svg", &args.svg},
+                                   std::pair{"--html", &args.html}}) {
+    if (const std::string why = WhyNotWritable(flag, *path); !why.empty()) return Fail(2, why);
+  }
   auto proto = api::ReadJobFile(args.job);
   if (!proto.ok()) return Fail(2, std::string(proto.status().message()));
   if (args.method == "robotsp") proto->mutable_options()->set_method(v1::METHOD_ROBOTSP);

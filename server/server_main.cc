@@ -93,7 +93,9 @@ int Serve(const Flags& flags) {
   spdlog::set_level(spdlog::level::from_str(flags.log_level));
   taskseq::server::ServiceOptions options;
   options.model_root = flags.model_root;
-  options.cache.dir = flags.cache_dir;
+  // "none" means memory only, as it does for the CLI (whose default is a folder).
+  const std::string cache_dir = flags.cache_dir == "none" ? "" : flags.cache_dir;
+  options.cache.dir = cache_dir;
   options.cache.memory_budget_bytes = static_cast<size_t>(flags.memory_budget_mb * 1048576.0);
   options.cache.read_collada = flags.read_collada;
   options.max_concurrent = flags.max_concurrent;
@@ -173,7 +175,7 @@ int Serve(const Flags& flags) {
   }
   const std::string host = flags.listen.substr(0, flags.listen.rfind(':'));
   spdlog::info("taskseq-server {} listening on {}:{} (cache {}, model root {}, {} concurrent)",
-               options.version, host, port, flags.cache_dir.empty() ? "memory" : flags.cache_dir,
+               options.version, host, port, cache_dir.empty() ? "memory" : cache_dir,
                flags.model_root.empty() ? "none" : flags.model_root, flags.max_concurrent);
   std::fprintf(stdout, "listening on %s:%d\n", host.c_str(), port);
   std::fflush(stdout);
@@ -211,7 +213,8 @@ int Run(int argc, char** argv) {
   Flags flags;
   CLI::App app{"taskseq-server: the taskseq planning service (gRPC)"};
   app.add_option("--listen", flags.listen, "HOST:PORT to listen on (port 0: any free port)");
-  app.add_option("--cache-dir", flags.cache_dir, "Keep robots and roadmaps here across restarts");
+  app.add_option("--cache-dir", flags.cache_dir,
+                 "Keep robots and roadmaps here across restarts (default or none: memory only)");
   app.add_option("--model-root", flags.model_root,
                  "Requests may name URDF, SRDF and scene files inside this folder only");
   app.add_option("--max-concurrent", flags.max_concurrent, "Solves running at once")

@@ -90,6 +90,17 @@ add_test(NAME cli.tour_viewer_in_a_browser
                  --examples ${PROJECT_SOURCE_DIR}/examples --out-dir ${CMAKE_BINARY_DIR}/tour-viewer)
 set_tests_properties(cli.tour_viewer_in_a_browser PROPERTIES TIMEOUT 300)
 
+# An output that cannot be written is refused before the solve (no tour is printed).
+add_test(NAME cli.solve_refuses_an_output_it_cannot_write
+         COMMAND sh -c "$<TARGET_FILE:taskseq> solve ${PROJECT_SOURCE_DIR}/examples/planar_rr_pi.json --html /nonexistent-taskseq/tour.html 2>&1; test $? -eq 2")
+set_tests_properties(cli.solve_refuses_an_output_it_cannot_write PROPERTIES
+                     PASS_REGULAR_EXPRESSION "^taskseq solve: --html /nonexistent-taskseq/tour.html: no folder /nonexistent-taskseq\n$")
+# The server's --cache-dir none is memory only, as the CLI's is: no folder named "none".
+add_test(NAME server.cache_dir_none_is_memory
+         COMMAND sh -c "cd ${CMAKE_BINARY_DIR} && rm -rf cache-none-test && mkdir cache-none-test && cd cache-none-test && timeout 3 $<TARGET_FILE:taskseq-server> --listen 127.0.0.1:0 --cache-dir none 2>&1 | grep -o 'cache [a-z]*,'; test ! -e none && echo 'no folder none'")
+set_tests_properties(server.cache_dir_none_is_memory PROPERTIES
+                     PASS_REGULAR_EXPRESSION "^cache memory,\nno folder none\n$")
+
 taskseq_add_test(model_test
   SOURCES model/urdf_model_test.cc model/moveit_scene_test.cc model/motionbenchmaker_test.cc
           model/xml_nesting_test.cc model/collada_check_test.cc
