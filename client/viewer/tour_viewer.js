@@ -247,44 +247,56 @@
     return {lo: lo - pad, hi: hi + pad, top: top, height: height,
             y: (v) => top + height * (1 - (v - (lo - pad)) / (hi - lo + 2 * pad))};
   });
+  // What does not move (rows, limits, traces) is drawn once, off screen; each frame adds the
+  // leg's band, the values and the cursor.
+  const still = document.createElement('canvas');
+  still.width = plot.width;
+  still.height = plot.height;
+  const stillContext = still.getContext('2d');
+  stillContext.scale(window.devicePixelRatio, window.devicePixelRatio);
+  stillContext.font = '11px sans-serif';
+  data.joints.forEach((joint, j) => {
+    const c = stillContext;
+    const row = rows[j];
+    c.strokeStyle = '#ccd';
+    c.strokeRect(margin.left, row.top, plotWidth - margin.left - margin.right, row.height);
+    c.fillStyle = '#222';
+    c.strokeStyle = '#d22';
+    c.setLineDash([4, 3]);
+    for (const limit of [joint.lower, joint.upper]) {
+      if (limit === null) continue;
+      c.fillText(limit.toFixed(2), 4, row.y(limit) + 4);
+      c.beginPath();
+      c.moveTo(margin.left, row.y(limit));
+      c.lineTo(plotWidth - margin.right, row.y(limit));
+      c.stroke();
+    }
+    c.setLineDash([]);
+    c.strokeStyle = '#1e78ff';
+    c.beginPath();
+    for (let f = 0; f < frameCount; ++f) {
+      const x = xOf(f);
+      const y = row.y(frameQ[f * dof + j]);
+      if (f === 0) c.moveTo(x, y); else c.lineTo(x, y);
+    }
+    c.stroke();
+  });
   const drawPlot = (frame) => {
     const c = plotContext;
     c.clearRect(0, 0, plotWidth, rowHeight * dof);
     const leg = frameCount > 0 ? frameLeg[frame] : -1;
-    if (leg >= 0) {
+    if (leg >= 0 && data.legs[leg].end > data.legs[leg].begin) {
       c.fillStyle = 'rgba(30, 120, 255, 0.12)';
       c.fillRect(xOf(data.legs[leg].begin), 0, xOf(data.legs[leg].end - 1) - xOf(data.legs[leg].begin) + 1,
                  rowHeight * dof);
     }
+    c.drawImage(still, 0, 0, plotWidth, rowHeight * dof);
+    c.fillStyle = '#222';
+    c.font = '11px sans-serif';
     data.joints.forEach((joint, j) => {
-      const row = rows[j];
-      c.strokeStyle = '#ccd';
-      c.setLineDash([]);
-      c.strokeRect(margin.left, row.top, plotWidth - margin.left - margin.right, row.height);
-      c.fillStyle = '#222';
-      c.font = '11px sans-serif';
       const value = frameCount > 0 ? frameQ[frame * dof + j] : 0;
       c.fillText(joint.name + ' = ' + value.toFixed(3) + (joint.prismatic ? ' m' : ' rad'),
-                 margin.left, row.top - 4);
-      c.strokeStyle = '#d22';
-      c.setLineDash([4, 3]);
-      for (const limit of [joint.lower, joint.upper]) {
-        if (limit === null) continue;
-        c.fillText(limit.toFixed(2), 4, row.y(limit) + 4);
-        c.beginPath();
-        c.moveTo(margin.left, row.y(limit));
-        c.lineTo(plotWidth - margin.right, row.y(limit));
-        c.stroke();
-      }
-      c.setLineDash([]);
-      c.strokeStyle = '#1e78ff';
-      c.beginPath();
-      for (let f = 0; f < frameCount; ++f) {
-        const x = xOf(f);
-        const y = row.y(frameQ[f * dof + j]);
-        if (f === 0) c.moveTo(x, y); else c.lineTo(x, y);
-      }
-      c.stroke();
+                 margin.left, rows[j].top - 4);
     });
     c.strokeStyle = '#000';
     c.beginPath();
@@ -380,7 +392,8 @@
     report();
     requestAnimationFrame(tick);
   };
-  showFrame(Number(params.get('frame') || 0) % Math.max(frameCount, 1));
+  const asked = Math.floor(Number(params.get('frame'))) || 0;  // a bad number shows frame 0
+  showFrame(Math.min(Math.max(asked, 0), Math.max(frameCount - 1, 0)));
   position = state.frame;
   state.ready = true;
   report();
