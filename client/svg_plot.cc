@@ -12,7 +12,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "absl/strings/str_replace.h"
+#include "client/drawing_text.h"
 #include "core/common/status_macros.h"
 #include "core/kinematics/torus_copies.h"
 #include "server/job.h"
@@ -35,10 +35,6 @@ std::string Line(const Panel& p, const Eigen::Vector2d& a, const Eigen::Vector2d
                          p.Y(a.y()), p.X(b.x()), p.Y(b.y()), style);
 }
 
-Eigen::VectorXd ToVector(const v1::JointVector& v) {
-  return Eigen::Map<const Eigen::VectorXd>(v.values().data(), v.values_size());
-}
-
 // The parts of a result a plot draws. Joint vectors whose size is not the robot's are left
 // out, so a malformed result draws what it can.
 sequencing::SequencingResult FromProto(const v1::SolveResult& r, int dof) {
@@ -59,11 +55,6 @@ sequencing::SequencingResult FromProto(const v1::SolveResult& r, int dof) {
   }
   for (const auto& u : r.unreachable()) out.unreachable.push_back({u.task_id(), u.reason()});
   return out;
-}
-
-// Text as SVG holds it: a job's name or a task's id may hold markup characters.
-std::string XmlEscaped(absl::string_view text) {
-  return absl::StrReplaceAll(text, {{"&", "&amp;"}, {"<", "&lt;"}, {">", "&gt;"}, {"'", "&apos;"}});
 }
 
 // The document's start: its size, and a title line that says what was solved.

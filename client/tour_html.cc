@@ -11,6 +11,7 @@
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_replace.h"
+#include "client/drawing_text.h"
 #include "client/viewer/viewer_assets.h"
 #include "core/common/status_macros.h"
 #include "server/job.h"
@@ -41,10 +42,6 @@ void AppendRows(const Eigen::Isometry3d& X, std::vector<float>& out) {
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 4; ++c) out.push_back(static_cast<float>(X.matrix()(r, c)));
   }
-}
-
-Eigen::VectorXd ToVector(const v1::JointVector& v) {
-  return Eigen::Map<const Eigen::VectorXd>(v.values().data(), v.values_size());
 }
 
 // The page's meshes, each once however many geometries share it.
@@ -136,7 +133,6 @@ Frames SampleTour(const v1::SolveResult& result, int dof) {
     }
   }
   Frames frames;
-  frames.leg_range.assign(result.legs_size(), {0, 0});
   if (points.empty()) {  // no legs: the stops themselves (a one-task tour)
     for (const auto& stop : result.stops()) {
       if (stop.q().values_size() == dof) {
@@ -144,6 +140,7 @@ Frames SampleTour(const v1::SolveResult& result, int dof) {
         frames.leg.push_back(-1);
       }
     }
+    frames.leg_range.assign(result.legs_size(), {0, 0});
     return frames;
   }
   const double length = travel.back();
@@ -165,8 +162,8 @@ Frames SampleTour(const v1::SolveResult& result, int dof) {
     frames.leg.push_back(point_leg[segment + 1]);
   }
   // Each leg's frames, in order; a leg without one starts and ends where the next begins.
-  int next = static_cast<int>(frames.q.size());
-  for (int l = result.legs_size() - 1; l >= 0; --l) frames.leg_range[l] = {next, next};
+  const int end = static_cast<int>(frames.q.size());
+  frames.leg_range.assign(result.legs_size(), {end, end});
   for (int f = static_cast<int>(frames.q.size()) - 1; f >= 0; --f) {
     auto& range = frames.leg_range[frames.leg[f]];
     if (range.first == range.second) range.second = f + 1;
@@ -277,10 +274,6 @@ std::string ScriptSafe(absl::string_view text) {
   return absl::StrReplaceAll(text, {{"</", "<\\/"}});
 }
 
-std::string HtmlEscaped(absl::string_view text) {
-  return absl::StrReplaceAll(text, {{"&", "&amp;"}, {"<", "&lt;"}, {">", "&gt;"}});
-}
-
 // The page with each %%slot%% of `page` replaced by its text. Replacements are not searched
 // again, so a task id that spells a slot stays what it is.
 absl::StatusOr<std::string> FillSlots(absl::string_view page,
@@ -313,7 +306,7 @@ absl::StatusOr<std::string> TourHtml(const v1::SolveJob& job, const std::filesys
     return absl::InternalError("the job's cell has no collision world to draw");
   }
   const std::string data = ScriptSafe(SceneOf(loaded, result).dump());
-  const std::string title = HtmlEscaped(absl::StrCat(result.name(), ": taskseq tour"));
+  const std::string title = XmlEscaped(absl::StrCat(result.name(), ": taskseq tour"));
   return FillSlots(Absl(viewer::TourViewerHtml()),
                    {{"title", title},
                     {"tour-data", data},
