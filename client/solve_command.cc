@@ -12,6 +12,7 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "api/field_paths.h"
@@ -71,6 +72,15 @@ std::string WhyNotWritable(const std::string& flag, const std::string& path) {
   return "";
 }
 
+// Writes `text` (made for `flag`) to `path`: 0, or the exit code after a one-line message.
+int WriteOutput(const std::string& flag, const std::string& path,
+                const absl::StatusOr<std::string>& text) {
+  if (!text.ok()) return Fail(2, absl::StrCat(flag, " ", path, ": ", text.status().message()));
+  std::ofstream file(path);
+  file << *text;
+  return file ? 0 : Fail(2, absl::StrCat(flag, " ", path, ": cannot write the file"));
+}
+
 int RunSolve(const SolveArgs& args) {
   for (const auto& [flag, path] : {std::pair{"--out", &args.out}, std::pair{"--svg", &args.svg},
                                    std::pair{"--html", &args.html}}) {
@@ -118,24 +128,17 @@ int RunSolve(const SolveArgs& args) {
   }
 
   if (!args.out.empty()) {
-    std::ofstream out(args.out);
-    out << ResultJson(*result) << "\n";
-    if (!out) return Fail(2, "--out " + args.out + ": cannot write the file");
+    if (const int code = WriteOutput("--out", args.out, ResultJson(*result) + "\n")) return code;
   }
   if (!args.svg.empty()) {
-    auto plot = PlotSvg(*proto, job_dir, *result);
-    if (!plot.ok()) return Fail(2, absl::StrCat("--svg ", args.svg, ": ", plot.status().message()));
-    std::ofstream svg(args.svg);
-    svg << *plot;
-    if (!svg) return Fail(2, "--svg " + args.svg + ": cannot write the file");
+    if (const int code = WriteOutput("--svg", args.svg, PlotSvg(*proto, job_dir, *result))) {
+      return code;
+    }
   }
   if (!args.html.empty()) {
-    auto page = TourHtml(*proto, job_dir, *result);
-    if (!page.ok())
-      return Fail(2, absl::StrCat("--html ", args.html, ": ", page.status().message()));
-    std::ofstream html(args.html);
-    html << *page;
-    if (!html) return Fail(2, "--html " + args.html + ": cannot write the file");
+    if (const int code = WriteOutput("--html", args.html, TourHtml(*proto, job_dir, *result))) {
+      return code;
+    }
   }
   const bool home = job.home_size() > 0;
   const int reached = result->stops_size() - (home ? 1 : 0);

@@ -311,6 +311,11 @@ std::string RobotSvg(const server::LoadedJob& job, const sequencing::SequencingR
     view.half = 0.7 * std::max(0.2, view.Project(work.sizes()).maxCoeff());
   }
 
+  std::vector<std::vector<Eigen::Vector3d>> outlines;  // per obstacle, for both views
+  for (const collision::Obstacle& o : world.obstacles()) {
+    outlines.push_back(OutlinePoints(o.shape, o.X_WG));
+  }
+
   std::string svg = Header(job, result, 1200, 650);
   for (size_t i = 0; i < views.size(); ++i) {
     const View& view = views[i];
@@ -318,10 +323,9 @@ std::string RobotSvg(const server::LoadedJob& job, const sequencing::SequencingR
         "<text x='%.1f' y='%.1f'>%s</text>\n<clipPath id='view%zu'><rect x='%.1f' y='%.1f' "
         "width='%.1f' height='%.1f'/></clipPath>\n<g clip-path='url(#view%zu)'>\n",
         view.x0, view.y0 - 8, view.title, i, view.x0, view.y0, view.size, view.size, i);
-    for (const collision::Obstacle& o : world.obstacles()) {
+    for (const auto& outline : outlines) {
       std::vector<Eigen::Vector2d> projected;
-      for (const Eigen::Vector3d& p : OutlinePoints(o.shape, o.X_WG))
-        projected.push_back(view.Project(p));
+      for (const Eigen::Vector3d& p : outline) projected.push_back(view.Project(p));
       svg += Polygon(view, ConvexHull(std::move(projected)));
     }
     for (const auto& arm : arms) {
