@@ -35,7 +35,14 @@ struct Effort {
   double removal_fraction;     // at most this fraction of the clusters is removed at once
 };
 
-Effort EffortOf(GtspMode mode) {
+// Above this many clusters the default mode runs kLargeColdTrials cold trials, not 4.
+constexpr int kLargeClusters = 100;
+// Beyond 100 clusters a trial ends in one of a few deep basins, each well above the best
+// known (134gr666: 0.45, 0.07 and 0 % over 5 seeds x 4 trials), so the best of more trials is
+// what gains: 4 -> 16 trials took its mean gap over 5 seeds from 0.375 to 0.013 %.
+constexpr int kLargeColdTrials = 16;
+
+Effort EffortOf(GtspMode mode, int num_clusters) {
   switch (mode) {
     case GtspMode::kFast:
       return {2, 2, 30, 0.25, 0.1};
@@ -44,7 +51,7 @@ Effort EffortOf(GtspMode mode) {
     case GtspMode::kDefault:
       break;
   }
-  return {4, 3, 60, 0.5, 0.3};
+  return {num_clusters > kLargeClusters ? kLargeColdTrials : 4, 3, 60, 0.5, 0.3};
 }
 
 // Costs as the search sees them: missing edges become a large finite penalty, so that
@@ -1141,7 +1148,7 @@ absl::StatusOr<GtspTour> SolveOnView(const GtspInstance& instance, const CostVie
     out = *std::move(exact);
     out.stats.trials = 0;
   } else {
-    Effort effort = EffortOf(options.mode);
+    Effort effort = EffortOf(options.mode, m);
     if (options.cold_trials > 0) effort.cold_trials = options.cold_trials;
     Shared shared;
     shared.options = &options;

@@ -25,7 +25,7 @@ namespace taskseq::gtsp {
 /// Effort presets: trial counts, iterations per restart (per cluster) and removal sizes.
 enum class GtspMode {
   kFast,      ///< 2 cold trials x 2 warm restarts, short trials.
-  kDefault,   ///< GLNS-like default: 4 cold trials (two rounds on two cores) x 3 restarts.
+  kDefault,   ///< GLNS-like default: 4 cold trials (16 above 100 clusters) x 3 restarts.
   kThorough,  ///< 10 cold trials x 5 warm restarts, long trials.
 };
 

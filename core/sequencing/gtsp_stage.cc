@@ -13,6 +13,9 @@ namespace taskseq::sequencing {
 
 namespace {
 
+// Cold trials of an eager solve's GTSP when no mode is asked for.
+constexpr int kPipelineColdTrials = 4;
+
 // The GTSP's edges, one per added pair in key order (a blocked one at +inf): refined costs
 // where a leg has been refined, estimates elsewhere. `edges` is overwritten in place. When it
 // already held every pair (a re-solve: only costs changed), no memory is taken again and the
@@ -96,6 +99,11 @@ gtsp::GtspOptions GtspOptionsOf(const SolveState& state) {
   o.time_limit_s = state.options.gtsp_time_limit_s;
   o.num_threads = state.options.num_threads;
   o.start_cluster = state.home_cluster;
+  // Unless a mode is asked for, an eager solve keeps four cold trials at every size: its
+  // GTSP time must not grow with the library default's sixteen above 100 clusters.
+  if (!state.options.gtsp_mode && o.mode == gtsp::GtspMode::kDefault) {
+    o.cold_trials = kPipelineColdTrials;
+  }
   return o;
 }
 

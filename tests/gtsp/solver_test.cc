@@ -129,6 +129,22 @@ TEST(SolverTest, SameSeedSameTourWhateverTheThreadCount) {
   EXPECT_EQ(one->cost, two->cost);
 }
 
+TEST(SolverTest, DefaultModeRunsSixteenTrialsAboveAHundredClusters) {
+  for (const int clusters : {100, 101}) {
+    const GtspInstance inst = RandomInstance(clusters, 3, true, 11);
+    GtspOptions options;
+    options.seed = 3;
+    options.max_iterations = 16L * 50;  // short trials: their count is what is tested
+    options.num_threads = 1;
+    const auto one = SolveGtsp(inst, options);
+    options.num_threads = 2;
+    const auto two = SolveGtsp(inst, options);
+    ASSERT_TRUE(one.ok() && two.ok());
+    EXPECT_EQ(one->stats.trials, clusters > 100 ? 16 : 4) << clusters << " clusters";
+    EXPECT_EQ(one->vertices, two->vertices) << clusters << " clusters";
+  }
+}
+
 TEST(SolverTest, StartClusterAndWarmStart) {
   const GtspInstance inst = RandomInstance(25, 4, false, 5);
   GtspOptions options;

@@ -57,6 +57,22 @@ TEST(StagesTest, ConfigurationsHoldTorusCopiesClustersAndUnreachableReasons) {
   EXPECT_EQ(with_copies.result.stats.configurations, static_cast<int>(c.qs.size()) - 1);
 }
 
+TEST(StagesTest, AnEagerSolveKeepsFourGtspTrialsUnlessAModeIsAskedFor) {
+  const testing::PlanarFixture f = FirstTasks(6, /*with_home=*/true);
+  SequencingOptions options = SmallOptions();
+  SolveState state(f.problem, options, {}, {});
+  state.lazy = false;
+  EXPECT_EQ(GtspOptionsOf(state).mode, gtsp::GtspMode::kDefault);
+  EXPECT_EQ(GtspOptionsOf(state).cold_trials, 4);
+  state.lazy = true;
+  EXPECT_EQ(GtspOptionsOf(state).mode, gtsp::GtspMode::kFast);
+  EXPECT_EQ(GtspOptionsOf(state).cold_trials, 0) << "the fast mode's own count";
+  options.gtsp_mode = gtsp::GtspMode::kDefault;
+  SolveState asked(f.problem, options, {}, {});
+  asked.lazy = false;
+  EXPECT_EQ(GtspOptionsOf(asked).cold_trials, 0) << "the library default's count";
+}
+
 TEST(StagesTest, TheTaskSpaceTourTakesOneConfigurationPerCluster) {
   const testing::PlanarFixture f = FirstTasks(10, /*with_home=*/false);
   const SequencingOptions options = SmallOptions();
