@@ -37,9 +37,9 @@ struct Effort {
 
 // Above this many clusters the default mode runs kLargeColdTrials cold trials, not 4.
 constexpr int kLargeClusters = 100;
-// Beyond 100 clusters a trial ends in one of a few deep basins, each well above the best
-// known (134gr666: 0.45, 0.07 and 0 % over 5 seeds x 4 trials), so the best of more trials is
-// what gains: 4 -> 16 trials took its mean gap over 5 seeds from 0.375 to 0.013 %.
+// Beyond 100 clusters trials end in a few deep basins (on 134gr666 the best of 8 trials was
+// 0.452, 0.452, 0.066, 0 and 0 % above the best known for seeds 1-5), so the best of more trials
+// is what gains: 4 -> 16 trials took its mean gap over 5 seeds from 0.375 to 0.013 %.
 constexpr int kLargeColdTrials = 16;
 
 Effort EffortOf(GtspMode mode, int num_clusters) {
