@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -131,8 +132,7 @@ class CostView {
 
   double operator()(int u, int v) const {
     if (!dense_.empty()) return dense_[static_cast<size_t>(u) * instance_.num_vertices() + v];
-    const double c = instance_.Cost(u, v);
-    return std::isfinite(c) ? c : penalty_;
+    return SparseCost(u, v);
   }
 
   bool dense() const { return !dense_.empty(); }
@@ -174,6 +174,11 @@ class CostView {
   }
 
   double WithPenalty(double cost) const { return std::isfinite(cost) ? cost : penalty_; }
+
+  // Out of line, so that the dense lookup stays small enough to inline in the search loops.
+  [[gnu::noinline]] double SparseCost(int u, int v) const {
+    return WithPenalty(instance_.Cost(u, v));
+  }
 
   size_t Offset(int row) const { return static_cast<size_t>(row) * instance_.num_vertices(); }
 
@@ -302,7 +307,8 @@ class Search {
   void SetTour(const std::vector<int>& seq) {
     for (int v : seq_) pos_[v] = -1;
     seq_ = seq;
-    Refresh(0);
+    edge_.resize(seq_.size());
+    Refresh(0, static_cast<int>(seq_.size()));
   }
   const std::vector<int>& tour() const { return seq_; }
   bool InTour(int v) const { return pos_[v] >= 0; }
@@ -316,27 +322,41 @@ class Search {
   int Next(int index) const { return index + 1 == static_cast<int>(seq_.size()) ? 0 : index + 1; }
   int Prev(int index) const { return index == 0 ? static_cast<int>(seq_.size()) - 1 : index - 1; }
 
+  // An insertion or removal shifts the positions after it but changes only the edges at it:
+  // the others move with their vertices.
   void InsertAfter(int after, int v) {
     const int index = seq_.empty() ? 0 : pos_[after] + 1;
     seq_.insert(seq_.begin() + index, v);
-    Refresh(index);
+    edge_.insert(edge_.begin() + index, 0.0);
+    Renumber(index, static_cast<int>(seq_.size()));
+    SetEdge(Prev(index));
+    SetEdge(index);
   }
 
   void RemoveAt(int index) {
     pos_[seq_[index]] = -1;
     seq_.erase(seq_.begin() + index);
-    Refresh(index);
+    edge_.erase(edge_.begin() + index);
+    const int m = static_cast<int>(seq_.size());
+    Renumber(index, m);
+    if (m > 0) SetEdge((index + m - 1) % m);
   }
 
-  // Recomputes positions from `index` on and the edge costs that changed with them.
-  void Refresh(int index) {
+  // Positions [first, last) and the edges out of positions first - 1 (cyclic) to last - 1:
+  // what changes when the vertices at [first, last) do.
+  void Refresh(int first, int last) {
     const int m = static_cast<int>(seq_.size());
-    edge_.resize(m);
-    for (int i = index; i < m; ++i) pos_[seq_[i]] = i;
-    if (m == 0) return;
-    for (int i = std::max(0, index - 1); i < m; ++i) edge_[i] = c_(seq_[i], seq_[Next(i)]);
-    edge_[m - 1] = c_(seq_[m - 1], seq_[0]);
+    if (first >= last) return;
+    Renumber(first, last);
+    SetEdge((first + m - 1) % m);
+    for (int i = first; i < last; ++i) SetEdge(i);
   }
+
+  void Renumber(int first, int last) {
+    for (int i = first; i < last; ++i) pos_[seq_[i]] = i;
+  }
+
+  void SetEdge(int index) { edge_[index] = c_(seq_[index], seq_[Next(index)]); }
 
   // ---- insertion ----------------------------------------------------------------------------
 
@@ -517,16 +537,23 @@ class Search {
 
   // Biased towards the vertices whose removal saves the most.
   void RemoveWorst(int count, double power, Rng& rng, std::vector<int>& removed) {
+    // bypass_[i]: the cost of the edge that replaces seq_[i]'s two. A removal changes it only
+    // for the two vertices beside the removed one.
+    const auto bypass = [&](int i) { return c_(seq_[Prev(i)], seq_[Next(i)]); };
+    bypass_.resize(seq_.size());
+    for (int i = 0; i < static_cast<int>(seq_.size()); ++i) bypass_[i] = bypass(i);
     for (int k = 0; k < count; ++k) {
       const int m = static_cast<int>(seq_.size());
       scored_.resize(m);
-      for (int i = 0; i < m; ++i) {
-        const double saving = edge_[Prev(i)] + edge_[i] - c_(seq_[Prev(i)], seq_[Next(i)]);
-        scored_[i] = {-saving, i};
-      }
+      for (int i = 0; i < m; ++i) scored_[i] = {-(edge_[Prev(i)] + edge_[i] - bypass_[i]), i};
       const int index = PickScored(power, rng);
       removed.push_back(inst_.cluster_of(seq_[index]));
       RemoveAt(index);
+      bypass_.erase(bypass_.begin() + index);
+      if (m > 1) {
+        bypass_[(index + m - 2) % (m - 1)] = bypass((index + m - 2) % (m - 1));
+        bypass_[index % (m - 1)] = bypass(index % (m - 1));
+      }
     }
   }
 
@@ -552,11 +579,34 @@ class Search {
 
   // Returns the tour index at a power-law rank of scored_ (ascending); selection, not a sort.
   int PickScored(double power, Rng& rng) {
-    const size_t rank =
-        power == 0.0 ? rng.Below(scored_.size()) : PowerRank(scored_.size(), std::abs(power), rng);
-    const size_t k = power >= 0.0 ? rank : scored_.size() - 1 - rank;
+    const size_t count = scored_.size();
+    const size_t rank = power == 0.0 ? rng.Below(count) : PowerRank(count, std::abs(power), rng);
+    // Biased ranks are mostly within a few of an end: a pass that keeps the few there beats
+    // a full selection. Each pair holds a distinct index, so the pair of rank k is one pair
+    // whichever way it is found.
+    if (rank < kFewRanks) {
+      return power >= 0.0 ? RankedFromEnd(rank, std::less<>()).second
+                          : RankedFromEnd(rank, std::greater<>()).second;
+    }
+    const size_t k = power >= 0.0 ? rank : count - 1 - rank;
     std::nth_element(scored_.begin(), scored_.begin() + static_cast<long>(k), scored_.end());
     return scored_[k].second;
+  }
+
+  static constexpr size_t kFewRanks = 8;
+
+  // The pair of scored_ at `rank` (< kFewRanks) in the order `before`, in one pass.
+  template <typename Before>
+  std::pair<double, int> RankedFromEnd(size_t rank, Before before) const {
+    std::array<std::pair<double, int>, kFewRanks> first{};
+    size_t size = 0;
+    for (const auto& s : scored_) {
+      if (size == rank + 1 && !before(s, first[rank])) continue;
+      size_t j = size <= rank ? size++ : rank;
+      for (; j > 0 && before(s, first[j - 1]); --j) first[j] = first[j - 1];
+      first[j] = s;
+    }
+    return first[rank];
   }
 
   // ---- local search -------------------------------------------------------------------------
@@ -679,9 +729,13 @@ class Search {
         start = i;
       }
     }
-    const auto layer = [&](int k) -> const std::vector<int>& {
-      return inst_.cluster(inst_.cluster_of(seq_[(start + k) % m]));
-    };
+    // The clusters in tour order from `start`, looked up once: the passes below read each
+    // layer several times per vertex of the start cluster.
+    layers_.resize(m);
+    for (int k = 0; k < m; ++k) {
+      layers_[k] = &inst_.cluster(inst_.cluster_of(seq_[(start + k) % m]));
+    }
+    const auto layer = [&](int k) -> const std::vector<int>& { return *layers_[k]; };
     const double before = Cost();
     double best = before;
     best_seq_.clear();
@@ -770,7 +824,7 @@ class Search {
             const int lo = std::min(i, j);
             const int hi = std::max(i, j);
             std::reverse(seq_.begin() + lo + 1, seq_.begin() + hi + 1);
-            Refresh(lo);
+            Refresh(lo + 1, hi + 1);
             improved = again = true;
             break;
           }
@@ -889,8 +943,10 @@ class Search {
   std::vector<Pending> pending_;
   std::vector<int> order_;
   std::vector<std::pair<double, int>> scored_;
+  std::vector<double> bypass_;
   std::vector<int> removed_vertices_;
   std::vector<int> best_seq_;
+  std::vector<const std::vector<int>*> layers_;  // ReoptimiseVertices's clusters in order
   std::vector<std::vector<double>> layer_cost_;
   std::vector<std::vector<int>> layer_parent_;
   // Windows known to gain nothing, one per slot (a later one takes its slot); -1: none.
