@@ -144,8 +144,10 @@ class CostView {
   const double* Col(int v) const {
     return (dense_t_.empty() ? dense_.data() : dense_t_.data()) + Offset(v);
   }
-  const double* ToSet(int s) const { return to_set_.data() + Offset(s); }
-  const double* FromSet(int s) const { return from_set_.data() + Offset(s); }
+  const float* ToSet(int s) const { return to_set_.data() + Offset(s); }
+  const float* FromSet(int s) const {
+    return (from_set_.empty() ? to_set_.data() : from_set_.data()) + Offset(s);
+  }
 
   // Sparse only: out- and in-neighbours with finite cost.
   std::pair<const int*, const int*> Out(int u) const { return instance_.OutNeighbours(u); }
@@ -158,9 +160,8 @@ class CostView {
   const std::vector<int>& Neighbours(int u) const { return neighbours_[u]; }
 
   size_t memory_bytes() const {
-    size_t bytes =
-        (dense_.capacity() + dense_t_.capacity() + to_set_.capacity() + from_set_.capacity()) *
-        sizeof(double);
+    size_t bytes = (dense_.capacity() + dense_t_.capacity()) * sizeof(double) +
+                   (to_set_.capacity() + from_set_.capacity()) * sizeof(float);
     for (const auto& v : in_) bytes += v.capacity() * sizeof(int);
     for (const auto& v : neighbours_) bytes += v.capacity() * sizeof(int);
     return bytes;
@@ -182,22 +183,43 @@ class CostView {
 
   size_t Offset(int row) const { return static_cast<size_t>(row) * instance_.num_vertices(); }
 
-  // Dense only: for every cluster, the cheapest cost from and to each vertex.
-  // False when `stop` tripped first.
+  static constexpr float kInfBound = std::numeric_limits<float>::infinity();
+
+  // The largest float at most `x`. The cluster bounds are kept as floats rounded down: still
+  // lower bounds, so the search prunes no position it would not have, in half the memory.
+  static float RoundedDown(double x) {
+    constexpr double kMax = std::numeric_limits<float>::max();
+    if (x > kMax) return std::isinf(x) ? kInfBound : std::numeric_limits<float>::max();
+    if (x < -kMax) return -kInfBound;
+    const auto f = static_cast<float>(x);
+    return static_cast<double>(f) > x ? std::nextafter(f, -kInfBound) : f;
+  }
+
+  // Dense only: for every cluster, the cheapest cost from and to each vertex. A symmetric
+  // matrix's two are equal, so it keeps one. False when `stop` tripped first.
   bool BuildSetBounds(const Termination& stop) {
     const size_t n = instance_.num_vertices();
     const size_t m = instance_.num_clusters();
-    to_set_.assign(m * n, kInf);
-    from_set_.assign(m * n, kInf);
+    const bool both = !instance_.symmetric();
+    to_set_.resize(m * n);
+    if (both) from_set_.resize(m * n);
+    std::vector<double> to(n);
+    std::vector<double> from(both ? n : 0);
     for (size_t s = 0; s < m; ++s) {
+      std::fill(to.begin(), to.end(), kInf);
+      std::fill(from.begin(), from.end(), kInf);
       for (int w : instance_.cluster(static_cast<int>(s))) {
         if (stop.ShouldStop()) return false;
         const double* row = Row(w);
         const double* col = Col(w);  // Row-wise reads either way.
         for (size_t u = 0; u < n; ++u) {
-          to_set_[s * n + u] = std::min(to_set_[s * n + u], col[u]);
-          from_set_[s * n + u] = std::min(from_set_[s * n + u], row[u]);
+          to[u] = std::min(to[u], col[u]);
+          if (both) from[u] = std::min(from[u], row[u]);
         }
+      }
+      for (size_t u = 0; u < n; ++u) {
+        to_set_[s * n + u] = RoundedDown(to[u]);
+        if (both) from_set_[s * n + u] = RoundedDown(from[u]);
       }
     }
     return true;
@@ -211,8 +233,8 @@ class CostView {
       to = std::min(to, Col(w)[u]);
       from = std::min(from, Row(w)[u]);
     }
-    to_set_[Offset(s) + u] = to;
-    from_set_[Offset(s) + u] = from;
+    to_set_[Offset(s) + u] = RoundedDown(to);
+    if (!from_set_.empty()) from_set_[Offset(s) + u] = RoundedDown(from);
   }
 
   // False when `stop` tripped first.
@@ -282,8 +304,8 @@ class CostView {
   double penalty_ = 0.0;
   CostMatrix dense_;
   CostMatrix dense_t_;
-  std::vector<double> to_set_;
-  std::vector<double> from_set_;
+  std::vector<float> to_set_;
+  std::vector<float> from_set_;
   std::vector<std::vector<int>> in_;
   std::vector<std::vector<int>> neighbours_;
   bool complete_ = false;
@@ -405,12 +427,12 @@ class Search {
       }
       // Skip every position whose lower bound (cheapest way into and out of the cluster)
       // cannot beat the best so far.
-      const double* to_s = c_.ToSet(cluster);
-      const double* from_s = c_.FromSet(cluster);
+      const float* to_s = c_.ToSet(cluster);
+      const float* from_s = c_.FromSet(cluster);
       for (int i = 0; i < m; ++i) {
         const int a = seq_[i];
         const int b = seq_[i + 1 == m ? 0 : i + 1];
-        if (to_s[a] + from_s[b] - edge_[i] >= best.delta) continue;
+        if (static_cast<double>(to_s[a]) + from_s[b] - edge_[i] >= best.delta) continue;
         const double* row_a = c_.Row(a);
         const double* col_b = c_.Col(b);
         for (int v : vertices) {
