@@ -227,14 +227,15 @@ class CostView {
 
   // Cluster s's bounds for vertex u, read again.
   void SetBound(int s, int u) {
+    const bool both = !from_set_.empty();
     double to = kInf;
     double from = kInf;
     for (int w : instance_.cluster(s)) {
       to = std::min(to, Col(w)[u]);
-      from = std::min(from, Row(w)[u]);
+      if (both) from = std::min(from, Row(w)[u]);
     }
     to_set_[Offset(s) + u] = RoundedDown(to);
-    if (!from_set_.empty()) from_set_[Offset(s) + u] = RoundedDown(from);
+    if (both) from_set_[Offset(s) + u] = RoundedDown(from);
   }
 
   // False when `stop` tripped first.
@@ -359,9 +360,8 @@ class Search {
     pos_[seq_[index]] = -1;
     seq_.erase(seq_.begin() + index);
     edge_.erase(edge_.begin() + index);
-    const int m = static_cast<int>(seq_.size());
-    Renumber(index, m);
-    if (m > 0) SetEdge((index + m - 1) % m);
+    Renumber(index, static_cast<int>(seq_.size()));
+    if (!seq_.empty()) SetEdge(Prev(index));  // Prev(size()) is the last position too.
   }
 
   // Positions [first, last) and the edges out of positions first - 1 (cyclic) to last - 1:
@@ -573,8 +573,11 @@ class Search {
       RemoveAt(index);
       bypass_.erase(bypass_.begin() + index);
       if (m > 1) {
-        bypass_[(index + m - 2) % (m - 1)] = bypass((index + m - 2) % (m - 1));
-        bypass_[index % (m - 1)] = bypass(index % (m - 1));
+        // The vertices now before and at the gap.
+        const int before = Prev(index);
+        const int after = index == m - 1 ? 0 : index;
+        bypass_[before] = bypass(before);
+        bypass_[after] = bypass(after);
       }
     }
   }
@@ -680,15 +683,11 @@ class Search {
       WindowKey& known = known_optimal_[WindowSlot(key)];
       if (known == key) continue;  // This window was searched before: nothing to gain.
       double current = 0.0;
-      int prev = a;
-      for (int k = 0; k < len; ++k) {
-        current += c_(prev, seq_[(first + k) % m]);
-        prev = seq_[(first + k) % m];
-      }
-      current += c_(prev, b);
-      const auto layer = [&](int k) -> const std::vector<int>& {
-        return inst_.cluster(inst_.cluster_of(seq_[(first + k) % m]));
-      };
+      for (int k = 0; k <= len; ++k) current += c_(key[k], key[k + 1]);
+      // The window's clusters, looked up once: the pass reads each several times.
+      layers_.resize(len);
+      for (int k = 0; k < len; ++k) layers_[k] = &inst_.cluster(inst_.cluster_of(key[k + 1]));
+      const auto layer = [&](int k) -> const std::vector<int>& { return *layers_[k]; };
       layer_cost_.resize(len);
       layer_parent_.resize(len);
       for (int k = 0; k < len; ++k) {
@@ -968,7 +967,7 @@ class Search {
   std::vector<double> bypass_;
   std::vector<int> removed_vertices_;
   std::vector<int> best_seq_;
-  std::vector<const std::vector<int>*> layers_;  // ReoptimiseVertices's clusters in order
+  std::vector<const std::vector<int>*> layers_;  // the DP's clusters in tour order
   std::vector<std::vector<double>> layer_cost_;
   std::vector<std::vector<int>> layer_parent_;
   // Windows known to gain nothing, one per slot (a later one takes its slot); -1: none.
