@@ -398,7 +398,9 @@ class Search {
   }
 
   // Updates `best` with the cheapest insertion of a vertex of `cluster` into the tour.
-  void BestPlaceOfCluster(int cluster, Insertion& best) const {
+  // On a dense view `floor`, a lower bound on every insertion's cost, ends the search once
+  // reached: the first insertion at that cost is the one a whole search would keep.
+  void BestPlaceOfCluster(int cluster, Insertion& best, double floor = -kInf) const {
     const int m = static_cast<int>(seq_.size());
     const auto& vertices = inst_.cluster(cluster);
     if (m <= 1) {
@@ -425,21 +427,8 @@ class Search {
           if (++seen == 2) break;
         }
       }
-      // Skip every position whose lower bound (cheapest way into and out of the cluster)
-      // cannot beat the best so far.
-      const float* to_s = c_.ToSet(cluster);
-      const float* from_s = c_.FromSet(cluster);
-      for (int i = 0; i < m; ++i) {
-        const int a = seq_[i];
-        const int b = seq_[i + 1 == m ? 0 : i + 1];
-        if (static_cast<double>(to_s[a]) + from_s[b] - edge_[i] >= best.delta) continue;
-        const double* row_a = c_.Row(a);
-        const double* col_b = c_.Col(b);
-        for (int v : vertices) {
-          const double d = Noisy(row_a[v] + col_b[v] - edge_[i], v, a);
-          if (d < best.delta) best = {d, v, a};
-        }
-      }
+      if (best.delta <= floor) return;
+      ScanPlaces(vertices, c_.ToSet(cluster), c_.FromSet(cluster), floor, best);
       return;
     }
     for (int i = 0; i < m; ++i) {
@@ -450,9 +439,43 @@ class Search {
     }
   }
 
-  Insertion BestPlaceOfCluster(int cluster) const {
+  // BestPlaceOfCluster's scan of every tour position on a dense view (two or more in the
+  // tour), in order. It skips a position whose lower bound (the cheapest way into the cluster
+  // and out of it, `to_s` and `from_s`) cannot beat the best so far. The best is kept in a
+  // local and the last position, whose edge wraps round, is scanned on its own: this is the
+  // solver's hottest loop.
+  void ScanPlaces(const std::vector<int>& vertices, const float* to_s, const float* from_s,
+                  double floor, Insertion& best) const {
+    const int m = static_cast<int>(seq_.size());
+    const int* seq = seq_.data();
+    const double* edge = edge_.data();
+    Insertion found = best;
+    // All of position i, at a cost that beats the bound; true once the floor is reached.
+    const auto scan = [&](int i, int a, int b) {
+      const double* row_a = c_.Row(a);
+      const double* col_b = c_.Col(b);
+      for (int v : vertices) {
+        const double d = Noisy(row_a[v] + col_b[v] - edge[i], v, a);
+        if (d < found.delta) found = {d, v, a};
+      }
+      return found.delta <= floor;
+    };
+    const auto beats = [&](int i, int a, int b) {
+      return static_cast<double>(to_s[a]) + from_s[b] - edge[i] < found.delta;
+    };
+    for (int i = 0; i + 1 < m; ++i) {
+      if (beats(i, seq[i], seq[i + 1]) && scan(i, seq[i], seq[i + 1])) {
+        best = found;
+        return;
+      }
+    }
+    if (beats(m - 1, seq[m - 1], seq[0])) scan(m - 1, seq[m - 1], seq[0]);
+    best = found;
+  }
+
+  Insertion BestPlaceOfCluster(int cluster, double floor = -kInf) const {
     Insertion best;
-    BestPlaceOfCluster(cluster, best);
+    BestPlaceOfCluster(cluster, best, floor);
     return best;
   }
 
@@ -491,18 +514,57 @@ class Search {
       InsertAfter(a, ins.vertex);
       pending_[pick] = pending_.back();
       pending_.pop_back();
-      // Only the edge (a, b) vanished; (a, v) and (v, b) are new: update incrementally.
+      // Only the edge (a, b) vanished; (a, x) and (x, b) are new: update incrementally.
+      const int x = ins.vertex;
+      const bool small = seq_.size() <= 2;
+      const double ax = small ? 0.0 : c_(a, x);
+      const double xb = small ? 0.0 : c_(x, b);
       for (Pending& p : pending_) {
-        if (p.best.after == a || seq_.size() <= 2) {
+        if (small) {
           p.best = BestPlaceOfCluster(p.cluster);
-          continue;
+        } else if (p.best.after == a) {
+          // Every other place costs at least the lost best: with the new places, a floor.
+          Insertion on_new = p.best;
+          UpdatePlace(on_new, p.cluster, a, x, b, ax, xb);
+          p.best = BestPlaceOfCluster(p.cluster, on_new.delta);
+        } else {
+          UpdatePlace(p.best, p.cluster, a, x, b, ax, xb);
         }
-        for (int v : inst_.cluster(p.cluster)) {
-          const double d1 = Noisy(c_(a, v) + c_(v, ins.vertex) - c_(a, ins.vertex), v, a);
-          if (d1 < p.best.delta) p.best = {d1, v, a};
-          const double d2 = Noisy(c_(ins.vertex, v) + c_(v, b) - c_(ins.vertex, b), v, ins.vertex);
-          if (d2 < p.best.delta) p.best = {d2, v, ins.vertex};
-        }
+      }
+    }
+  }
+
+  // Insert's update of `best` for `cluster` once x went between a and b: the places on the two
+  // new edges, whose costs are ax and xb. A dense view skips a place whose bound (as in
+  // ScanPlaces) cannot beat `best`: then no cost there can, however far `best` falls.
+  void UpdatePlace(Insertion& best, int cluster, int a, int x, int b, double ax, double xb) const {
+    if (!c_.dense()) {
+      UpdatePlace(best, cluster, a, x, b, ax, xb, true, true, c_, c_);
+      return;
+    }
+    const float* to_s = c_.ToSet(cluster);
+    const float* from_s = c_.FromSet(cluster);
+    const bool after_a = static_cast<double>(to_s[a]) + from_s[x] - ax < best.delta;
+    const bool after_x = static_cast<double>(to_s[x]) + from_s[b] - xb < best.delta;
+    if (!after_a && !after_x) return;
+    UpdatePlace(
+        best, cluster, a, x, b, ax, xb, after_a, after_x,
+        [&](int u, int v) { return c_.Row(u)[v]; }, [&](int v, int u) { return c_.Col(u)[v]; });
+  }
+
+  // UpdatePlace at the places after a and after x that are asked for, with its reads of
+  // c(u, v): `out(u, v)` along row u, `in(v, u)` along column u.
+  template <typename Out, typename In>
+  void UpdatePlace(Insertion& best, int cluster, int a, int x, int b, double ax, double xb,
+                   bool after_a, bool after_x, const Out& out, const In& in) const {
+    for (int v : inst_.cluster(cluster)) {
+      if (after_a) {
+        const double d1 = Noisy(out(a, v) + in(v, x) - ax, v, a);
+        if (d1 < best.delta) best = {d1, v, a};
+      }
+      if (after_x) {
+        const double d2 = Noisy(out(x, v) + in(v, b) - xb, v, x);
+        if (d2 < best.delta) best = {d2, v, x};
       }
     }
   }
@@ -522,13 +584,19 @@ class Search {
     if (power == 0.0) return rng.Below(count);
     order_.resize(count);
     for (size_t i = 0; i < count; ++i) order_[i] = static_cast<int>(i);
-    std::sort(order_.begin(), order_.end(), [&](int x, int y) {
+    const auto cheaper = [&](int x, int y) {
       const double dx = pending_[x].best.delta;
       const double dy = pending_[y].best.delta;
       return dx < dy || (dx == dy && pending_[x].cluster < pending_[y].cluster);
-    });
+    };
     const size_t rank = PowerRank(count, std::abs(power), rng);
-    return order_[power > 0 ? rank : count - 1 - rank];
+    if (rank < kFewRanks) {  // Mostly: see PickScored.
+      return power > 0 ? Ranked(order_, rank, cheaper)
+                       : Ranked(order_, rank, [&](int x, int y) { return cheaper(y, x); });
+    }
+    const size_t k = power > 0 ? rank : count - 1 - rank;
+    std::nth_element(order_.begin(), order_.begin() + static_cast<long>(k), order_.end(), cheaper);
+    return order_[k];
   }
 
   // A rank in [0, count): geometric with ratio 2^-power, so rank 0 is the most likely.
@@ -610,8 +678,8 @@ class Search {
     // a full selection. Each pair holds a distinct index, so the pair of rank k is one pair
     // whichever way it is found.
     if (rank < kFewRanks) {
-      return power >= 0.0 ? RankedFromEnd(rank, std::less<>()).second
-                          : RankedFromEnd(rank, std::greater<>()).second;
+      return power >= 0.0 ? Ranked(scored_, rank, std::less<>()).second
+                          : Ranked(scored_, rank, std::greater<>()).second;
     }
     const size_t k = power >= 0.0 ? rank : count - 1 - rank;
     std::nth_element(scored_.begin(), scored_.begin() + static_cast<long>(k), scored_.end());
@@ -620,12 +688,13 @@ class Search {
 
   static constexpr size_t kFewRanks = 8;
 
-  // The pair of scored_ at `rank` (< kFewRanks) in the order `before`, in one pass.
-  template <typename Before>
-  std::pair<double, int> RankedFromEnd(size_t rank, Before before) const {
-    std::array<std::pair<double, int>, kFewRanks> first{};
+  // The item of `items` at `rank` (< kFewRanks) in the strict total order `before`, in one
+  // pass that keeps the first rank + 1.
+  template <typename T, typename Before>
+  static T Ranked(const std::vector<T>& items, size_t rank, Before before) {
+    std::array<T, kFewRanks> first{};
     size_t size = 0;
-    for (const auto& s : scored_) {
+    for (const T& s : items) {
       if (size == rank + 1 && !before(s, first[rank])) continue;
       size_t j = size <= rank ? size++ : rank;
       for (; j > 0 && before(s, first[j - 1]); --j) first[j] = first[j - 1];
@@ -636,31 +705,56 @@ class Search {
 
   // ---- local search -------------------------------------------------------------------------
 
-  // One layer of a shortest path through clusters: the cheapest cost into each vertex of
-  // `here` from a vertex of `prev` (reached at `prev_cost`), and that vertex's index, the
-  // first in `prev` on a tie. Row by row, so that a dense instance's costs are read in order.
-  void RelaxLayer(const std::vector<int>& prev, const std::vector<double>& prev_cost,
-                  const std::vector<int>& here, std::vector<double>& cost,
-                  std::vector<int>& parent) const {
-    double* cost_j = cost.data();
-    int* parent_j = parent.data();
+  // The shortest-path passes' layers: the clusters layers_[0, count), each vertex's cost and
+  // parent stored for all layers in one array, layer k's from layer_first_[k].
+  void LayOut(int count) {
+    layer_first_.resize(count + 1);
+    layer_first_[0] = 0;
+    for (int k = 0; k < count; ++k) layer_first_[k + 1] = layer_first_[k] + layers_[k]->size();
+    layer_cost_.resize(layer_first_[count]);
+    layer_parent_.resize(layer_first_[count]);
+  }
+  double* LayerCost(int k) { return layer_cost_.data() + layer_first_[k]; }
+  int* LayerParent(int k) { return layer_parent_.data() + layer_first_[k]; }
+
+  // Layer k of a shortest path through the layers: the cheapest cost into each of its vertices
+  // from a vertex of layer k - 1, and that vertex's index, the first on a tie. Row by row, so
+  // that a dense instance's costs are read in order.
+  void RelaxLayer(int k) {
+    const std::vector<int>& prev = *layers_[k - 1];
+    const std::vector<int>& here = *layers_[k];
+    const double* prev_cost = LayerCost(k - 1);
+    double* cost = LayerCost(k);
+    int* parent = LayerParent(k);
     const int* to = here.data();
     const size_t count = here.size();
+    std::fill(cost, cost + count, kInf);
+    std::fill(parent, parent + count, -1);
+    const auto relax = [&](size_t i, size_t j, double c) {
+      if (c < cost[j]) {
+        cost[j] = c;
+        parent[j] = static_cast<int>(i);
+      }
+    };
     for (size_t i = 0; i < prev.size(); ++i) {
       const double base = prev_cost[i];
-      const double* row = c_.dense() ? c_.Row(prev[i]) : nullptr;
-      for (size_t j = 0; j < count; ++j) {
-        const double c = base + (row != nullptr ? row[to[j]] : c_(prev[i], to[j]));
-        if (c < cost_j[j]) {
-          cost_j[j] = c;
-          parent_j[j] = static_cast<int>(i);
-        }
+      if (c_.dense()) {
+        const double* row = c_.Row(prev[i]);
+        for (size_t j = 0; j < count; ++j) relax(i, j, base + row[to[j]]);
+      } else {
+        for (size_t j = 0; j < count; ++j) relax(i, j, base + c_(prev[i], to[j]));
       }
     }
   }
 
-  // Exact best vertex per cluster for the current cluster order: a shortest path through
-  // the layers, from every vertex of the smallest cluster. Returns true if it improved.
+  // Layer k's costs from vertex `from` alone.
+  void StartLayer(int k, int from) {
+    const std::vector<int>& here = *layers_[k];
+    double* cost = LayerCost(k);
+    for (size_t j = 0; j < here.size(); ++j) cost[j] = c_(from, here[j]);
+    std::fill(LayerParent(k), LayerParent(k) + here.size(), -1);
+  }
+
   // Windowed re-optimisation: the vertices at the positions within kWindow of each focus
   // vertex, for their clusters and order, between fixed neighbours. Where clusters are large
   // the whole-tour pass costs |cluster|^2 per position; this touches only what a repair moved.
@@ -688,23 +782,15 @@ class Search {
       layers_.resize(len);
       for (int k = 0; k < len; ++k) layers_[k] = &inst_.cluster(inst_.cluster_of(key[k + 1]));
       const auto layer = [&](int k) -> const std::vector<int>& { return *layers_[k]; };
-      layer_cost_.resize(len);
-      layer_parent_.resize(len);
-      for (int k = 0; k < len; ++k) {
-        const auto& here = layer(k);
-        layer_cost_[k].assign(here.size(), kInf);
-        layer_parent_[k].assign(here.size(), -1);
-        if (k == 0) {
-          for (size_t j = 0; j < here.size(); ++j) layer_cost_[0][j] = c_(a, here[j]);
-          continue;
-        }
-        RelaxLayer(layer(k - 1), layer_cost_[k - 1], here, layer_cost_[k], layer_parent_[k]);
-      }
+      LayOut(len);
+      StartLayer(0, a);
+      for (int k = 1; k < len; ++k) RelaxLayer(k);
       const auto& last = layer(len - 1);
+      const double* last_cost = LayerCost(len - 1);
       double best = kInf;
       int at = -1;
       for (size_t j = 0; j < last.size(); ++j) {
-        const double cost = layer_cost_[len - 1][j] + c_(last[j], b);
+        const double cost = last_cost[j] + c_(last[j], b);
         if (cost < best) {
           best = cost;
           at = static_cast<int>(j);
@@ -718,7 +804,7 @@ class Search {
       for (int k = len - 1; k >= 0; --k) {
         best_seq_[(first + k) % m] = layer(k)[at];
         key[k + 1] = best_seq_[(first + k) % m];
-        at = layer_parent_[k][at];
+        at = LayerParent(k)[at];
       }
       SetTour(best_seq_);
       // The window now holds the path the search found best: searched again, it keeps it.
@@ -740,6 +826,8 @@ class Search {
     return static_cast<size_t>(h & (kKnownWindows - 1));
   }
 
+  // Exact best vertex per cluster for the current cluster order: a shortest path through
+  // the layers, from every vertex of the smallest cluster. Returns true if it improved.
   bool ReoptimiseVertices() {
     const int m = static_cast<int>(seq_.size());
     if (m < 2) return false;
@@ -760,22 +848,14 @@ class Search {
     const double before = Cost();
     double best = before;
     best_seq_.clear();
-    layer_cost_.resize(m);
-    layer_parent_.resize(m);
+    LayOut(m);
+    const auto& last = layer(m - 1);
+    const double* last_cost = LayerCost(m - 1);
     for (int s : layer(0)) {
-      for (int k = 1; k < m; ++k) {
-        const auto& here = layer(k);
-        layer_cost_[k].assign(here.size(), kInf);
-        layer_parent_[k].assign(here.size(), -1);
-        if (k == 1) {
-          for (size_t j = 0; j < here.size(); ++j) layer_cost_[1][j] = c_(s, here[j]);
-          continue;
-        }
-        RelaxLayer(layer(k - 1), layer_cost_[k - 1], here, layer_cost_[k], layer_parent_[k]);
-      }
-      const auto& last = layer(m - 1);
+      StartLayer(1, s);
+      for (int k = 2; k < m; ++k) RelaxLayer(k);
       for (size_t j = 0; j < last.size(); ++j) {
-        const double c = layer_cost_[m - 1][j] + c_(last[j], s);
+        const double c = last_cost[j] + c_(last[j], s);
         if (c < best - 1e-9 * std::abs(best)) {
           best = c;
           best_seq_.assign(m, -1);
@@ -783,7 +863,7 @@ class Search {
           int at = static_cast<int>(j);
           for (int k = m - 1; k >= 1; --k) {
             best_seq_[k] = layer(k)[at];
-            at = layer_parent_[k][at];
+            at = LayerParent(k)[at];
           }
         }
       }
@@ -968,8 +1048,9 @@ class Search {
   std::vector<int> removed_vertices_;
   std::vector<int> best_seq_;
   std::vector<const std::vector<int>*> layers_;  // the DP's clusters in tour order
-  std::vector<std::vector<double>> layer_cost_;
-  std::vector<std::vector<int>> layer_parent_;
+  std::vector<size_t> layer_first_;
+  std::vector<double> layer_cost_;
+  std::vector<int> layer_parent_;
   // Windows known to gain nothing, one per slot (a later one takes its slot); -1: none.
   std::vector<WindowKey> known_optimal_ = std::vector<WindowKey>(kKnownWindows, WindowKey{-1});
 };
