@@ -1,9 +1,11 @@
 #include "core/common/read_file.h"
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -14,8 +16,11 @@ namespace fs = std::filesystem;
 
 class ReadFileTest : public ::testing::Test {
  protected:
+  // A folder of the test's own: ctest runs these tests in parallel processes.
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / "taskseq_read_file_test";
+    const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    dir_ = fs::temp_directory_path() /
+           ("taskseq_read_file_test_" + test + "_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
