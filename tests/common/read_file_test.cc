@@ -1,13 +1,14 @@
 #include "core/common/read_file.h"
 
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include "tests/scratch_dir.h"
 
 namespace taskseq::common {
 namespace {
@@ -16,16 +17,7 @@ namespace fs = std::filesystem;
 
 class ReadFileTest : public ::testing::Test {
  protected:
-  // A folder of the test's own: ctest runs these tests in parallel processes.
-  void SetUp() override {
-    const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    dir_ = fs::temp_directory_path() /
-           ("taskseq_read_file_test_" + test + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  ScratchDir dir_{"read_file"};
 };
 
 TEST_F(ReadFileTest, AFileWithinTheBoundIsReadWhole) {
@@ -61,7 +53,8 @@ TEST_F(ReadFileTest, AFifoAFolderAndADeviceAreRefusedAtOnce) {
   ASSERT_EQ(mkfifo((dir_ / "fifo").c_str(), 0600), 0);
   EXPECT_EQ(ReadRegularFile(dir_ / "fifo", 1 << 20, "x").status().message(),
             "x: is not a regular file");
-  EXPECT_EQ(ReadRegularFile(dir_, 1 << 20, "x").status().message(), "x: is a folder, not a file");
+  EXPECT_EQ(ReadRegularFile(dir_.path(), 1 << 20, "x").status().message(),
+            "x: is a folder, not a file");
   fs::create_symlink("/dev/zero", dir_ / "zero");
   EXPECT_EQ(ReadRegularFile(dir_ / "zero", 1 << 20, "x").status().message(),
             "x: is not a regular file");

@@ -9,14 +9,13 @@
 #include <sstream>
 #include <string>
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 
 #include "core/collision/fcl_world.h"
 #include "core/common/random.h"
 #include "core/model/moveit_scene.h"
 #include "core/model/urdf_model.h"
+#include "tests/scratch_dir.h"
 
 namespace taskseq::model {
 namespace {
@@ -30,25 +29,18 @@ std::string ReadText(const fs::path& path) {
   return s.str();
 }
 
-// Unpacks `robot`'s problem archive into a fresh temporary folder of this test and process
-// (ctest runs tests side by side); empty if the archive is not here.
-fs::path ExtractProblems(const std::string& robot) {
+// Unpacks `robot`'s problem archive into `dir`; false if the archive is not here.
+bool ExtractProblems(const std::string& robot, const ScratchDir& dir) {
   const fs::path archive =
       fs::path(TASKSEQ_SHARED_DIR) / "data/robots" / robot / "problems.tar.bz2";
-  if (!fs::exists(archive)) return {};
-  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  fs::path dir = fs::temp_directory_path() /
-                 ("taskseq_mbm_" + robot + "_" + test + "_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const std::string command = "tar xjf '" + archive.string() + "' -C '" + dir.string() + "'";
-  if (std::system(command.c_str()) != 0) return {};
-  return dir;
+  if (!fs::exists(archive)) return false;
+  const std::string command = "tar xjf '" + archive.string() + "' -C '" + dir.path().string() + "'";
+  return std::system(command.c_str()) == 0;
 }
 
 TEST(MotionBenchMakerTest, Ur5StartAndGoalStatesAreCollisionFree) {
-  const fs::path dir = ExtractProblems("ur5");
-  if (dir.empty()) GTEST_SKIP() << "the UR5's problem archive is not here";
+  const ScratchDir dir("mbm");
+  if (!ExtractProblems("ur5", dir)) GTEST_SKIP() << "the UR5's problem archive is not here";
 
   const fs::path robot = fs::path(TASKSEQ_SOURCE_DIR) / "examples/robots/ur5";
   UrdfOptions options{"base_link", "tool0", ReadText(robot / "ur5.srdf")};
@@ -104,7 +96,6 @@ TEST(MotionBenchMakerTest, Ur5StartAndGoalStatesAreCollisionFree) {
       }
     }
   }
-  fs::remove_all(dir);
   int ok_all = 0;
   int total_all = 0;
   for (const auto& [name, counts] : valid) {
@@ -125,8 +116,9 @@ TEST(MotionBenchMakerTest, Ur5StartAndGoalStatesAreCollisionFree) {
 // `spheres_decide_some`: some configurations are decided by the spheres alone.
 void ExpectSpheresKeepMeshVerdicts(const std::string& robot, const std::string& tip,
                                    bool spheres_decide_some) {
-  const fs::path dir = ExtractProblems(robot);
-  if (dir.empty()) GTEST_SKIP() << "the " << robot << " problem archive is not here";
+  const ScratchDir dir("mbm_" + robot);
+  if (!ExtractProblems(robot, dir))
+    GTEST_SKIP() << "the " << robot << " problem archive is not here";
   const fs::path files = fs::path(TASKSEQ_SOURCE_DIR) / "examples/robots" / robot;
   auto model =
       LoadUrdfFile(files / (robot + ".urdf"), {"", tip, ReadText(files / (robot + ".srdf"))});
@@ -178,7 +170,6 @@ void ExpectSpheresKeepMeshVerdicts(const std::string& robot, const std::string& 
       }
     }
   }
-  fs::remove_all(dir);
   std::printf("%s: %ld configurations, %ld in collision, %ld needed an exact check\n",
               robot.c_str(), checks, colliding, exact_after_spheres);
   EXPECT_GT(checks, 5000);

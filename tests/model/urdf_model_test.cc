@@ -13,6 +13,7 @@
 #include "core/collision/fcl_world.h"
 #include "core/common/random.h"
 #include "core/kinematics/ik_solver.h"
+#include "tests/scratch_dir.h"
 
 namespace taskseq::model {
 namespace {
@@ -335,8 +336,7 @@ TEST_F(InlineModel, JointTypesAndFixedJointsFoldIntoTheChain) {
 }
 
 TEST_F(InlineModel, SymlinksOutOfTheRootAreRefused) {
-  const fs::path dir = fs::temp_directory_path() / "taskseq_urdf_symlink_test";
-  fs::remove_all(dir);
+  const ScratchDir dir("urdf");
   fs::create_directories(dir / "model");
   {
     std::ofstream secret(dir / "secret.stl");
@@ -347,7 +347,6 @@ TEST_F(InlineModel, SymlinksOutOfTheRootAreRefused) {
   auto file = source.Read("package://m.stl");
   ASSERT_FALSE(file.ok());
   EXPECT_THAT(file.status().message(), HasSubstr("outside the model root"));
-  fs::remove_all(dir);
 }
 
 TEST_F(InlineModel, MeshTrianglesAreBoundedOverTheWholeRobot) {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "server/content_hash.h"
+#include "tests/scratch_dir.h"
 
 namespace taskseq::server {
 namespace {
@@ -14,14 +15,8 @@ namespace fs = std::filesystem;
 
 constexpr size_t kMaxBytes = 1 << 20;
 
-fs::path FreshDir(const std::string& name) {
-  fs::path dir = fs::temp_directory_path() / ("taskseq_disk_cache_test_" + name);
-  fs::remove_all(dir);
-  return dir;
-}
-
 TEST(DiskCacheTest, WhatIsWrittenIsReadBackAndAbsenceIsNotFound) {
-  const fs::path dir = FreshDir("roundtrip");
+  const ScratchDir dir("disk_cache");
   const std::string bytes("roadmap\0bytes", 13);
   ASSERT_TRUE(WriteCacheFile(dir / "a" / "x.bin", bytes).ok());
   const auto read = ReadCacheFile(dir / "a" / "x.bin", kMaxBytes);
@@ -29,11 +24,10 @@ TEST(DiskCacheTest, WhatIsWrittenIsReadBackAndAbsenceIsNotFound) {
   EXPECT_EQ(*read, bytes);
   EXPECT_EQ(ReadCacheFile(dir / "missing.bin", kMaxBytes).status().code(),
             absl::StatusCode::kNotFound);
-  fs::remove_all(dir);
 }
 
 TEST(DiskCacheTest, ATruncatedOrCorruptFileIsDataLossNeverTrusted) {
-  const fs::path dir = FreshDir("corrupt");
+  const ScratchDir dir("disk_cache");
   const fs::path path = dir / "x.bin";
   ASSERT_TRUE(WriteCacheFile(path, std::string(1000, 'r')).ok());
   const auto size = fs::file_size(path);
@@ -45,7 +39,6 @@ TEST(DiskCacheTest, ATruncatedOrCorruptFileIsDataLossNeverTrusted) {
   EXPECT_EQ(ReadCacheFile(path, kMaxBytes).status().code(), absl::StatusCode::kDataLoss);
   fs::resize_file(path, size / 3);
   EXPECT_EQ(ReadCacheFile(path, kMaxBytes).status().code(), absl::StatusCode::kDataLoss);
-  fs::remove_all(dir);
 }
 
 TEST(ContentHashTest, SameBytesSameIdOtherBytesOtherId) {
@@ -59,7 +52,7 @@ TEST(ContentHashTest, SameBytesSameIdOtherBytesOtherId) {
 }
 
 TEST(DiskCacheTest, ALinkOrSomethingElseThanAFileIsNeverRead) {
-  const fs::path dir = FreshDir("links");
+  const ScratchDir dir("disk_cache");
   ASSERT_TRUE(WriteCacheFile(dir / "real.bin", "roadmap").ok());
   fs::create_symlink(dir / "real.bin", dir / "link.bin");
   const auto link = ReadCacheFile(dir / "link.bin", kMaxBytes);
@@ -74,21 +67,18 @@ TEST(DiskCacheTest, ALinkOrSomethingElseThanAFileIsNeverRead) {
   fs::create_directory(dir / "folder.bin");
   EXPECT_EQ(ReadCacheFile(dir / "folder.bin", kMaxBytes).status().code(),
             absl::StatusCode::kDataLoss);
-  fs::remove_all(dir);
 }
 
 TEST(DiskCacheTest, AFileLargerThanTheBoundIsDataLoss) {
-  const fs::path dir = FreshDir("large");
+  const ScratchDir dir("disk_cache");
   ASSERT_TRUE(WriteCacheFile(dir / "x.bin", std::string(kMaxBytes + 1, 'r')).ok());
   const auto read = ReadCacheFile(dir / "x.bin", kMaxBytes);
   EXPECT_EQ(read.status().code(), absl::StatusCode::kDataLoss) << read.status();
   EXPECT_TRUE(ReadCacheFile(dir / "x.bin", kMaxBytes + 1).ok());
-  fs::remove_all(dir);
 }
 
 TEST(DiskCacheTest, WritingOverAPlantedLinkReplacesTheLinkNotItsTarget) {
-  const fs::path dir = FreshDir("planted");
-  fs::create_directories(dir);
+  const ScratchDir dir("disk_cache");
   const fs::path victim = dir / "victim.txt";
   std::ofstream(victim) << "precious";
   fs::create_symlink(victim, dir / "x.bin");
@@ -99,7 +89,6 @@ TEST(DiskCacheTest, WritingOverAPlantedLinkReplacesTheLinkNotItsTarget) {
   EXPECT_EQ(text, "precious");
   EXPECT_FALSE(fs::is_symlink(dir / "x.bin"));
   EXPECT_EQ(*ReadCacheFile(dir / "x.bin", kMaxBytes), "roadmap");
-  fs::remove_all(dir);
 }
 
 }  // namespace

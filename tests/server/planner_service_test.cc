@@ -18,6 +18,7 @@
 #include "api/workspace_spec.h"
 #include "client/loopback_server.h"
 #include "server/job.h"
+#include "tests/scratch_dir.h"
 
 namespace taskseq::server {
 namespace {
@@ -43,13 +44,6 @@ v1::SolveJob SlowJob() {
   v1::SolveJob job = PlanarJob();
   job.mutable_options()->mutable_roadmap()->set_nodes(400000);
   return job;
-}
-
-fs::path TempDir(const std::string& name) {
-  fs::path dir = fs::temp_directory_path() / ("taskseq_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
 }
 
 std::vector<std::string> StopIds(const v1::SolveResult& r) {
@@ -398,9 +392,9 @@ TEST(PlannerServiceTest, AFullQueueIsRefused) {
 }
 
 TEST(PlannerServiceTest, ARestartKeepsTheCacheAndACorruptFileIsRebuilt) {
-  const fs::path dir = TempDir("restart");
+  const ScratchDir dir("service");
   ServiceOptions options;
-  options.cache.dir = dir;
+  options.cache.dir = dir.path();
   v1::CreateWorkspaceRequest spec = api::WorkspaceSpecOf(PlanarJob());
   std::string id;
   int nodes = 0;
@@ -454,16 +448,15 @@ TEST(PlannerServiceTest, ARestartKeepsTheCacheAndACorruptFileIsRebuilt) {
     EXPECT_TRUE(server.Client()->DeleteWorkspace(id).ok());
     EXPECT_EQ(server.Client()->GetWorkspace(id).status().code(), absl::StatusCode::kNotFound);
   }
-  fs::remove_all(dir);
 }
 
 // After a restart the listing holds what can be served and says whether its roadmap is
 // stored; a damaged spec is not listed, and it and a damaged robot are named as what the
 // client must send again.
 TEST(PlannerServiceTest, TheCacheListsWhatItCanServeAndNamesWhatMustBeSentAgain) {
-  const fs::path dir = TempDir("truth");
+  const ScratchDir dir("service");
   ServiceOptions options;
-  options.cache.dir = dir;
+  options.cache.dir = dir.path();
   std::vector<std::string> ids;
   std::string robot_id;
   auto kr5 = api::ReadJobFile((kExamples / "kr5_panel.json").string());
@@ -534,7 +527,6 @@ TEST(PlannerServiceTest, TheCacheListsWhatItCanServeAndNamesWhatMustBeSentAgain)
   ASSERT_TRUE(client->UploadRobot(kr5->robot().upload()).ok());
   const absl::Status again = client->Solve(job, {}).status();
   EXPECT_TRUE(again.ok()) << again;
-  fs::remove_all(dir);
 }
 
 TEST(PlannerServiceTest, OverTheMemoryBudgetTheLeastRecentlyUsedIsEvicted) {
@@ -631,10 +623,10 @@ struct BadRequest {
 };
 
 TEST(PlannerServiceTest, BadRequestsGetTheirStatusAndNameTheField) {
-  const fs::path root = TempDir("model_root");
+  const ScratchDir root("service_model_root");
   fs::copy(kExamples / "robots" / "kr5", root / "kr5", fs::copy_options::recursive);
   ServiceOptions options;
-  options.model_root = root;
+  options.model_root = root.path();
   TestServer server(options);
   const auto with = [](const std::function<void(v1::SolveJob&)>& edit) {
     return [edit] {
@@ -737,7 +729,6 @@ TEST(PlannerServiceTest, BadRequestsGetTheirStatusAndNameTheField) {
   }
   // The server still serves.
   EXPECT_TRUE(SolveStatus(server, PlanarJob()).ok());
-  fs::remove_all(root);
 }
 
 // A Solve stream held open for updates: writes the job and a start, and reads events.

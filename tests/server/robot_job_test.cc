@@ -12,6 +12,7 @@
 #include "core/collision/motion_checker.h"
 #include "core/sequencing/chain_cell.h"
 #include "server/job.h"
+#include "tests/scratch_dir.h"
 
 namespace taskseq::server {
 namespace {
@@ -169,8 +170,7 @@ TEST(RobotJobTest, BadRobotJobsNameTheField) {
 }
 
 TEST(RobotJobTest, MoveItScenesJoinTheObstacles) {
-  const fs::path dir = fs::temp_directory_path() / "taskseq_scene_job_test";
-  fs::create_directories(dir);
+  const ScratchDir dir("robot_job");
   {
     std::ofstream scene(dir / "scene.yaml");
     scene << "world:\n  collision_objects:\n    - id: wall\n      primitives:\n"
@@ -183,7 +183,6 @@ TEST(RobotJobTest, MoveItScenesJoinTheObstacles) {
   ASSERT_TRUE(job.ok()) << job.status();
   auto* cell = dynamic_cast<const sequencing::ChainCell*>(job->cell.get());
   EXPECT_EQ(cell->world().num_obstacles(), proto.obstacles_size() + 1);
-  fs::remove_all(dir);
 }
 
 }  // namespace
