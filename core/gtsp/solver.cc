@@ -138,15 +138,26 @@ class CostView {
   bool dense() const { return !dense_.empty(); }
   bool sparse() const { return instance_.storage() == CostStorage::kSparse; }
 
-  // Dense only: row v (costs v -> *), column v (costs * -> v), and for cluster s the
-  // cheapest cost from every vertex into s and from s to every vertex.
+  // Dense only: row v (costs v -> *) and column v (costs * -> v).
   const double* Row(int v) const { return dense_.data() + Offset(v); }
   const double* Col(int v) const {
     return (dense_t_.empty() ? dense_.data() : dense_t_.data()) + Offset(v);
   }
-  const float* ToSet(int s) const { return to_set_.data() + Offset(s); }
-  const float* FromSet(int s) const {
-    return (from_set_.empty() ? to_set_.data() : from_set_.data()) + Offset(s);
+
+  // A cluster's bounds on a dense view: the cheapest cost from every vertex u into the
+  // cluster, to[u], and out of it to u, from[u].
+  struct SetBounds {
+    const float* to;
+    const float* from;
+    // A lower bound on the cost of putting a vertex of the cluster between a and b, whose
+    // edge costs `edge`: no vertex of the cluster can do better there.
+    double OfPlace(int a, int b, double edge) const {
+      return static_cast<double>(to[a]) + from[b] - edge;
+    }
+  };
+  SetBounds BoundsOf(int s) const {
+    return {to_set_.data() + Offset(s),
+            (from_set_.empty() ? to_set_.data() : from_set_.data()) + Offset(s)};
   }
 
   // Sparse only: out- and in-neighbours with finite cost.
@@ -428,7 +439,7 @@ class Search {
         }
       }
       if (best.delta <= floor) return;
-      ScanPlaces(vertices, c_.ToSet(cluster), c_.FromSet(cluster), floor, best);
+      ScanPlaces(vertices, c_.BoundsOf(cluster), floor, best);
       return;
     }
     for (int i = 0; i < m; ++i) {
@@ -440,12 +451,11 @@ class Search {
   }
 
   // BestPlaceOfCluster's scan of every tour position on a dense view (two or more in the
-  // tour), in order. It skips a position whose lower bound (the cheapest way into the cluster
-  // and out of it, `to_s` and `from_s`) cannot beat the best so far. The best is kept in a
-  // local and the last position, whose edge wraps round, is scanned on its own: this is the
-  // solver's hottest loop.
-  void ScanPlaces(const std::vector<int>& vertices, const float* to_s, const float* from_s,
-                  double floor, Insertion& best) const {
+  // tour), in order. It skips a position whose lower bound (`bounds`) cannot beat the best
+  // so far. The best is kept in a local and the last position, whose edge wraps round, is
+  // scanned on its own: this is the solver's hottest loop.
+  void ScanPlaces(const std::vector<int>& vertices, CostView::SetBounds bounds, double floor,
+                  Insertion& best) const {
     const int m = static_cast<int>(seq_.size());
     const int* seq = seq_.data();
     const double* edge = edge_.data();
@@ -461,7 +471,7 @@ class Search {
       return found.delta <= floor;
     };
     const auto beats = [&](int i, int a, int b) {
-      return static_cast<double>(to_s[a]) + from_s[b] - edge[i] < found.delta;
+      return bounds.OfPlace(a, b, edge[i]) < found.delta;
     };
     for (int i = 0; i + 1 < m; ++i) {
       if (beats(i, seq[i], seq[i + 1]) && scan(i, seq[i], seq[i + 1])) {
@@ -535,17 +545,16 @@ class Search {
   }
 
   // Insert's update of `best` for `cluster` once x went between a and b: the places on the two
-  // new edges, whose costs are ax and xb. A dense view skips a place whose bound (as in
-  // ScanPlaces) cannot beat `best`: then no cost there can, however far `best` falls.
+  // new edges, whose costs are ax and xb. A dense view skips a place whose bound cannot beat
+  // `best`: then no cost there can, however far `best` falls.
   void UpdatePlace(Insertion& best, int cluster, int a, int x, int b, double ax, double xb) const {
     if (!c_.dense()) {
       UpdatePlace(best, cluster, a, x, b, ax, xb, true, true, c_, c_);
       return;
     }
-    const float* to_s = c_.ToSet(cluster);
-    const float* from_s = c_.FromSet(cluster);
-    const bool after_a = static_cast<double>(to_s[a]) + from_s[x] - ax < best.delta;
-    const bool after_x = static_cast<double>(to_s[x]) + from_s[b] - xb < best.delta;
+    const CostView::SetBounds bounds = c_.BoundsOf(cluster);
+    const bool after_a = bounds.OfPlace(a, x, ax) < best.delta;
+    const bool after_x = bounds.OfPlace(x, b, xb) < best.delta;
     if (!after_a && !after_x) return;
     UpdatePlace(
         best, cluster, a, x, b, ax, xb, after_a, after_x,
