@@ -36,19 +36,23 @@ struct Effort {
   double removal_fraction;     // at most this fraction of the clusters is removed at once
 };
 
-// Above this many clusters the default mode runs kLargeColdTrials cold trials, not 4.
+// Above this many clusters the default mode runs kLargeColdTrials cold trials, not 4, and
+// the thorough mode kLargeThoroughTrials, not 10.
 constexpr int kLargeClusters = 100;
 // Beyond 100 clusters trials end in a few deep basins (on 134gr666 the best of 8 trials was
 // 0.452, 0.452, 0.066, 0 and 0 % above the best known for seeds 1-5), so the best of more trials
 // is what gains: 4 -> 16 trials took its mean gap over 5 seeds from 0.375 to 0.013 %.
 constexpr int kLargeColdTrials = 16;
+// So in the thorough mode: 10 -> 20 trials took 107si535 from the best known on 4 seeds of 5
+// to all 5, and its longest solve (217vm1084, 149 s) stays within GLKH's wall time (188-286 s).
+constexpr int kLargeThoroughTrials = 20;
 
 Effort EffortOf(GtspMode mode, int num_clusters) {
   switch (mode) {
     case GtspMode::kFast:
       return {2, 2, 30, 0.25, 0.1};
     case GtspMode::kThorough:
-      return {10, 5, 150, 0.33, 0.4};
+      return {num_clusters > kLargeClusters ? kLargeThoroughTrials : 10, 5, 150, 0.33, 0.4};
     case GtspMode::kDefault:
       break;
   }

@@ -26,7 +26,7 @@ namespace taskseq::gtsp {
 enum class GtspMode {
   kFast,      ///< 2 cold trials x 2 warm restarts, short trials.
   kDefault,   ///< GLNS-like default: 4 cold trials (16 above 100 clusters) x 3 restarts.
-  kThorough,  ///< 10 cold trials x 5 warm restarts, long trials.
+  kThorough,  ///< 10 cold trials (20 above 100 clusters) x 5 warm restarts, long trials.
 };
 
 /// Options of SolveGtsp.
