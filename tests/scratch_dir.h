@@ -16,10 +16,10 @@ namespace taskseq {
 /// name carries the test's name and the process id: no two tests ever meet in one folder.
 class ScratchDir {
  public:
-  /// `tag` tells apart the folders of one test (and names the module in /tmp listings).
-  explicit ScratchDir(const std::string& tag)
+  /// Makes the running test's folder, empty.
+  ScratchDir()
       : path_(std::filesystem::temp_directory_path() /
-              ("taskseq_" + tag + "_" + TestName() + "_" + std::to_string(::getpid()))) {
+              ("taskseq_" + TestName() + "_" + std::to_string(::getpid()))) {
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
   }

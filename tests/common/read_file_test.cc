@@ -17,7 +17,7 @@ namespace fs = std::filesystem;
 
 class ReadFileTest : public ::testing::Test {
  protected:
-  ScratchDir dir_{"read_file"};
+  ScratchDir dir_;
 };
 
 TEST_F(ReadFileTest, AFileWithinTheBoundIsReadWhole) {

@@ -39,7 +39,7 @@ bool ExtractProblems(const std::string& robot, const ScratchDir& dir) {
 }
 
 TEST(MotionBenchMakerTest, Ur5StartAndGoalStatesAreCollisionFree) {
-  const ScratchDir dir("mbm");
+  const ScratchDir dir;
   if (!ExtractProblems("ur5", dir)) GTEST_SKIP() << "the UR5's problem archive is not here";
 
   const fs::path robot = fs::path(TASKSEQ_SOURCE_DIR) / "examples/robots/ur5";
@@ -116,7 +116,7 @@ TEST(MotionBenchMakerTest, Ur5StartAndGoalStatesAreCollisionFree) {
 // `spheres_decide_some`: some configurations are decided by the spheres alone.
 void ExpectSpheresKeepMeshVerdicts(const std::string& robot, const std::string& tip,
                                    bool spheres_decide_some) {
-  const ScratchDir dir("mbm_" + robot);
+  const ScratchDir dir;
   if (!ExtractProblems(robot, dir))
     GTEST_SKIP() << "the " << robot << " problem archive is not here";
   const fs::path files = fs::path(TASKSEQ_SOURCE_DIR) / "examples/robots" / robot;

@@ -336,7 +336,7 @@ TEST_F(InlineModel, JointTypesAndFixedJointsFoldIntoTheChain) {
 }
 
 TEST_F(InlineModel, SymlinksOutOfTheRootAreRefused) {
-  const ScratchDir dir("urdf");
+  const ScratchDir dir;
   fs::create_directories(dir / "model");
   {
     std::ofstream secret(dir / "secret.stl");

@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 constexpr size_t kMaxBytes = 1 << 20;
 
 TEST(DiskCacheTest, WhatIsWrittenIsReadBackAndAbsenceIsNotFound) {
-  const ScratchDir dir("disk_cache");
+  const ScratchDir dir;
   const std::string bytes("roadmap\0bytes", 13);
   ASSERT_TRUE(WriteCacheFile(dir / "a" / "x.bin", bytes).ok());
   const auto read = ReadCacheFile(dir / "a" / "x.bin", kMaxBytes);
@@ -27,7 +27,7 @@ TEST(DiskCacheTest, WhatIsWrittenIsReadBackAndAbsenceIsNotFound) {
 }
 
 TEST(DiskCacheTest, ATruncatedOrCorruptFileIsDataLossNeverTrusted) {
-  const ScratchDir dir("disk_cache");
+  const ScratchDir dir;
   const fs::path path = dir / "x.bin";
   ASSERT_TRUE(WriteCacheFile(path, std::string(1000, 'r')).ok());
   const auto size = fs::file_size(path);
@@ -52,7 +52,7 @@ TEST(ContentHashTest, SameBytesSameIdOtherBytesOtherId) {
 }
 
 TEST(DiskCacheTest, ALinkOrSomethingElseThanAFileIsNeverRead) {
-  const ScratchDir dir("disk_cache");
+  const ScratchDir dir;
   ASSERT_TRUE(WriteCacheFile(dir / "real.bin", "roadmap").ok());
   fs::create_symlink(dir / "real.bin", dir / "link.bin");
   const auto link = ReadCacheFile(dir / "link.bin", kMaxBytes);
@@ -70,7 +70,7 @@ TEST(DiskCacheTest, ALinkOrSomethingElseThanAFileIsNeverRead) {
 }
 
 TEST(DiskCacheTest, AFileLargerThanTheBoundIsDataLoss) {
-  const ScratchDir dir("disk_cache");
+  const ScratchDir dir;
   ASSERT_TRUE(WriteCacheFile(dir / "x.bin", std::string(kMaxBytes + 1, 'r')).ok());
   const auto read = ReadCacheFile(dir / "x.bin", kMaxBytes);
   EXPECT_EQ(read.status().code(), absl::StatusCode::kDataLoss) << read.status();
@@ -78,7 +78,7 @@ TEST(DiskCacheTest, AFileLargerThanTheBoundIsDataLoss) {
 }
 
 TEST(DiskCacheTest, WritingOverAPlantedLinkReplacesTheLinkNotItsTarget) {
-  const ScratchDir dir("disk_cache");
+  const ScratchDir dir;
   const fs::path victim = dir / "victim.txt";
   std::ofstream(victim) << "precious";
   fs::create_symlink(victim, dir / "x.bin");

@@ -392,7 +392,7 @@ TEST(PlannerServiceTest, AFullQueueIsRefused) {
 }
 
 TEST(PlannerServiceTest, ARestartKeepsTheCacheAndACorruptFileIsRebuilt) {
-  const ScratchDir dir("service");
+  const ScratchDir dir;
   ServiceOptions options;
   options.cache.dir = dir.path();
   v1::CreateWorkspaceRequest spec = api::WorkspaceSpecOf(PlanarJob());
@@ -454,7 +454,7 @@ TEST(PlannerServiceTest, ARestartKeepsTheCacheAndACorruptFileIsRebuilt) {
 // stored; a damaged spec is not listed, and it and a damaged robot are named as what the
 // client must send again.
 TEST(PlannerServiceTest, TheCacheListsWhatItCanServeAndNamesWhatMustBeSentAgain) {
-  const ScratchDir dir("service");
+  const ScratchDir dir;
   ServiceOptions options;
   options.cache.dir = dir.path();
   std::vector<std::string> ids;
@@ -623,7 +623,7 @@ struct BadRequest {
 };
 
 TEST(PlannerServiceTest, BadRequestsGetTheirStatusAndNameTheField) {
-  const ScratchDir root("service_model_root");
+  const ScratchDir root;
   fs::copy(kExamples / "robots" / "kr5", root / "kr5", fs::copy_options::recursive);
   ServiceOptions options;
   options.model_root = root.path();

@@ -170,7 +170,7 @@ TEST(RobotJobTest, BadRobotJobsNameTheField) {
 }
 
 TEST(RobotJobTest, MoveItScenesJoinTheObstacles) {
-  const ScratchDir dir("robot_job");
+  const ScratchDir dir;
   {
     std::ofstream scene(dir / "scene.yaml");
     scene << "world:\n  collision_objects:\n    - id: wall\n      primitives:\n"
