@@ -21,6 +21,7 @@ struct GtspArgs {
   std::string tour_out;
   std::string mode = "default";
   int threads = 0;
+  int cold_trials = 0;
   bool json = false;
 };
 
@@ -34,6 +35,7 @@ int RunGtsp(const GtspArgs& args) {
   options.seed = args.seed;
   options.time_limit_s = args.time_limit_s;
   options.num_threads = args.threads;
+  options.cold_trials = args.cold_trials;
   options.mode = args.mode == "fast"       ? gtsp::GtspMode::kFast
                  : args.mode == "thorough" ? gtsp::GtspMode::kThorough
                                            : gtsp::GtspMode::kDefault;
@@ -84,6 +86,9 @@ void AddGtspCommand(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"fast", "default", "thorough"}));
   cmd->add_option("--threads", args->threads, "Worker threads (0: all cores)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--cold-trials", args->cold_trials,
+                  "Independent trials; the best wins (0: the mode's count)")
+      ->check(CLI::Range(0, gtsp::kMaxColdTrials));
   cmd->add_flag("--json", args->json, "Print one JSON object on stdout");
   cmd->callback([args, &exit_code] { exit_code = RunGtsp(*args); });
 }

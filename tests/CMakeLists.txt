@@ -68,6 +68,13 @@ set_tests_properties(cli.gtsp_reports_a_malformed_file PROPERTIES
                      PASS_REGULAR_EXPRESSION "unknown_vertex.gtsp:12: set 2 names vertex 5")
 add_test(NAME cli.gtsp_json COMMAND taskseq gtsp ${PROJECT_SOURCE_DIR}/examples/gtsp/11berlin52.gtsp --json)
 set_tests_properties(cli.gtsp_json PROPERTIES PASS_REGULAR_EXPRESSION "\"cost\":4040")
+add_test(NAME cli.gtsp_cold_trials
+         COMMAND taskseq gtsp ${PROJECT_SOURCE_DIR}/examples/gtsp/11berlin52.gtsp --cold-trials 2 --json)
+set_tests_properties(cli.gtsp_cold_trials PROPERTIES PASS_REGULAR_EXPRESSION "\"cost\":4040")
+add_test(NAME cli.gtsp_refuses_too_many_cold_trials
+         COMMAND sh -c "$<TARGET_FILE:taskseq> gtsp ${PROJECT_SOURCE_DIR}/examples/gtsp/11berlin52.gtsp --cold-trials 1001 2>&1; test $? -ne 0")
+set_tests_properties(cli.gtsp_refuses_too_many_cold_trials PROPERTIES
+                     PASS_REGULAR_EXPRESSION "--cold-trials: Value 1001 not in range 0 to 1000")
 add_test(NAME cli.solve_planar COMMAND taskseq solve ${PROJECT_SOURCE_DIR}/examples/planar_rr_pi.json)
 set_tests_properties(cli.solve_planar PROPERTIES PASS_REGULAR_EXPRESSION "21 of 30 tasks reached, 9 unreachable")
 add_test(NAME cli.solve_planar_svg

@@ -1300,6 +1300,10 @@ absl::Status ValidateOptions(const GtspInstance& instance, const GtspOptions& op
     return absl::InvalidArgumentError(
         "gtsp: max_iterations, num_threads and cold_trials must be >= 0");
   }
+  if (options.cold_trials > kMaxColdTrials) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("gtsp.cold_trials: at most ", kMaxColdTrials, ", got ", options.cold_trials));
+  }
   return absl::OkStatus();
 }
 

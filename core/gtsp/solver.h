@@ -29,6 +29,9 @@ enum class GtspMode {
   kThorough,  ///< 10 cold trials (20 above 100 clusters) x 5 warm restarts, long trials.
 };
 
+/// Most cold trials a solve may ask for: each keeps a tour, so the count bounds memory.
+inline constexpr int kMaxColdTrials = 1000;
+
 /// Options of SolveGtsp.
 struct GtspOptions {
   GtspMode mode = GtspMode::kDefault;
@@ -39,8 +42,8 @@ struct GtspOptions {
   double time_limit_s = std::numeric_limits<double>::infinity();
   /// Cap on destroy-and-repair iterations over all trials; 0 for none beyond the mode's.
   long max_iterations = 0;
-  /// Cold trials, replacing the mode's count when > 0. A warm start seeds trial 0, so 1
-  /// gives a pure local re-solve around it.
+  /// Cold trials, replacing the mode's count when > 0 (at most kMaxColdTrials). A warm start
+  /// seeds trial 0, so 1 gives a pure local re-solve around it.
   int cold_trials = 0;
   /// When >= 0, the returned tour starts in this cluster (e.g. the home configuration).
   int start_cluster = -1;

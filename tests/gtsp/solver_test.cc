@@ -273,6 +273,14 @@ TEST(SolverTest, RejectsBadOptionsAndInstances) {
   options = {};
   options.time_limit_s = -1;
   EXPECT_FALSE(SolveGtsp(inst, options).ok());
+  options = {};
+  options.cold_trials = kMaxColdTrials + 1;
+  const absl::Status too_many = SolveGtsp(inst, options).status();
+  EXPECT_EQ(too_many.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(too_many.message().find("cold_trials"), std::string_view::npos);
+  options.cold_trials = kMaxColdTrials;
+  options.max_iterations = kMaxColdTrials;  // one iteration per trial: the count is allowed
+  EXPECT_TRUE(SolveGtsp(inst, options).ok());
   EXPECT_FALSE(GtspInstance::FromMatrix({{0}, {0}}, {0, 1, 1, 0}).ok());
   EXPECT_FALSE(GtspInstance::FromMatrix({{0}, {1}}, {0, NAN, 1, 0}).ok());
   EXPECT_FALSE(GtspInstance::FromMatrix({{0}, {}}, {0, 1, 1, 0}).ok());
