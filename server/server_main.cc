@@ -191,9 +191,12 @@ int Serve(const Flags& flags) {
   // cancels what is left (streams open for updates), which stops their solves; the margin
   // lets a result just made reach its client.
   service.admission().Close();
-  service.admission().WaitUntilIdle(
-      std::chrono::steady_clock::now() +
-      std::chrono::milliseconds(static_cast<long>(flags.grace_s * 1000.0)));
+  if (!service.admission().WaitUntilIdle(
+          std::chrono::steady_clock::now() +
+          std::chrono::milliseconds(static_cast<long>(flags.grace_s * 1000.0)))) {
+    spdlog::warn("the {} s grace ran out: cancelling the solves still running ({}) and queued ({})",
+                 flags.grace_s, service.admission().running(), service.admission().queued());
+  }
   server->Shutdown(std::chrono::system_clock::now() + kResultMargin);
   service.CancelAll();
   server->Wait();

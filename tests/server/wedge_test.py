@@ -138,6 +138,40 @@ def main():
         print(f"SIGTERM: exit {status} after {stopped:.2f} s")
         check(status == 0 and stopped < GRACE_S, f"exit {status} after {stopped:.1f} s")
 
+        # A solve still running when the grace runs out is cancelled, and the log says so: an
+        # operator must see that a client lost its tour to the shutdown.
+        log_path = os.path.join(tmp, "grace.log")
+        with open(log_path, "w") as log:
+            server, address = taskseq_stubs.start_server(
+                args.server, ["--log-level", "warn", "--grace-s", "1"], stderr=log)
+        try:
+            with grpc.insecure_channel(address) as channel:
+                stub = rpc.PlannerStub(channel)
+                outcome = {}
+                thread = threading.Thread(
+                    target=lambda: outcome.update(slow=solve(stub, thorough, timeout=120)))
+                thread.start()
+                while not stub.GetServerInfo(pb.GetServerInfoRequest(),
+                                             timeout=10).running_solves:
+                    time.sleep(0.01)
+                start = time.monotonic()
+                server.send_signal(signal.SIGTERM)
+                status = server.wait(timeout=60)
+                stopped = time.monotonic() - start
+                thread.join(timeout=30)
+        finally:
+            if server.poll() is None:
+                server.kill()
+        with open(log_path) as f:
+            logged = f.read()
+        warning = [line for line in logged.splitlines() if "grace ran out" in line]
+        print(f"SIGTERM during a solve, --grace-s 1: exit {status} after {stopped:.2f} s; the "
+              f"client got {outcome['slow'][0].name}; logged: {warning}")
+        check(status == 0 and 1.0 <= stopped < 5.0, f"exit {status} after {stopped:.1f} s")
+        check(not thread.is_alive(), "the cancelled solve's call did not end")
+        check(outcome["slow"][0] != grpc.StatusCode.OK, "the cut-off solve reported a tour")
+        check(len(warning) == 1 and "still running (1)" in warning[0], logged)
+
         # A blank token would turn authentication off: the server refuses to start.
         blank = os.path.join(tmp, "blank.token")
         with open(blank, "w") as f:
