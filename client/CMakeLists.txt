@@ -36,8 +36,9 @@ set_source_files_properties(${viewer_assets} PROPERTIES COMPILE_OPTIONS -Wno-ove
 # tests and benchmarks use, and plots, which rebuild a job's cell here. The only part of the
 # client that links the service.
 add_library(taskseq_local STATIC local_planner.cc svg_plot.cc tour_html.cc ${viewer_assets})
-target_link_libraries(taskseq_local PUBLIC taskseq_client PRIVATE taskseq_service
-                      absl::str_format nlohmann_json::nlohmann_json)
+# Public: the plots take the job as the service's LoadJob builds it.
+target_link_libraries(taskseq_local PUBLIC taskseq_client taskseq_service
+                      PRIVATE absl::str_format nlohmann_json::nlohmann_json)
 
 add_executable(taskseq main.cc connection_flags.cc progress_bar.cc gtsp_command.cc
                model_command.cc solve_command.cc service_commands.cc)

@@ -21,6 +21,7 @@
 #include "client/progress_bar.h"
 #include "client/svg_plot.h"
 #include "client/tour_html.h"
+#include "server/job.h"
 
 namespace taskseq::client {
 
@@ -81,6 +82,26 @@ int WriteOutput(const std::string& flag, const std::string& path,
   return file ? 0 : Fail(2, absl::StrCat(flag, " ", path, ": cannot write the file"));
 }
 
+// Writes the --svg and --html drawings asked for, from one build of the job's cell in this
+// process: 0, or the exit code after a one-line message.
+int WriteDrawings(const SolveArgs& args, const v1::SolveJob& job,
+                  const std::filesystem::path& job_dir, const v1::SolveResult& result) {
+  if (args.svg.empty() && args.html.empty()) return 0;
+  const absl::StatusOr<server::LoadedJob> loaded = server::LoadJob(job, job_dir);
+  if (!loaded.ok()) {
+    const auto& [flag, path] =
+        args.svg.empty() ? std::pair{"--html", args.html} : std::pair{"--svg", args.svg};
+    return Fail(2, absl::StrCat(flag, " ", path, ": ", loaded.status().message()));
+  }
+  if (!args.svg.empty()) {
+    if (const int code = WriteOutput("--svg", args.svg, PlotSvg(*loaded, result))) return code;
+  }
+  if (!args.html.empty()) {
+    if (const int code = WriteOutput("--html", args.html, TourHtml(*loaded, result))) return code;
+  }
+  return 0;
+}
+
 int RunSolve(const SolveArgs& args) {
   for (const auto& [flag, path] : {std::pair{"--out", &args.out}, std::pair{"--svg", &args.svg},
                                    std::pair{"--html", &args.html}}) {
@@ -130,16 +151,7 @@ int RunSolve(const SolveArgs& args) {
   if (!args.out.empty()) {
     if (const int code = WriteOutput("--out", args.out, ResultJson(*result) + "\n")) return code;
   }
-  if (!args.svg.empty()) {
-    if (const int code = WriteOutput("--svg", args.svg, PlotSvg(*proto, job_dir, *result))) {
-      return code;
-    }
-  }
-  if (!args.html.empty()) {
-    if (const int code = WriteOutput("--html", args.html, TourHtml(*proto, job_dir, *result))) {
-      return code;
-    }
-  }
+  if (const int code = WriteDrawings(args, *proto, job_dir, *result)) return code;
   const bool home = job.home_size() > 0;
   const int reached = result->stops_size() - (home ? 1 : 0);
   std::printf("%s (%s): %d of %d tasks reached, %d unreachable; cost %.4f rad over %d legs\n",

@@ -366,15 +366,13 @@ std::string RobotSvg(const server::LoadedJob& job, const sequencing::SequencingR
 
 }  // namespace
 
-absl::StatusOr<std::string> PlotSvg(const v1::SolveJob& job, const std::filesystem::path& job_dir,
-                                    const v1::SolveResult& result) {
-  TASKSEQ_ASSIGN_OR_RETURN(const server::LoadedJob loaded, server::LoadJob(job, job_dir));
-  const sequencing::SequencingResult tour = FromProto(result, loaded.cell->joint_space().dof());
-  if (loaded.planar != nullptr) return PlanarSvg(loaded, tour);
-  if (loaded.world == nullptr) {
+absl::StatusOr<std::string> PlotSvg(const server::LoadedJob& job, const v1::SolveResult& result) {
+  const sequencing::SequencingResult tour = FromProto(result, job.cell->joint_space().dof());
+  if (job.planar != nullptr) return PlanarSvg(job, tour);
+  if (job.world == nullptr) {
     return absl::InternalError("plot: the job's cell has no collision world to draw");
   }
-  return RobotSvg(loaded, tour);
+  return RobotSvg(job, tour);
 }
 
 }  // namespace taskseq::client

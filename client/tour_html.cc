@@ -299,13 +299,11 @@ absl::StatusOr<std::string> FillSlots(absl::string_view page,
 
 }  // namespace
 
-absl::StatusOr<std::string> TourHtml(const v1::SolveJob& job, const std::filesystem::path& job_dir,
-                                     const v1::SolveResult& result) {
-  TASKSEQ_ASSIGN_OR_RETURN(const server::LoadedJob loaded, server::LoadJob(job, job_dir));
-  if (loaded.world == nullptr) {
+absl::StatusOr<std::string> TourHtml(const server::LoadedJob& job, const v1::SolveResult& result) {
+  if (job.world == nullptr) {
     return absl::InternalError("the job's cell has no collision world to draw");
   }
-  const std::string data = ScriptSafe(SceneOf(loaded, result).dump());
+  const std::string data = ScriptSafe(SceneOf(job, result).dump());
   const std::string title = XmlEscaped(absl::StrCat(result.name(), ": taskseq tour"));
   return FillSlots(Absl(viewer::TourViewerHtml()),
                    {{"title", title},

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include <gmock/gmock.h>
 #include <google/protobuf/util/json_util.h>
@@ -10,6 +11,7 @@
 
 #include "absl/strings/escaping.h"
 #include "client/svg_plot.h"
+#include "server/job.h"
 
 namespace taskseq::client {
 namespace {
@@ -30,6 +32,13 @@ v1::SolveJob PlanarJob() {
                                                                   &job);
   EXPECT_TRUE(parsed.ok()) << parsed;
   return job;
+}
+
+// `job` as the CLI builds it to draw it.
+server::LoadedJob Loaded(const v1::SolveJob& job) {
+  absl::StatusOr<server::LoadedJob> loaded = server::LoadJob(job);
+  EXPECT_TRUE(loaded.ok()) << loaded.status();
+  return *std::move(loaded);
 }
 
 v1::JointVector Q(double a, double b) {
@@ -78,7 +87,7 @@ std::vector<T> Decoded(const json& base64) {
 }
 
 TEST(TourHtmlTest, ThePageHoldsTheCellTheTourAndTheScripts) {
-  const auto page = TourHtml(PlanarJob(), {}, TwoStopTour(0.01, 100));
+  const auto page = TourHtml(Loaded(PlanarJob()), TwoStopTour(0.01, 100));
   ASSERT_TRUE(page.ok()) << page.status();
   EXPECT_THAT(*page, HasSubstr("<title>a&lt;b: taskseq tour</title>"));
   EXPECT_THAT(*page, HasSubstr("REVISION=\"111\""));  // Debian's three.js, inlined
@@ -119,7 +128,7 @@ TEST(TourHtmlTest, ThePageHoldsTheCellTheTourAndTheScripts) {
 }
 
 TEST(TourHtmlTest, ALongTourIsSampledToTheFrameBound) {
-  const auto page = TourHtml(PlanarJob(), {}, TwoStopTour(1.0, 2000));  // 4000 rad of travel
+  const auto page = TourHtml(Loaded(PlanarJob()), TwoStopTour(1.0, 2000));  // 4000 rad of travel
   ASSERT_TRUE(page.ok()) << page.status();
   const json data = DataOf(*page);
   EXPECT_EQ(data["frames"]["count"], kMaxTourFrames);
@@ -130,7 +139,7 @@ TEST(TourHtmlTest, JointVectorsOfTheWrongSizeAreLeftOut) {
   v1::SolveResult result = TwoStopTour(0.01, 100);
   result.mutable_legs(0)->mutable_path(3)->add_values(7.0);  // 3 values for 2 joints
   result.mutable_legs(1)->clear_path();                      // drawn from its stops
-  const auto page = TourHtml(PlanarJob(), {}, result);
+  const auto page = TourHtml(Loaded(PlanarJob()), result);
   ASSERT_TRUE(page.ok()) << page.status();
   const json data = DataOf(*page);
   EXPECT_GT(data["frames"]["count"], 100);
@@ -138,7 +147,7 @@ TEST(TourHtmlTest, JointVectorsOfTheWrongSizeAreLeftOut) {
 }
 
 TEST(SvgPlotTest, NamesAreEscaped) {
-  const auto svg = PlotSvg(PlanarJob(), {}, TwoStopTour(0.01, 100));
+  const auto svg = PlotSvg(Loaded(PlanarJob()), TwoStopTour(0.01, 100));
   ASSERT_TRUE(svg.ok()) << svg.status();
   EXPECT_THAT(*svg, HasSubstr(">a&lt;b: taskseq, cost 2.000 rad, 2 tasks reached"));
   EXPECT_THAT(*svg, HasSubstr(">t&lt;/script&gt;1</text>"));
