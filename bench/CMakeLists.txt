@@ -1,7 +1,8 @@
 # Benchmarks land in build/bench/; each prints a table beside its baseline, as ratios.
+find_package(CLI11 CONFIG REQUIRED)
 function(taskseq_add_bench name)
   add_executable(${name} ${name}.cc)
-  target_link_libraries(${name} PRIVATE ${ARGN} benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE ${ARGN} benchmark::benchmark CLI11::CLI11)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE TASKSEQ_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

@@ -5,11 +5,11 @@
 //   build/bench/gtsp_bench [--seeds 5] [--mode default|fast|thorough] [--filter NAME]
 //                          [--min-sets N] [--max-sets N] [--threads N]
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -69,32 +69,24 @@ double Median(std::vector<double> v) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): a benchmark may abort
   int seeds = 5;
   std::string mode_name = "default";
   std::string filter;
   int max_sets = 1 << 30;
   int min_sets = 0;
   int threads = 0;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string flag = argv[i];
-    if (flag == "--seeds")
-      seeds = std::atoi(argv[i + 1]);
-    else if (flag == "--mode")
-      mode_name = argv[i + 1];
-    else if (flag == "--filter")
-      filter = argv[i + 1];
-    else if (flag == "--max-sets")
-      max_sets = std::atoi(argv[i + 1]);
-    else if (flag == "--min-sets")
-      min_sets = std::atoi(argv[i + 1]);
-    else if (flag == "--threads")
-      threads = std::atoi(argv[i + 1]);
-    else {
-      std::fprintf(stderr, "unknown flag %s\n", flag.c_str());
-      return 2;
-    }
-  }
+  CLI::App app{"gtsp_bench: GTSP-LIB quality and time, beside a baseline and GLNS's figures"};
+  app.add_option("--seeds", seeds, "Seeds per instance (1..N)")->check(CLI::Range(1, 1000));
+  app.add_option("--mode", mode_name, "Effort: fast, default or thorough")
+      ->check(CLI::IsMember({"fast", "default", "thorough"}));
+  app.add_option("--filter", filter, "Only instances whose name contains this");
+  app.add_option("--min-sets", min_sets, "Only instances of at least this many sets")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--max-sets", max_sets, "Only instances of at most this many sets")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--threads", threads, "Worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+  CLI11_PARSE(app, argc, argv);
   const GtspMode mode = mode_name == "fast"       ? GtspMode::kFast
                         : mode_name == "thorough" ? GtspMode::kThorough
                                                   : GtspMode::kDefault;

@@ -3,10 +3,10 @@
 // offline optimum of ../shared/scenarios/README.md.
 //   build/bench/planar_bench [--seeds 10]
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <string>
 #include <vector>
 
@@ -64,11 +64,11 @@ void Print(const char* label, const Row& r, const char* paper, const char* best)
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): a benchmark may abort
   int seeds = 10;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--seeds")) seeds = std::atoi(argv[i + 1]);
-  }
+  CLI::App app{"planar_bench: the paper's planar table, ours beside RoboTSP"};
+  app.add_option("--seeds", seeds, "Seeds per row (1..N)")->check(CLI::Range(1, 1000));
+  CLI11_PARSE(app, argc, argv);
   std::printf(
       "planar RR scenario, %d seeds per row; cost = closed-tour joint path length [rad]\n\n",
       seeds);

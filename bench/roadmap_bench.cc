@@ -9,7 +9,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -19,6 +18,7 @@
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/planners/prm/LazyPRMstar.h>
 #include <ompl/util/Console.h>
+#include <CLI/CLI.hpp>
 
 #include "bench/planar_geodesics.h"
 #include "core/roadmap/edge_costs.h"
@@ -60,15 +60,15 @@ int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): a bench
   int ompl_pairs = 300;
   double resolution_rad = collision::MotionChecker::kDefaultResolution;
   bool shortcut = false;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--shortcut")) shortcut = true;
-  }
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--resolution")) resolution_rad = std::atof(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--runs")) runs = std::atoi(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--nodes")) nodes = std::atoi(argv[i + 1]);
-    if (!std::strcmp(argv[i], "--ompl-pairs")) ompl_pairs = std::atoi(argv[i + 1]);
-  }
+  CLI::App app{"roadmap_bench: edge costs against exact geodesics and OMPL's LazyPRMstar"};
+  app.add_option("--runs", runs, "Runs a figure")->check(CLI::Range(1, 1000));
+  app.add_option("--nodes", nodes, "Roadmap nodes (0: the default)")
+      ->check(CLI::Range(0, 10000000));
+  app.add_option("--ompl-pairs", ompl_pairs, "Pairs OMPL plans")->check(CLI::Range(1, 1000000));
+  app.add_option("--resolution", resolution_rad, "Motion-check resolution [rad]")
+      ->check(CLI::Range(1e-4, 0.1));
+  app.add_flag("--shortcut", shortcut, "Shorten roadmap paths by straight skips");
+  CLI11_PARSE(app, argc, argv);
   const double limit = 2 * std::numbers::pi;
   const bench::PlanarScenario s = bench::LoadPlanarScenario(limit);
   std::printf("planar scenario at +-2pi: %zu configurations, %zu inter-task pairs\n",

@@ -5,10 +5,10 @@
 //   build/bench/robot_bench [--reps 3] [--sizes 25,50,100,200] [--skip-jobs]
 //   build/bench/robot_bench --scale DIR [--reps 1]   (DIR from generate_robot_jobs.py --scale)
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -17,8 +17,6 @@
 #include <string>
 #include <vector>
 
-#include "absl/strings/numbers.h"
-#include "absl/strings/str_split.h"
 #include "api/job_files.h"
 #include "core/collision/fcl_world.h"
 #include "core/collision/motion_checker.h"
@@ -330,30 +328,22 @@ void ScaleTable(const fs::path& folder, int reps) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): a benchmark may abort
   int reps = 3;
-  bool jobs = true;
   std::vector<int> sizes = {25, 50, 100, 200};
-  fs::path scale;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) {
-      reps = std::max(1, std::atoi(argv[++i]));
-    } else if (!std::strcmp(argv[i], "--sizes") && i + 1 < argc) {
-      sizes.clear();
-      for (absl::string_view s : absl::StrSplit(argv[++i], ',')) {
-        int v = 0;
-        if (absl::SimpleAtoi(s, &v)) sizes.push_back(v);
-      }
-    } else if (!std::strcmp(argv[i], "--skip-jobs")) {
-      jobs = false;
-    } else if (!std::strcmp(argv[i], "--scale") && i + 1 < argc) {
-      scale = argv[++i];
-    } else {
-      std::fprintf(stderr,
-                   "usage: robot_bench [--reps N] [--sizes 25,50] [--skip-jobs] [--scale DIR]\n");
-      return 2;
-    }
-  }
+  std::string scale;
+  bool skip_jobs = false;
+  CLI::App app{"robot_bench: collision checks, IK and UR5 jobs, ours beside RoboTSP"};
+  app.add_option("--reps", reps, "Runs a figure; for the jobs, seeds 1..N")
+      ->check(CLI::Range(1, 1000));
+  app.add_option("--sizes", sizes, "Task counts of the UR5 table job")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 100000));
+  app.add_flag("--skip-jobs", skip_jobs, "Only the collision and IK tables");
+  app.add_option("--scale", scale, "The jobs generate_robot_jobs.py --scale wrote here")
+      ->check(CLI::ExistingDirectory);
+  CLI11_PARSE(app, argc, argv);
+  const bool jobs = !skip_jobs;
   if (!scale.empty()) {
     ScaleTable(scale, reps);
     return 0;

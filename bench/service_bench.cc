@@ -7,7 +7,6 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <map>
 #include <mutex>
 #include <string>
@@ -15,6 +14,7 @@
 #include <vector>
 
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include "api/job_files.h"
 #include "client/loopback_server.h"
@@ -213,13 +213,13 @@ void Cancellation(int reps) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) {  // NOLINT(bugprone-exception-escape): a benchmark may abort
   int reps = 5;
   int solves = 32;
-  for (int i = 1; i + 1 < argc; ++i) {
-    if (std::strcmp(argv[i], "--reps") == 0) reps = std::max(1, std::atoi(argv[i + 1]));
-    if (std::strcmp(argv[i], "--solves") == 0) solves = std::max(1, std::atoi(argv[i + 1]));
-  }
+  CLI::App app{"service_bench: cold and warm solves, throughput and cancellation on loopback"};
+  app.add_option("--reps", reps, "Runs a figure")->check(CLI::Range(1, 1000));
+  app.add_option("--solves", solves, "Solves per client count")->check(CLI::Range(1, 100000));
+  CLI11_PARSE(app, argc, argv);
   spdlog::set_level(spdlog::level::warn);  // No per-request log lines in the tables.
   ColdAndWarm(reps);
   Throughput(solves);
