@@ -13,7 +13,6 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "client/drawing_text.h"
-#include "core/common/status_macros.h"
 #include "core/kinematics/torus_copies.h"
 #include "server/job.h"
 

@@ -13,7 +13,6 @@
 #include "absl/strings/str_replace.h"
 #include "client/drawing_text.h"
 #include "client/viewer/viewer_assets.h"
-#include "core/common/status_macros.h"
 #include "server/job.h"
 
 namespace taskseq::client {
