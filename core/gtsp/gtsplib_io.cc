@@ -5,6 +5,7 @@
 #include <fstream>
 #include <istream>
 #include <ostream>
+#include <set>
 #include <sstream>
 
 #include "absl/strings/ascii.h"
@@ -175,11 +176,17 @@ absl::StatusOr<GtsplibProblem> ReadGtsplib(std::istream& in, const std::string& 
   bool have_coords = false;
   bool have_weights = false;
   bool have_sets = false;
+  // Each keyword but COMMENT comes once: a second DIMENSION after NODE_COORD_SECTION would
+  // leave the coordinates sized for the first (a fuzzed file read past them).
+  std::set<std::string> keys_seen;
 
   std::string key;
   std::string value;
   while (NextHeader(lex, key, value)) {
     if (key == "EOF") break;
+    if (key != "COMMENT" && !keys_seen.insert(key).second) {
+      return lex.Error(absl::StrCat(key, " is given twice"));
+    }
     if (key == "NAME") {
       name = value;
     } else if (key == "COMMENT") {

@@ -80,6 +80,14 @@ TEST(GtsplibIoTest, ErrorsNameTheLine) {
             std::string::npos);
   EXPECT_NE(error("NAME: t\nDIMENSION: -4\n").find("bad.gtsp:2: DIMENSION"), std::string::npos);
   EXPECT_NE(error("FOO: 1\n").find("unknown keyword 'FOO'"), std::string::npos);
+  // A keyword given again would resize what an earlier section filled: a second, larger
+  // DIMENSION after NODE_COORD_SECTION read past the coordinates (found by fuzz_gtsplib).
+  EXPECT_NE(error(head + "DIMENSION: 52\nGTSP_SET_SECTION\n1 1 -1\n2 2 -1\nEOF\n")
+                .find("bad.gtsp:9: DIMENSION is given twice"),
+            std::string::npos);
+  EXPECT_NE(
+      error(head + "NODE_COORD_SECTION\n1 0 0\n2 3 4\n").find("NODE_COORD_SECTION is given twice"),
+      std::string::npos);
   // Sizes a dense matrix cannot hold are refused before anything is allocated for them (a
   // fuzzed DIMENSION of 100,000 asked for 80 GB); a truncated section costs what it holds.
   EXPECT_NE(error("DIMENSION: 100000\nEDGE_WEIGHT_SECTION\n1 2 3\n").find("bad.gtsp:1: DIMENSION"),
