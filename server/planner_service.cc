@@ -105,8 +105,11 @@ PlannerService::~PlannerService() {
   // A session's worker may outlive its call, and it uses this service: wait for the last.
   // Every stage polls its stop, so once cancelled they end promptly.
   CancelAll();
-  std::unique_lock<std::mutex> lock(sessions_mutex_);
-  sessions_changed_.wait(lock, [&] { return sessions_.empty(); });
+  {
+    std::unique_lock<std::mutex> lock(sessions_mutex_);
+    sessions_changed_.wait(lock, [&] { return sessions_.empty(); });
+  }
+  JoinEndedWorkers();
 }
 
 std::string PlannerService::NextRequestId() {
@@ -325,6 +328,22 @@ void PlannerService::WatchStop(const void* session, const common::Termination& s
   }
 }
 
+void PlannerService::StartWorker(const void* session, std::function<void()> work) {
+  JoinEndedWorkers();
+  // Started under the lock: the worker's own SolveEnded then finds its thread registered.
+  const std::lock_guard<std::mutex> lock(sessions_mutex_);
+  workers_.emplace(session, std::thread(std::move(work)));
+}
+
+void PlannerService::JoinEndedWorkers() {
+  std::vector<std::thread> ended;
+  {
+    const std::lock_guard<std::mutex> lock(sessions_mutex_);
+    ended.swap(ended_workers_);
+  }
+  for (std::thread& worker : ended) worker.join();
+}
+
 void PlannerService::CallEnded(const void* session) {
   const std::lock_guard<std::mutex> lock(sessions_mutex_);
   for (SessionEntry& s : sessions_) {
@@ -336,6 +355,10 @@ void PlannerService::CallEnded(const void* session) {
 
 void PlannerService::SolveEnded(const void* session) {
   const std::lock_guard<std::mutex> lock(sessions_mutex_);
+  if (auto worker = workers_.find(session); worker != workers_.end()) {
+    ended_workers_.push_back(std::move(worker->second));
+    workers_.erase(worker);
+  }
   sessions_.erase(std::remove_if(sessions_.begin(), sessions_.end(),
                                  [&](const SessionEntry& s) { return s.session == session; }),
                   sessions_.end());
@@ -343,8 +366,15 @@ void PlannerService::SolveEnded(const void* session) {
 }
 
 bool PlannerService::WaitForSessions(std::chrono::steady_clock::time_point deadline) {
-  std::unique_lock<std::mutex> lock(sessions_mutex_);
-  return sessions_changed_.wait_until(lock, deadline, [&] { return sessions_.empty(); });
+  {
+    std::unique_lock<std::mutex> lock(sessions_mutex_);
+    if (!sessions_changed_.wait_until(lock, deadline, [&] { return sessions_.empty(); })) {
+      return false;
+    }
+  }
+  // Every session has ended: each worker has at most its session's deletion left.
+  JoinEndedWorkers();
+  return true;
 }
 
 int PlannerService::StuckSolves(double seconds) {

@@ -10,10 +10,13 @@
 #include <chrono>
 #include <condition_variable>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
+#include <unordered_map>
 #include <vector>
 
 #include <grpcpp/grpcpp.h>
@@ -87,7 +90,8 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
   /// Cancels every running and queued solve (shutdown).
   void CancelAll();
 
-  /// Waits until every session has ended (its worker too), or `deadline`; false on timeout.
+  /// Waits until every session has ended and its worker's thread has exited, or `deadline`;
+  /// false on timeout.
   bool WaitForSessions(std::chrono::steady_clock::time_point deadline);
 
   /// Solves told to stop (their call ended, or their deadline, limit or cancel tripped) more
@@ -111,6 +115,7 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
   absl::Status SolveStarted(const void* session, const common::Termination& stop,
                             const std::string& peer) override;
   void WatchStop(const void* session, const common::Termination& stop) override;
+  void StartWorker(const void* session, std::function<void()> work) override;
   void CallEnded(const void* session) override;
   void SolveEnded(const void* session) override;
   void CountCompleted() override { ++solves_completed_; }
@@ -121,6 +126,9 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
 
   /// InvalidArgument naming `field` when the service has no model root to read files in.
   absl::Status CheckModelRoot(const std::string& field) const;
+
+  /// Joins the threads of ended sessions' workers (not under sessions_mutex_).
+  void JoinEndedWorkers();
 
   const ServiceOptions options_;
   const std::string instance_id_;
@@ -140,6 +148,11 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
   std::mutex sessions_mutex_;
   std::condition_variable sessions_changed_;
   std::vector<SessionEntry> sessions_;
+  // The workers' threads: of sessions still registered, then of ended ones, which are joined
+  // (each has at most its session's deletion left to run) by the next StartWorker, by
+  // WaitForSessions and by the destructor.
+  std::unordered_map<const void*, std::thread> workers_;
+  std::vector<std::thread> ended_workers_;
 };
 
 }  // namespace taskseq::server

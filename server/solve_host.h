@@ -6,6 +6,7 @@
 /// one; SolveSession sees only this.
 
 #include <cstddef>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -66,6 +67,10 @@ class SolveHost {
   /// Called by a session as it runs a solve (`stop`: its job's, time limit included) and
   /// between solves (its call's): the stop the service watches for work that does not stop.
   virtual void WatchStop(const void* session, const common::Termination& stop) = 0;
+  /// Runs a registered session's worker on a thread the service owns. The service joins it
+  /// once the session has ended (SolveEnded), so no worker outlives the service: at shutdown,
+  /// nothing of a solve still runs while the process tears down.
+  virtual void StartWorker(const void* session, std::function<void()> work) = 0;
   /// Called by a session when its call ends (gRPC is done with it); its worker may run on.
   virtual void CallEnded(const void* session) = 0;
   /// Called by a session when it ends: its call and its worker are done.

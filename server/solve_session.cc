@@ -6,7 +6,6 @@
 #include <memory>
 #include <new>
 #include <set>
-#include <thread>
 #include <utility>
 
 #include <spdlog/spdlog.h>
@@ -110,8 +109,9 @@ SolveSession::SolveSession(SolveHost& service, grpc::CallbackServerContext* cont
   // see (gRPC is not instrumented); taking mutex_, as they do, orders this constructor first.
   const std::lock_guard<std::mutex> lock(mutex_);
   ++holders_;
-  // Detached: the worker holds the session (Release), so no thread ever joins it.
-  std::thread([this] { Work(); }).detach();
+  // The worker holds the session (Release); its thread is the service's, which joins it
+  // once the session has ended.
+  service_.StartWorker(this, [this] { Work(); });
   StartRead(&request_);
 }
 

@@ -167,7 +167,9 @@ def main():
         warning = [line for line in logged.splitlines() if "grace ran out" in line]
         print(f"SIGTERM during a solve, --grace-s 1: exit {status} after {stopped:.2f} s; the "
               f"client got {outcome['slow'][0].name}; logged: {warning}")
-        check(status == 0 and 1.0 <= stopped < 5.0, f"exit {status} after {stopped:.1f} s")
+        # A sanitizer's report or an abort's message is in the log: show its end.
+        check(status == 0 and 1.0 <= stopped < 5.0,
+              f"exit {status} after {stopped:.1f} s; the server's log ends:\n{logged[-8000:]}")
         check(not thread.is_alive(), "the cancelled solve's call did not end")
         check(outcome["slow"][0] != grpc.StatusCode.OK, "the cut-off solve reported a tour")
         check(len(warning) == 1 and "still running (1)" in warning[0], logged)
