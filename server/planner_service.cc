@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <random>
+#include <system_error>
 #include <thread>
 #include <utility>
 
@@ -47,11 +48,25 @@ class RequestLog {
   std::chrono::steady_clock::time_point start_;
 };
 
+// A thread running `body`, or ResourceExhausted when the system has none to give (its
+// process or container limit on threads is reached): the caller's request is refused, not
+// thrown into gRPC.
+absl::StatusOr<std::thread> StartThread(std::function<void()> body, const char* request) {
+  try {
+    return std::thread(std::move(body));
+  } catch (const std::system_error& e) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("server: the system has no thread to give this ", request, " (", e.what(),
+                     "): its process or container limit on threads is reached; try again later"));
+  }
+}
+
 // Trips a Termination when the call is cancelled (synchronous methods have no callback).
 class CancelWatcher {
  public:
-  CancelWatcher(grpc::ServerContext* context, const common::Termination& stop)
-      : thread_([this, context, stop] {
+  CancelWatcher(grpc::ServerContext* context, const common::Termination& stop) {
+    absl::StatusOr<std::thread> thread = StartThread(
+        [this, context, stop] {
           while (!done_.load()) {
             if (context->IsCancelled()) {
               stop.Cancel();
@@ -59,17 +74,28 @@ class CancelWatcher {
             }
             std::this_thread::sleep_for(std::chrono::milliseconds(5));
           }
-        }) {}
+        },
+        "call");
+    if (thread.ok()) {
+      thread_ = *std::move(thread);
+    } else {
+      started_ = thread.status();
+    }
+  }
   ~CancelWatcher() {
     done_ = true;
-    thread_.join();
+    if (thread_.joinable()) thread_.join();
   }
   CancelWatcher(const CancelWatcher&) = delete;
   CancelWatcher& operator=(const CancelWatcher&) = delete;
 
+  /// OK when it watches the call; else why it could not.
+  const absl::Status& started() const { return started_; }
+
  private:
   std::atomic<bool> done_{false};
   std::thread thread_;
+  absl::Status started_;
 };
 
 // A peer's address without its port ("ipv4:10.0.0.5:41234" -> "ipv4:10.0.0.5"): streams
@@ -222,6 +248,7 @@ grpc::Status PlannerService::CreateWorkspace(grpc::ServerContext* context,
   const AdmissionSlot slot(admission_);
   const common::Termination stop = WithJobTimeLimit({});
   const CancelWatcher watcher(context, stop);
+  if (!watcher.started().ok()) return log.Done(watcher.started());
   auto workspace = cache_.OpenWorkspace(spec, robot_field);
   if (!workspace.ok()) return log.Done(workspace.status());
   std::mutex write_mutex;
@@ -328,11 +355,14 @@ void PlannerService::WatchStop(const void* session, const common::Termination& s
   }
 }
 
-void PlannerService::StartWorker(const void* session, std::function<void()> work) {
+absl::Status PlannerService::StartWorker(const void* session, std::function<void()> work) {
   JoinEndedWorkers();
   // Started under the lock: the worker's own SolveEnded then finds its thread registered.
   const std::lock_guard<std::mutex> lock(sessions_mutex_);
-  workers_.emplace(session, std::thread(std::move(work)));
+  absl::StatusOr<std::thread> worker = StartThread(std::move(work), "solve");
+  if (!worker.ok()) return worker.status();
+  workers_.emplace(session, *std::move(worker));
+  return absl::OkStatus();
 }
 
 void PlannerService::JoinEndedWorkers() {

@@ -115,7 +115,7 @@ class PlannerService final : public v1::Planner::WithCallbackMethod_Solve<v1::Pl
   absl::Status SolveStarted(const void* session, const common::Termination& stop,
                             const std::string& peer) override;
   void WatchStop(const void* session, const common::Termination& stop) override;
-  void StartWorker(const void* session, std::function<void()> work) override;
+  absl::Status StartWorker(const void* session, std::function<void()> work) override;
   void CallEnded(const void* session) override;
   void SolveEnded(const void* session) override;
   void CountCompleted() override { ++solves_completed_; }

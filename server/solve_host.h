@@ -69,8 +69,9 @@ class SolveHost {
   virtual void WatchStop(const void* session, const common::Termination& stop) = 0;
   /// Runs a registered session's worker on a thread the service owns. The service joins it
   /// once the session has ended (SolveEnded), so no worker outlives the service: at shutdown,
-  /// nothing of a solve still runs while the process tears down.
-  virtual void StartWorker(const void* session, std::function<void()> work) = 0;
+  /// nothing of a solve still runs while the process tears down. ResourceExhausted when the
+  /// system has no thread to give (its process or container limit): then `work` never runs.
+  virtual absl::Status StartWorker(const void* session, std::function<void()> work) = 0;
   /// Called by a session when its call ends (gRPC is done with it); its worker may run on.
   virtual void CallEnded(const void* session) = 0;
   /// Called by a session when it ends: its call and its worker are done.

@@ -111,7 +111,11 @@ SolveSession::SolveSession(SolveHost& service, grpc::CallbackServerContext* cont
   ++holders_;
   // The worker holds the session (Release); its thread is the service's, which joins it
   // once the session has ended.
-  service_.StartWorker(this, [this] { Work(); });
+  if (absl::Status started = service_.StartWorker(this, [this] { Work(); }); !started.ok()) {
+    --holders_;  // No worker: gRPC's OnDone releases the session.
+    EndLocked(started);
+    return;
+  }
   StartRead(&request_);
 }
 

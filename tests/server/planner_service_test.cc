@@ -11,6 +11,8 @@
 #include <thread>
 #include <vector>
 
+#include <pthread.h>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -361,6 +363,45 @@ TEST(PlannerServiceTest, ASolveToldToStopThatRunsOnCountsAsStuckUntilItEnds) {
   host.SolveEnded(&session);
   EXPECT_EQ(service.StuckSolves(0.0), 0);
   EXPECT_TRUE(service.WaitForSessions(std::chrono::steady_clock::now()));
+}
+
+// A stack no address space can hold makes every new thread fail as the system's limit on
+// threads would (a container's pids limit, RLIMIT_NPROC): the solve is refused, not thrown
+// into gRPC, and the service is left as before.
+TEST(PlannerServiceTest, ASolveTheSystemHasNoThreadForIsRefusedWithItsReason) {
+  PlannerService service({});
+  SolveHost& host = service;  // as a session sees it
+  const int session = 0;
+  const common::Termination stop;
+  ASSERT_TRUE(host.SolveStarted(&session, stop, "ipv4:127.0.0.1:1").ok());
+  pthread_attr_t usual;
+  pthread_attr_t unmappable;
+  ASSERT_EQ(pthread_getattr_default_np(&usual), 0);
+  ASSERT_EQ(pthread_attr_init(&unmappable), 0);
+  ASSERT_EQ(pthread_attr_setstacksize(&unmappable, size_t{1} << 62), 0);
+  ASSERT_EQ(pthread_setattr_default_np(&unmappable), 0);
+  std::atomic<bool> ran{false};
+  const absl::Status refused = host.StartWorker(&session, [&ran] { ran = true; });
+  ASSERT_EQ(pthread_setattr_default_np(&usual), 0);
+  pthread_attr_destroy(&unmappable);
+  pthread_attr_destroy(&usual);
+  EXPECT_EQ(refused.code(), absl::StatusCode::kResourceExhausted) << refused;
+  EXPECT_THAT(refused.message(), HasSubstr("no thread to give this solve"));
+  host.SolveEnded(&session);  // as the refused session does once gRPC is done with it
+  EXPECT_TRUE(service.WaitForSessions(std::chrono::steady_clock::now()));
+  EXPECT_FALSE(ran);
+
+  // With threads to be had again, the next solve's worker runs and is joined.
+  const int next = 1;
+  ASSERT_TRUE(host.SolveStarted(&next, stop, "ipv4:127.0.0.1:1").ok());
+  ASSERT_TRUE(host.StartWorker(&next,
+                               [&] {
+                                 ran = true;
+                                 host.SolveEnded(&next);
+                               })
+                  .ok());
+  EXPECT_TRUE(service.WaitForSessions(std::chrono::steady_clock::now() + std::chrono::seconds(10)));
+  EXPECT_TRUE(ran);
 }
 
 TEST(PlannerServiceTest, AFullQueueIsRefused) {
